@@ -1,0 +1,1 @@
+"""wfmon's Hydra configs, installed as the package ``wfmon.conf``."""

@@ -1,0 +1,47 @@
+"""The real commands, run in subprocesses with tiny budgets."""
+
+import subprocess
+import sys
+
+import pandas as pd
+from PIL import Image
+
+
+def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_simulate_writes_a_gif_and_a_trace(tmp_path):
+    proc = wfmon("simulate", "-q", "seed=2", "time_limit_s=20", f"out_dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr
+    trace = pd.read_csv(tmp_path / "trace.csv")
+    assert list(trace.columns[:9]) == ["decision", "time_s", "fire_step", "burning_cells", "aircraft", "x_m", "y_m",
+                                       "heading_deg", "bank_deg"]
+    assert len(trace) == 2 * 41  # decisions 0..40, two aircraft
+    assert set(trace.bank_deg.abs().round(6) % 5) == {0}
+    gif = Image.open(tmp_path / "episode.gif")
+    assert gif.n_frames == 9  # one frame per 2.5 s, the first included
+    assert (tmp_path / "config.yaml").read_text().count("error_rate") == 1
+    assert "decisions" in proc.stdout
+
+
+def test_simulate_profile_paper_text_decides_at_10hz(tmp_path):
+    proc = wfmon("simulate", "-q", "profile=paper_text", "time_limit_s=5", "render.gif=false", f"out_dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr
+    assert len(pd.read_csv(tmp_path / "trace.csv")) == 2 * 51
+    assert not (tmp_path / "episode.gif").exists()
+
+
+def test_bench_writes_its_table(tmp_path):
+    out = tmp_path / "bench.csv"
+    proc = wfmon("bench", "--only", "fire_step", "--only", "camera_observe", "--scale", "0.01", "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    table = pd.read_csv(out)
+    assert list(table.benchmark) == ["fire_step", "camera_observe"]
+    assert (table.median_us > 0).all()
+
+
+def test_bench_rejects_bad_input(tmp_path):
+    for args in (["--scale", "-1"], ["--only", "nope"]):
+        proc = wfmon("bench", *args, "-o", str(tmp_path / "b.csv"))
+        assert proc.returncode == 2 and proc.stderr.startswith("error:") and len(proc.stderr.splitlines()) == 1

@@ -1,0 +1,72 @@
+"""Configs: the yaml files match the schemas, profiles switch, bad input is one line."""
+
+import dataclasses
+import subprocess
+import sys
+
+import pytest
+
+from wfmon.aircraft import AircraftParams
+from wfmon.camera import CameraParams
+from wfmon.config import ConfigError, load_config
+from wfmon.fire import FireParams, Ignition
+
+
+def test_yaml_defaults_are_the_schema_defaults():
+    _, cfg = load_config([])
+    assert cfg.fire == FireParams()
+    assert cfg.aircraft == AircraftParams()
+    assert cfg.camera == CameraParams()
+    assert cfg.profile_name == "default"
+
+
+def test_profiles():
+    _, ref = load_config(["profile=reference"])
+    assert ref.fire.ignition == Ignition.additive and ref.aircraft.decision_dt_s == 0.5
+    _, text = load_config(["profile=paper_text"])
+    assert text.fire.ignition == Ignition.product and text.aircraft.decision_dt_s == pytest.approx(0.1)
+    _, override = load_config(["profile=reference", "fire.ignition=product"])
+    assert override.fire.ignition == Ignition.product
+
+
+def test_overrides_reach_the_params():
+    _, cfg = load_config(["fire.wind_max=0.5", "camera.error_rate=0.25", "aircraft.count=3", "seed=9"])
+    assert (cfg.fire.wind_max, cfg.camera.error_rate, cfg.aircraft.count, cfg.seed) == (0.5, 0.25, 3, 9)
+
+
+@pytest.mark.parametrize("override, names", [
+    ("fire.foo=1", "fire.foo"),
+    ("fire.size=-3", "fire.size"),
+    ("camera.error_rate=1.5", "camera.error_rate"),
+    ("camera.error_rate=-0.1", "camera.error_rate"),
+    ("aircraft.count=0", "aircraft.count"),
+    ("fire=nope", "fire/nope"),
+    ("fire.ignition=sum", "fire.ignition"),
+    ("aircraft.decision_dt_s=0.25", "aircraft.decision_dt_s"),
+])
+def test_bad_config_raises_a_one_line_error_naming_the_key(override, names):
+    with pytest.raises(ConfigError) as err:
+        load_config([override])
+    assert names in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("override, names", [("fire.foo=1", "fire.foo"), ("camera.error_rate=2", "camera.error_rate")])
+def test_cli_bad_config_is_one_line_and_nonzero(tmp_path, override, names):
+    proc = subprocess.run([sys.executable, "-m", "wfmon.cli", "simulate", override, f"out_dir={tmp_path}"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and names in lines[0]
+    assert "Traceback" not in proc.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_every_config_field_is_in_the_yaml():
+    """Each group file lists every key of its schema, so conf/ documents the whole model."""
+    import yaml
+    from importlib.resources import files
+
+    conf = files("wfmon.conf")
+    for group, schema in [("fire", FireParams), ("aircraft", AircraftParams), ("camera", CameraParams)]:
+        keys = set(yaml.safe_load(conf.joinpath(group, "default.yaml").read_text()))
+        assert keys == {f.name for f in dataclasses.fields(schema)}, group

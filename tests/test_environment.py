@@ -1,0 +1,84 @@
+"""The world: determinism, independence of the random streams, episode end."""
+
+import numpy as np
+import pytest
+
+from wfmon.aircraft import AircraftParams
+from wfmon.environment import WildfireEnv
+from wfmon.episode import Trace, policy_rng, random_policy, run_episode
+from wfmon.fire import FireParams
+
+
+def trajectory(seed: int, env: WildfireEnv | None = None, policy_seed: int | None = None) -> tuple[Trace, list]:
+    env = env or WildfireEnv()
+    trace, observations = Trace(), []
+    policy = random_policy(policy_rng(seed if policy_seed is None else policy_seed))
+
+    def on_decision(env, obs):
+        trace.record(env, obs)
+        observations.append((obs.cells.copy(), obs.bits.copy(), env.burning.copy()))
+
+    run_episode(env, policy, seed, on_decision)
+    return trace, observations
+
+
+def test_same_seed_same_trajectory_bit_for_bit():
+    (t1, o1), (t2, o2) = trajectory(3), trajectory(3)
+    assert len(t1.time_s) == len(t2.time_s) > 10
+    assert all(np.array_equal(a, b) for a, b in zip(t1.pos_m, t2.pos_m))
+    assert all(np.array_equal(a, b) for a, b in zip(t1.bank_rad, t2.bank_rad))
+    for (c1, b1, f1), (c2, b2, f2) in zip(o1, o2):
+        assert np.array_equal(c1, c2) and np.array_equal(b1, b2) and np.array_equal(f1, f2)
+    t3, _ = trajectory(4)
+    assert not np.array_equal(t1.pos_m[0], t3.pos_m[0])
+
+
+def test_the_fire_and_start_poses_do_not_depend_on_the_actions():
+    (t1, o1), (t2, o2) = trajectory(5, policy_seed=1), trajectory(5, policy_seed=2)
+    assert np.array_equal(t1.pos_m[0], t2.pos_m[0])
+    assert not all(np.array_equal(a, b) for a, b in zip(t1.pos_m, t2.pos_m))
+    n = min(len(o1), len(o2))
+    assert all(np.array_equal(o1[k][2], o2[k][2]) for k in range(n))
+
+
+def test_episode_ends_at_the_time_limit():
+    env = WildfireEnv(fire=FireParams(edge_margin=0), time_limit_s=12.0)
+    trace, _ = trajectory(0, env)
+    assert env.decisions == 24 and env.time_s == pytest.approx(12.0)
+    assert env.fire.steps == 4  # one fire step per 2.5 s
+    fast = WildfireEnv(fire=FireParams(edge_margin=0), aircraft=AircraftParams(decision_dt_s=0.1), time_limit_s=12.0)
+    trajectory(0, fast)
+    assert fast.decisions == 120 and fast.fire.steps == 4
+
+
+def test_episode_ends_when_fire_nears_the_edge():
+    for seed in range(3):
+        env = WildfireEnv()
+        trajectory(seed, env)
+        b = env.burning
+        m = env.fire_params.edge_margin
+        near = b[:m].any() or b[-m:].any() or b[:, :m].any() or b[:, -m:].any()
+        assert near and env.time_s < 300
+        # The step before, no fire was near the edge (it ends at the first such fire step).
+        assert env.fire.steps * env.fire_params.step_s <= env.time_s + 1e-9
+
+
+def test_step_after_done_raises():
+    env = WildfireEnv(time_limit_s=0.5)
+    env.reset(0)
+    _, done = env.step(np.array([0, 1]))
+    assert done
+    with pytest.raises(RuntimeError):
+        env.step(np.array([0, 1]))
+
+
+def test_random_episodes_fly_over_fire_as_in_the_paper():
+    """Random-policy cells observed per episode are of the order of the paper's random row."""
+    seen = []
+    for seed in range(10):
+        _, observations = trajectory(seed)
+        cells = set()
+        for c, _, burning in observations:
+            cells.update(c[burning.reshape(-1)[c]].tolist())
+        seen.append(len(cells))
+    assert 300 < np.mean(seen) < 5000

@@ -1,0 +1,114 @@
+"""The ``wfmon`` command line: thin Typer commands over :mod:`wfmon.experiment`.
+
+Config overrides are Hydra's syntax (``fire.wind_max=0.5 profile=reference``).
+A bad config, count or file ends with a one-line ``error:`` and exit code 2.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Image-based guidance of aircraft for wildfire surveillance: simulate, benchmark, and (soon) train, "
+    "evaluate and plot. Config overrides use Hydra's syntax, e.g. `wfmon simulate seed=3 profile=reference`.",
+)
+OVERRIDES = {"allow_extra_args": True, "ignore_unknown_options": True}
+
+
+def fail(message: str) -> None:
+    """Print one line to stderr and exit with status 2."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(2)
+
+
+def _overrides(ctx: typer.Context) -> list[str]:
+    bad = [a for a in ctx.args if a.startswith("-")]
+    if bad:
+        fail(f"unknown option {bad[0]!r}; config overrides look like key=value")
+    return list(ctx.args)
+
+
+@app.command(context_settings=OVERRIDES)
+def simulate(
+    ctx: typer.Context,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars.")] = False,
+) -> None:
+    """Run one episode with random actions; write an animated GIF and a per-decision CSV trace.
+
+    Example: wfmon simulate seed=3 fire.wind_max=0.5 out_dir=outputs/demo
+    """
+    from wfmon.config import ConfigError, load_config
+    from wfmon.experiment import simulate as run
+
+    try:
+        raw, cfg = load_config(_overrides(ctx))
+    except ConfigError as exc:
+        fail(str(exc))
+    result = run(raw, cfg, show_progress=not quiet)
+    typer.echo(
+        f"{result.decisions} decisions, {result.time_s:.1f} s of flight, {result.fire_steps} fire steps, "
+        f"{result.burning_cells} cells burning at the end"
+    )
+    typer.echo(f"trace: {result.trace_csv}")
+    if result.gif:
+        typer.echo(f"animation: {result.gif}")
+
+
+@app.command()
+def bench(
+    out: Annotated[Path, typer.Option("--out", "-o", help="CSV of the timings.")] = Path("results/bench.csv"),
+    only: Annotated[list[str] | None, typer.Option("--only", help="Run only these benchmarks (repeatable).")] = None,
+    scale: Annotated[float, typer.Option(help="Multiply every repeat count (> 0).")] = 1.0,
+) -> None:
+    """Time the hot paths (median of many repeats after warm-up); print a table and write a CSV."""
+    import pandas as pd
+
+    from wfmon.bench import BENCHMARKS, run_benchmarks
+    from wfmon.files import write_csv
+
+    if scale <= 0:
+        fail(f"--scale={scale} must be > 0")
+    names = [b.name for b in BENCHMARKS]
+    unknown = [n for n in (only or []) if n not in names]
+    if unknown:
+        fail(f"unknown benchmark {unknown[0]!r}; choose from {', '.join(names)}")
+    chosen = [b for b in BENCHMARKS if not only or b.name in only]
+    typer.echo(f"{'benchmark':<20} {'median':>11} {'p10':>11} {'p90':>11} {'target':>11}  n")
+    rows = []
+    for t in run_benchmarks(chosen, scale=scale):
+        mark = "ok" if t.within_target else "OVER"
+        typer.echo(f"{t.name:<20} {_fmt(t.median_us)} {_fmt(t.p10_us)} {_fmt(t.p90_us)} {_fmt(t.target_us)}  "
+                   f"{t.repeats:<5} {mark}  {t.description}")
+        rows.append({"benchmark": t.name, "description": t.description, "median_us": round(t.median_us, 2),
+                     "p10_us": round(t.p10_us, 2), "p90_us": round(t.p90_us, 2), "repeats": t.repeats,
+                     "target_us": t.target_us, "within_target": t.within_target})
+    write_csv(pd.DataFrame(rows), out)
+    typer.echo(f"wrote {out}")
+
+
+def _fmt(us: float) -> str:
+    if us >= 1e6:
+        return f"{us / 1e6:9.2f} s"
+    if us >= 1e3:
+        return f"{us / 1e3:8.2f} ms"
+    return f"{us:8.1f} us"
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except KeyboardInterrupt:
+        typer.echo("interrupted", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""Hydra configuration: dataclass schemas for ``conf/`` and a loader with one-line errors.
+
+The schemas are the simulation core's own parameter dataclasses, so a key that
+the core does not know cannot be set, and each dataclass checks its values.
+Only this module and the CLI know about Hydra.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra import compose, initialize_config_module
+from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig, OmegaConf
+
+from wfmon.aircraft import AircraftParams
+from wfmon.camera import CameraParams
+from wfmon.fire import FireParams
+
+CONFIG_MODULE = "wfmon.conf"
+
+
+class ConfigError(ValueError):
+    """A bad config: the message is one line that names the key."""
+
+
+@dataclass
+class RenderParams:
+    """What ``wfmon simulate`` draws."""
+
+    gif: bool = True
+    frame_every_s: float = field(default=2.5, metadata={"gt": 0})
+    fps: int = field(default=8, metadata={"min": 1})
+    dpi: int = field(default=80, metadata={"min": 10})
+
+
+@dataclass
+class Config:
+    """The primary config (``conf/config.yaml``)."""
+
+    fire: FireParams = field(default_factory=FireParams)
+    aircraft: AircraftParams = field(default_factory=AircraftParams)
+    camera: CameraParams = field(default_factory=CameraParams)
+    render: RenderParams = field(default_factory=RenderParams)
+    profile_name: str = "default"
+    seed: int = 0
+    time_limit_s: float = 300.0
+    out_dir: str = "outputs/simulate"
+
+
+def register_schemas() -> None:
+    """Make ``base_config`` available to the defaults list of ``conf/config.yaml``."""
+    ConfigStore.instance().store(name="base_config", node=Config)
+
+
+def _one_line(exc: BaseException | None) -> str:
+    """The first line of each distinct message in an exception chain, joined."""
+    parts: list[str] = []
+    while exc is not None:
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+        if lines and "$VALUE" not in lines[0]:
+            head = lines[0].rstrip(".")
+            if "Available options" in str(exc):  # a wrong group option: list the right ones
+                options = lines[1 : next((i for i, ln in enumerate(lines) if ln.startswith("Config search")), None)]
+                head += " (" + " ".join(options) + ")"
+            if head not in parts:
+                parts.append(head)
+        exc = exc.__cause__ or exc.__context__
+    return ": ".join(parts)
+
+
+def compose_config(overrides: list[str] | None = None, config_name: str = "config") -> DictConfig:
+    """Compose ``conf/<config_name>.yaml`` with command-line style overrides.
+
+    Raises:
+        ConfigError: an unknown key or group option, or a value of the wrong type.
+    """
+    register_schemas()
+    try:
+        with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
+            return compose(config_name, overrides=list(overrides or []))
+    except Exception as exc:  # Hydra raises several types; all are config errors here.
+        raise ConfigError(_one_line(exc)) from exc
+
+
+def to_params(cfg: DictConfig) -> Config:
+    """Build the typed config, checking every value's bounds.
+
+    Raises:
+        ConfigError: naming the first bad key, as ``camera.error_rate=1.5 must be <= 1``.
+    """
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(Config):
+        node = cfg[f.name]
+        try:
+            values[f.name] = OmegaConf.to_object(node) if isinstance(node, DictConfig) else node
+        except ValueError as exc:
+            raise ConfigError(f"{f.name}.{exc}") from exc
+        except Exception as exc:
+            raise ConfigError(_one_line(exc)) from exc
+    try:
+        return Config(**values)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from exc
+
+
+def load_config(overrides: list[str] | None = None, config_name: str = "config") -> tuple[DictConfig, Config]:
+    """Compose and validate: the raw config (to save beside results) and the typed one."""
+    cfg = compose_config(overrides, config_name)
+    return cfg, to_params(cfg)

@@ -1,0 +1,81 @@
+"""Commands that turn a config into files: ``wfmon simulate`` (and, later, the harness).
+
+Only this module and :mod:`wfmon.cli` know about configs and disks.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from wfmon.config import Config
+from wfmon.environment import WildfireEnv
+from wfmon.episode import Trace, policy_rng, random_policy, run_episode
+from wfmon.files import atomic_write, write_csv
+from wfmon.render import Frame, write_gif
+
+
+def make_env(cfg: Config) -> WildfireEnv:
+    """The world a config describes."""
+    return WildfireEnv(cfg.fire, cfg.aircraft, cfg.camera, time_limit_s=cfg.time_limit_s)
+
+
+@dataclass(frozen=True)
+class SimulateResult:
+    out_dir: Path
+    trace_csv: Path
+    gif: Path | None
+    decisions: int
+    time_s: float
+    fire_steps: int
+    burning_cells: int
+
+
+def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> SimulateResult:
+    """One episode with random actions; writes ``trace.csv``, ``episode.gif`` and ``config.yaml``."""
+    out_dir = Path(cfg.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out_dir / "config.yaml") as handle:
+        handle.write(OmegaConf.to_yaml(raw, resolve=True))
+    env = make_env(cfg)
+    policy = random_policy(policy_rng(cfg.seed))
+    trace = Trace()
+    frames: list[Frame] = []
+    frame_every = max(1, round(cfg.render.frame_every_s / cfg.aircraft.decision_dt_s))
+    total = math.ceil(cfg.time_limit_s / cfg.aircraft.decision_dt_s)
+    bar = tqdm(total=total, desc="simulate", unit="decision", disable=not show_progress, leave=False)
+
+    def record_actions(env: WildfireEnv, obs) -> np.ndarray:
+        actions = policy(env, obs)
+        trace.actions.append(actions.copy())
+        return actions
+
+    def on_decision(env: WildfireEnv, obs) -> None:
+        trace.record(env, obs)
+        if cfg.render.gif and (env.decisions % frame_every == 0 or env.done):
+            frames.append(Frame(
+                time_s=env.time_s,
+                burning=env.burning.copy(),
+                fuel=env.fire.fuel[0].copy(),
+                pos_m=env.aircraft.pos_m.copy(),
+                heading_rad=env.aircraft.heading_rad.copy(),
+                seen=[obs.of(i)[0].copy() for i in range(env.n_aircraft)],
+                trail_m=np.array(trace.pos_m).transpose(1, 0, 2),
+            ))
+        bar.update(1)
+
+    decisions = run_episode(env, record_actions, cfg.seed, on_decision)
+    bar.close()
+    trace_csv = write_csv(trace.to_frame(), out_dir / "trace.csv")
+    gif = None
+    if cfg.render.gif:
+        with tqdm(total=len(frames), desc="render", unit="frame", disable=not show_progress, leave=False) as rbar:
+            gif = write_gif(frames, out_dir / "episode.gif", extent_m=cfg.fire.size * cfg.fire.cell_m,
+                            fuel_max=cfg.fire.fuel_max, fps=cfg.render.fps, dpi=cfg.render.dpi,
+                            progress=lambda: rbar.update(1))
+    return SimulateResult(out_dir, trace_csv, gif, decisions, env.time_s, env.fire.steps, int(env.burning.sum()))

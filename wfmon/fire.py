@@ -1,0 +1,305 @@
+"""Stochastic wildfire on a grid of cells (paper Sec. II-A, Eqs. 1-2).
+
+Every array is batched, ``(B, H, W)``, so that one code path runs one fire, a
+batch of environments and the particle filter's 40 fire models. Index
+``[b, row, col]`` is ``[b, y, x]``: cell ``(r, c)`` covers
+``[c * cell_m, (c + 1) * cell_m) x [r * cell_m, (r + 1) * cell_m)`` metres.
+
+The work is proportional to the number of burning cells, not to the grid: the
+ignition kernel scatters from burning cells only, and the random draws are made
+for the cells that can ignite.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from wfmon.params import check_bounds
+
+RADIUS = 2
+"""The neighbourhood is the 5 x 5 box around a cell: |dx|, |dy| <= 2."""
+
+
+class Ignition(str, enum.Enum):
+    """How the spread probabilities of burning neighbours combine (Eq. 2)."""
+
+    product = "product"  # paper: p = 1 - prod(1 - P B)
+    additive = "additive"  # reference: p = min(1, sum P B)
+
+
+@dataclass
+class FireParams:
+    """Constants of the fire model (SPEC "Wildfire")."""
+
+    size: int = field(default=100, metadata={"min": 2 * RADIUS + 1})
+    cell_m: float = field(default=10.0, metadata={"gt": 0})
+    fuel_min: int = field(default=15, metadata={"min": 1, "max": 127})
+    fuel_max: int = field(default=20, metadata={"min": 1, "max": 127})
+    burn_rate: int = field(default=1, metadata={"min": 1})
+    ignition: Ignition = Ignition.product
+    kernel_norm: float = field(default=22.0, metadata={"gt": 0})
+    wind_max: float = field(default=0.8, metadata={"min": 0})
+    start_block: int = field(default=5, metadata={"min": 1})
+    pre_steps: int = field(default=30, metadata={"min": 0})
+    step_s: float = field(default=2.5, metadata={"gt": 0})
+    edge_margin: int = field(default=6, metadata={"min": 0})
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+        if self.fuel_min > self.fuel_max:
+            raise ValueError(f"fuel_min={self.fuel_min} is above fuel_max={self.fuel_max}")
+        if self.start_block > self.size:
+            raise ValueError(f"start_block={self.start_block} is larger than size={self.size}")
+
+    @property
+    def centre_m(self) -> np.ndarray:
+        """The centre of the start block, in metres: the middle of cell (size/2, size/2)."""
+        return np.full(2, (self.size // 2 + 0.5) * self.cell_m)
+
+
+def spread_kernel(wind: np.ndarray, norm: float = 22.0) -> np.ndarray:
+    """P(s, s') of every offset d = s - s' in the 5 x 5 box, for each wind.
+
+    ``P = max(0, 1 + sgn(d_x) w_x + sgn(d_y) w_y) / (|d|^2 norm)``, zero at d = 0.
+
+    Args:
+        wind: ``(B, 2)`` non-dimensional wind (w_x east, w_y north).
+        norm: the constant 22 of the paper (25 in the reference's particle filter).
+
+    Returns:
+        ``(B, 5, 5)`` float64, indexed ``[b, d_y + 2, d_x + 2]``.
+    """
+    d = np.arange(-RADIUS, RADIUS + 1)
+    dy, dx = np.meshgrid(d, d, indexing="ij")
+    dist2 = (dx**2 + dy**2).astype(float)
+    dist2[RADIUS, RADIUS] = np.inf
+    wind = np.asarray(wind, dtype=float).reshape(-1, 2)
+    bias = 1.0 + np.sign(dx) * wind[:, 0, None, None] + np.sign(dy) * wind[:, 1, None, None]
+    return np.maximum(bias, 0.0) / (dist2 * norm)
+
+
+@numba.njit(cache=True)
+def _scatter_keep(source, kernel, additive, out):  # pragma: no cover - compiled
+    """out[b, s] = prod over s' of (1 - P(s, s') source(s')), or sum P source."""
+    n_batch, n_rows, n_cols = source.shape
+    for b in range(n_batch):
+        for r in range(n_rows):
+            for c in range(n_cols):
+                value = source[b, r, c]
+                if value == 0:
+                    continue
+                for i in range(2 * RADIUS + 1):
+                    rr = r + i - RADIUS
+                    if rr < 0 or rr >= n_rows:
+                        continue
+                    for j in range(2 * RADIUS + 1):
+                        cc = c + j - RADIUS
+                        if cc < 0 or cc >= n_cols:
+                            continue
+                        if additive:
+                            out[b, rr, cc] += kernel[b, i, j] * value
+                        else:
+                            out[b, rr, cc] *= 1.0 - kernel[b, i, j] * value
+
+
+def ignition_probability(source: np.ndarray, kernel: np.ndarray, additive: bool = False) -> np.ndarray:
+    """Probability that each cell is ignited by its neighbours (Eq. 2, without the fuel condition).
+
+    The one ignition-kernel code path for the true fire (``source`` = B, 0 or 1)
+    and the particle filter (``source`` = burn probability b). Cells whose source
+    is zero cost nothing.
+
+    Args:
+        source: ``(B, H, W)`` burning indicator or burn probability.
+        kernel: ``(B, 5, 5)`` spread probabilities from :func:`spread_kernel`.
+        additive: the reference's ``min(1, sum P B)`` instead of ``1 - prod(1 - P B)``.
+
+    Returns:
+        ``(B, H, W)`` float64 in [0, 1].
+    """
+    out = np.full(source.shape, 0.0 if additive else 1.0)
+    _scatter_keep(source, kernel, additive, out)
+    if additive:
+        return np.minimum(out, 1.0, out=out)
+    return np.subtract(1.0, out, out=out)
+
+
+@numba.njit(cache=True)
+def _bounding_boxes(burning, box):  # pragma: no cover - compiled
+    """``box[b] = (r0, r1, c0, c1)`` of the burning cells of fire b; r1 = -1 if none."""
+    n_batch, n_rows, n_cols = burning.shape
+    for b in range(n_batch):
+        r0, r1, c0, c1 = n_rows, -1, n_cols, -1
+        for r in range(n_rows):
+            for c in range(n_cols):
+                if burning[b, r, c]:
+                    r0, r1 = min(r0, r), max(r1, r)
+                    c0, c1 = min(c0, c), max(c1, c)
+        box[b, 0], box[b, 1], box[b, 2], box[b, 3] = r0, r1, c0, c1
+
+
+@numba.njit(cache=True)
+def _burn_and_spread(burning, fuel, keep, additive, burn_rate, box, scratch, cand, prob, counts):  # pragma: no cover
+    """Eq. 1 in place, and the cells that may ignite with their Eq. 2 probabilities.
+
+    Only the bounding box ``box`` of the burning cells (grown by the kernel
+    radius) is visited; ``box`` is updated to the cells still burning. Writes
+    the flat indices of the candidate cells into ``cand``, their ignition
+    probabilities into ``prob`` and the number per fire into ``counts``;
+    returns the total. ``keep`` is ``1 - P`` (product form) or ``P`` (additive).
+    """
+    n_batch, n_rows, n_cols = burning.shape
+    n = 0
+    for b in range(n_batch):
+        start = n
+        r0, r1, c0, c1 = box[b, 0], box[b, 1], box[b, 2], box[b, 3]
+        counts[b] = 0
+        if r1 < 0:
+            continue
+        # scratch is padded by RADIUS on every side: no bounds checks below.
+        for r in range(r0, r1 + 2 * RADIUS + 1):
+            for c in range(c0, c1 + 2 * RADIUS + 1):
+                scratch[r, c] = 0.0 if additive else 1.0
+        # Ignition from the old burning map (Eq. 2), scattered from the burning cells.
+        for r in range(r0, r1 + 1):
+            for c in range(c0, c1 + 1):
+                if not burning[b, r, c]:
+                    continue
+                if additive:
+                    for i in range(2 * RADIUS + 1):
+                        for j in range(2 * RADIUS + 1):
+                            scratch[r + i, c + j] += keep[b, i, j]
+                else:
+                    for i in range(2 * RADIUS + 1):
+                        for j in range(2 * RADIUS + 1):
+                            scratch[r + i, c + j] *= keep[b, i, j]
+        # Burning cells lose fuel and go out at zero (Eq. 1); others may ignite.
+        r0, r1 = max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1)
+        c0, c1 = max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1)
+        nr0, nr1, nc0, nc1 = n_rows, -1, n_cols, -1
+        for r in range(r0, r1 + 1):
+            for c in range(c0, c1 + 1):
+                if burning[b, r, c]:
+                    left = max(fuel[b, r, c] - burn_rate, 0)
+                    fuel[b, r, c] = left
+                    if left > 0:
+                        nr0, nr1 = min(nr0, r), max(nr1, r)
+                        nc0, nc1 = min(nc0, c), max(nc1, c)
+                    else:
+                        burning[b, r, c] = False
+                elif fuel[b, r, c] > 0:
+                    acc = scratch[r + RADIUS, c + RADIUS]
+                    p = min(acc, 1.0) if additive else 1.0 - acc
+                    if p > 0.0:
+                        cand[n] = (b * n_rows + r) * n_cols + c
+                        prob[n] = p
+                        n += 1
+        box[b, 0], box[b, 1], box[b, 2], box[b, 3] = nr0, nr1, nc0, nc1
+        counts[b] = n - start
+    return n
+
+
+@numba.njit(cache=True)
+def _ignite(burning, box, cand, prob, uniform):  # pragma: no cover - compiled
+    """Light the candidates whose uniform draw falls below their probability; grow ``box``."""
+    _, n_rows, n_cols = burning.shape
+    flat = burning.reshape(-1)
+    ignited = 0
+    for k in range(uniform.shape[0]):
+        if uniform[k] < prob[k]:
+            flat[cand[k]] = True
+            ignited += 1
+            b, rc = divmod(cand[k], n_rows * n_cols)
+            r, c = divmod(rc, n_cols)
+            box[b, 0], box[b, 1] = min(box[b, 0], r), max(box[b, 1], r)
+            box[b, 2], box[b, 3] = min(box[b, 2], c), max(box[b, 3], c)
+    return ignited
+
+
+class Fire:
+    """A batch of stochastic wildfires (paper Sec. II-A).
+
+    Attributes:
+        params: the model constants.
+        wind: ``(B, 2)`` wind of each fire.
+        fuel: ``(B, H, W)`` int8 fuel left.
+        burning: ``(B, H, W)`` bool burning map.
+        steps: fire steps taken since the start block was lit.
+    """
+
+    def __init__(self, params: FireParams, wind: np.ndarray, fuel: np.ndarray, burning: np.ndarray):
+        self.params = params
+        self.wind = np.asarray(wind, dtype=float).reshape(-1, 2)
+        self.fuel = np.ascontiguousarray(fuel, dtype=np.int8)
+        self.burning = np.ascontiguousarray(burning, dtype=bool)
+        if self.fuel.ndim != 3 or self.fuel.shape != self.burning.shape or len(self.wind) != len(self.fuel):
+            raise ValueError("fuel and burning must be (B, H, W) and wind (B, 2)")
+        self.kernel = spread_kernel(self.wind, params.kernel_norm)
+        self._keep = self.kernel if params.ignition == Ignition.additive else 1.0 - self.kernel
+        self.steps = 0
+        n_batch, n_rows, n_cols = self.fuel.shape
+        self._scratch = np.empty((n_rows + 2 * RADIUS, n_cols + 2 * RADIUS))
+        self._cand = np.empty(self.fuel.size, dtype=np.int64)
+        self._prob = np.empty(self.fuel.size)
+        self._counts = np.zeros(n_batch, dtype=np.int64)
+        self._box = np.empty((n_batch, 4), dtype=np.int64)
+        _bounding_boxes(self.burning, self._box)
+
+    @classmethod
+    def sample(cls, params: FireParams, rng: np.random.Generator, batch: int = 1, wind: np.ndarray | None = None) -> Fire:
+        """Draw wind and fuel, light the start block and run the pre-steps (SPEC "Start").
+
+        Args:
+            params: the model constants.
+            rng: the only source of randomness.
+            batch: number of fires B.
+            wind: ``(B, 2)`` or ``(2,)`` to fix the wind instead of drawing it.
+        """
+        drawn = rng.uniform(-params.wind_max, params.wind_max, size=(batch, 2))
+        wind = drawn if wind is None else np.broadcast_to(np.asarray(wind, dtype=float), (batch, 2))
+        shape = (batch, params.size, params.size)
+        fuel = rng.integers(params.fuel_min, params.fuel_max + 1, size=shape, dtype=np.int8)
+        burning = np.zeros(shape, dtype=bool)
+        lo = params.size // 2 - params.start_block // 2
+        burning[:, lo : lo + params.start_block, lo : lo + params.start_block] = True
+        fire = cls(params, wind, fuel, burning)
+        for _ in range(params.pre_steps):
+            fire.step(rng)
+        fire.steps = 0
+        return fire
+
+    def step(self, rng: np.random.Generator | Sequence[np.random.Generator]) -> int:
+        """Advance every fire by one step (2.5 s); returns the number of new ignitions.
+
+        Args:
+            rng: one generator for the whole batch, or one per fire, so that a
+                fire's course does not depend on the others in its batch.
+        """
+        self.steps += 1
+        n = _burn_and_spread(
+            self.burning, self.fuel, self._keep, self.params.ignition == Ignition.additive,
+            self.params.burn_rate, self._box, self._scratch, self._cand, self._prob, self._counts,
+        )
+        if isinstance(rng, np.random.Generator):
+            uniform = rng.random(n)
+        else:
+            uniform = np.concatenate([g.random(k) for g, k in zip(rng, self._counts, strict=True)])
+        return _ignite(self.burning, self._box, self._cand, self._prob, uniform)
+
+    def near_edge(self) -> np.ndarray:
+        """``(B,)`` whether any cell within ``edge_margin`` cells of the grid edge burns."""
+        m = self.params.edge_margin
+        if m == 0:
+            return np.zeros(len(self.burning), dtype=bool)
+        b = self.burning
+        return (
+            b[:, :m].any(axis=(1, 2))
+            | b[:, -m:].any(axis=(1, 2))
+            | b[:, :, :m].any(axis=(1, 2))
+            | b[:, :, -m:].any(axis=(1, 2))
+        )
