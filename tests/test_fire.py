@@ -143,7 +143,8 @@ def test_zero_wind_spreads_symmetrically_in_expectation():
     per_fire = np.array([[cols[b == i].mean() - 50, rows[b == i].mean() - 50] for i in range(64)])
     mean, se = per_fire.mean(0), per_fire.std(0) / np.sqrt(64)
     assert np.all(np.abs(mean) < 4 * se + 0.05)
-    halves = burnt[:, :, 50:].sum() / burnt[:, :, :50].sum(), burnt[:, 50:].sum() / burnt[:, :50].sum()
+    # East of the centre column against west of it; north against south.
+    halves = burnt[:, :, 51:].sum() / burnt[:, :, :50].sum(), burnt[:, 51:].sum() / burnt[:, :50].sum()
     assert all(0.95 < h < 1.05 for h in halves)
 
 
@@ -183,3 +184,17 @@ def test_additive_form_caps_at_one():
     kernel = spread_kernel(np.array([[0.8, 0.8]]))
     p = ignition_probability(np.ones((1, 7, 7)), kernel * 10, additive=True)
     assert p.max() == 1.0
+
+
+@pytest.mark.parametrize("ignition", list(Ignition))
+def test_incremental_accumulators_match_a_fresh_computation(ignition):
+    """After many steps, each cell's running Eq. 2 product equals one recomputed from scratch."""
+    params = FireParams(ignition=ignition)
+    fire, _ = run_fire(params, seed=8, steps=60, batch=3)
+    fresh = ignition_probability(fire.burning.astype(float), fire.kernel, additive=ignition == Ignition.additive)
+    inner = fire._acc[:, 2:-2, 2:-2]
+    running = np.minimum(inner, 1.0) if ignition == Ignition.additive else 1.0 - inner
+    np.testing.assert_allclose(running, fresh, atol=1e-12)
+    padded = np.pad(fire.burning, ((0, 0), (2, 2), (2, 2))).astype(int)
+    in_reach = sum(padded[:, i : i + 100, j : j + 100] for i in range(5) for j in range(5))
+    assert np.array_equal(fire._count[:, 2:-2, 2:-2], in_reach)

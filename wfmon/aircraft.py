@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from wfmon.params import check_bounds
@@ -83,25 +84,34 @@ def apply_actions(bank_rad: np.ndarray, actions: np.ndarray, params: AircraftPar
     return np.where(np.abs(new) <= limit, new, bank_rad)
 
 
+@numba.njit(cache=True)
+def _euler(pos_m, heading_rad, bank_rad, steps, dt_s, speed_m_s, gravity_m_s2):  # pragma: no cover - compiled
+    pos, heading = pos_m.copy(), heading_rad.copy()
+    for a in range(heading.shape[0]):
+        omega = gravity_m_s2 * np.tan(bank_rad[a]) / speed_m_s
+        x, y, psi = pos[a, 0], pos[a, 1], heading[a]
+        for _ in range(steps):
+            x += speed_m_s * dt_s * np.cos(psi)
+            y += speed_m_s * dt_s * np.sin(psi)
+            psi += omega * dt_s
+        pos[a, 0], pos[a, 1] = x, y
+        heading[a] = (psi + np.pi) % (2 * np.pi) - np.pi
+    return pos, heading
+
+
 def fly(state: AircraftState, params: AircraftParams, substeps: int | None = None) -> AircraftState:
     """Integrate the kinematics over one decision period at constant bank (explicit Euler).
-
-    With the bank fixed, Euler step k uses heading ``psi_0 + k omega dt``, so the
-    ``substeps`` steps are summed in one vectorised expression.
 
     Args:
         state: poses at the start of the period.
         params: aircraft constants.
-        substeps: Euler steps to take (default: one decision period).
+        substeps: Euler steps of ``integration_dt_s`` to take (default: one decision period).
 
     Returns:
-        The poses at the end of the period; ``state`` is not modified.
+        The poses at the end of the period (heading wrapped to [-pi, pi)); ``state`` is not modified.
     """
     n = params.substeps if substeps is None else substeps
-    dt = params.integration_dt_s
-    omega = params.turn_rate_rad_s(state.bank_rad)
-    headings = state.heading_rad[:, None] + omega[:, None] * dt * np.arange(n)
-    step = params.speed_m_s * dt
-    pos = state.pos_m + step * np.stack([np.cos(headings).sum(1), np.sin(headings).sum(1)], 1)
-    heading = np.mod(state.heading_rad + n * omega * dt + np.pi, 2 * np.pi) - np.pi
+    pos, heading = _euler(np.asarray(state.pos_m, dtype=float), np.asarray(state.heading_rad, dtype=float),
+                          np.asarray(state.bank_rad, dtype=float), n, params.integration_dt_s,
+                          params.speed_m_s, params.gravity_m_s2)
     return AircraftState(pos, heading, state.bank_rad.copy())

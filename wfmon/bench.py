@@ -54,13 +54,9 @@ def _grown_fire(batch: int, seed: int = 0) -> Fire:
 
 def _fire_step(batch: int) -> tuple[Callable[[], None], Callable[[], None]]:
     fire = _grown_fire(batch)
-    saved = fire.burning.copy(), fire.fuel.copy(), fire._box.copy()
+    snapshot = fire.copy()
     rng = np.random.default_rng(1)
-
-    def setup() -> None:
-        fire.burning[:], fire.fuel[:], fire._box[:] = saved
-
-    return setup, lambda: fire.step(rng)
+    return (lambda: fire.restore(snapshot)), (lambda: fire.step(rng))
 
 
 def _camera() -> tuple[Callable[[], None], Callable[[], None]]:

@@ -12,6 +12,7 @@ for the cells that can ignite.
 
 from __future__ import annotations
 
+import copy
 import enum
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -53,6 +54,8 @@ class FireParams:
         check_bounds(self)
         if self.fuel_min > self.fuel_max:
             raise ValueError(f"fuel_min={self.fuel_min} is above fuel_max={self.fuel_max}")
+        if 1.0 + 2.0 * self.wind_max >= self.kernel_norm:
+            raise ValueError(f"kernel_norm={self.kernel_norm} must exceed 1 + 2 wind_max so that P(s, s') < 1")
         if self.start_block > self.size:
             raise ValueError(f"start_block={self.start_block} is larger than size={self.size}")
 
@@ -83,36 +86,45 @@ def spread_kernel(wind: np.ndarray, norm: float = 22.0) -> np.ndarray:
     return np.maximum(bias, 0.0) / (dist2 * norm)
 
 
+@numba.njit(inline="always")
+def _scatter_cell(acc, factor, r, c, additive):  # pragma: no cover - compiled
+    """Combine source cell (r, c)'s 5 x 5 Eq. 2 factors into its targets.
+
+    ``factor[i, j]`` is ``1 - P(s, s') b(s')`` (product form) or ``P(s, s') b(s')``
+    (additive form) for the target ``s = s' + (i - 2, j - 2)``. ``acc`` is padded
+    by RADIUS on every side, so that target is ``acc[r + i, c + j]``, with no
+    bounds checks.
+    """
+    for i in range(2 * RADIUS + 1):
+        for j in range(2 * RADIUS + 1):
+            if additive:
+                acc[r + i, c + j] += factor[i, j]
+            else:
+                acc[r + i, c + j] *= factor[i, j]
+
+
 @numba.njit(cache=True)
-def _scatter_keep(source, kernel, additive, out):  # pragma: no cover - compiled
-    """out[b, s] = prod over s' of (1 - P(s, s') source(s')), or sum P source."""
-    n_batch, n_rows, n_cols = source.shape
-    for b in range(n_batch):
-        for r in range(n_rows):
-            for c in range(n_cols):
+def _scatter_all(source, kernel, additive, acc):  # pragma: no cover - compiled
+    factor = np.empty((2 * RADIUS + 1, 2 * RADIUS + 1))
+    for b in range(source.shape[0]):
+        acc_b, kernel_b = acc[b], kernel[b]
+        for r in range(source.shape[1]):
+            for c in range(source.shape[2]):
                 value = source[b, r, c]
                 if value == 0:
                     continue
                 for i in range(2 * RADIUS + 1):
-                    rr = r + i - RADIUS
-                    if rr < 0 or rr >= n_rows:
-                        continue
                     for j in range(2 * RADIUS + 1):
-                        cc = c + j - RADIUS
-                        if cc < 0 or cc >= n_cols:
-                            continue
-                        if additive:
-                            out[b, rr, cc] += kernel[b, i, j] * value
-                        else:
-                            out[b, rr, cc] *= 1.0 - kernel[b, i, j] * value
+                        factor[i, j] = kernel_b[i, j] * value if additive else 1.0 - kernel_b[i, j] * value
+                _scatter_cell(acc_b, factor, r, c, additive)
 
 
 def ignition_probability(source: np.ndarray, kernel: np.ndarray, additive: bool = False) -> np.ndarray:
     """Probability that each cell is ignited by its neighbours (Eq. 2, without the fuel condition).
 
-    The one ignition-kernel code path for the true fire (``source`` = B, 0 or 1)
-    and the particle filter (``source`` = burn probability b). Cells whose source
-    is zero cost nothing.
+    The ignition kernel of the true fire (``source`` = B, 0 or 1) and the
+    particle filter (``source`` = burn probability b): both go through
+    ``_scatter_cell``. Cells whose source is zero cost nothing.
 
     Args:
         source: ``(B, H, W)`` burning indicator or burn probability.
@@ -122,38 +134,69 @@ def ignition_probability(source: np.ndarray, kernel: np.ndarray, additive: bool 
     Returns:
         ``(B, H, W)`` float64 in [0, 1].
     """
-    out = np.full(source.shape, 0.0 if additive else 1.0)
-    _scatter_keep(source, kernel, additive, out)
-    if additive:
-        return np.minimum(out, 1.0, out=out)
-    return np.subtract(1.0, out, out=out)
+    n_batch, n_rows, n_cols = source.shape
+    acc = np.full((n_batch, n_rows + 2 * RADIUS, n_cols + 2 * RADIUS), 0.0 if additive else 1.0)
+    _scatter_all(source, kernel, additive, acc)
+    inner = acc[:, RADIUS:-RADIUS, RADIUS:-RADIUS]
+    return np.minimum(inner, 1.0) if additive else 1.0 - inner
+
+
+@numba.njit(inline="always")
+def _enter(acc, count, factor, r, c, additive):  # pragma: no cover - compiled
+    """A cell starts burning: its Eq. 2 factors join its targets' accumulators."""
+    _scatter_cell(acc, factor, r, c, additive)
+    for i in range(2 * RADIUS + 1):
+        for j in range(2 * RADIUS + 1):
+            count[r + i, c + j] += 1
+
+
+@numba.njit(inline="always")
+def _leave(acc, count, inverse, r, c, additive):  # pragma: no cover - compiled
+    """A cell goes out: its factors leave; a target left with no burning cell in reach is reset exactly."""
+    for i in range(2 * RADIUS + 1):
+        for j in range(2 * RADIUS + 1):
+            count[r + i, c + j] -= 1
+            if count[r + i, c + j] == 0:
+                acc[r + i, c + j] = 0.0 if additive else 1.0
+            elif additive:
+                acc[r + i, c + j] += inverse[i, j]
+            else:
+                acc[r + i, c + j] *= inverse[i, j]
 
 
 @numba.njit(cache=True)
-def _bounding_boxes(burning, box):  # pragma: no cover - compiled
-    """``box[b] = (r0, r1, c0, c1)`` of the burning cells of fire b; r1 = -1 if none."""
+def _light(burning, factors, additive, acc, count, box):  # pragma: no cover - compiled
+    """Fill the accumulators and bounding boxes from a burning map."""
     n_batch, n_rows, n_cols = burning.shape
     for b in range(n_batch):
+        acc[b] = 0.0 if additive else 1.0
+        count[b] = 0
         r0, r1, c0, c1 = n_rows, -1, n_cols, -1
         for r in range(n_rows):
             for c in range(n_cols):
                 if burning[b, r, c]:
+                    _enter(acc[b], count[b], factors[b], r, c, additive)
                     r0, r1 = min(r0, r), max(r1, r)
                     c0, c1 = min(c0, c), max(c1, c)
         box[b, 0], box[b, 1], box[b, 2], box[b, 3] = r0, r1, c0, c1
 
 
 @numba.njit(cache=True)
-def _burn_and_spread(burning, fuel, keep, additive, burn_rate, box, scratch, cand, prob, counts):  # pragma: no cover
-    """Eq. 1 in place, and the cells that may ignite with their Eq. 2 probabilities.
+def _spread_and_burn(burning, fuel, inverse, additive, burn_rate, acc, count, box, cand, prob, counts):  # pragma: no cover
+    """The cells that may ignite with their Eq. 2 probabilities; then Eq. 1 in place.
 
-    Only the bounding box ``box`` of the burning cells (grown by the kernel
-    radius) is visited; ``box`` is updated to the cells still burning. Writes
-    the flat indices of the candidate cells into ``cand``, their ignition
-    probabilities into ``prob`` and the number per fire into ``counts``;
-    returns the total. ``keep`` is ``1 - P`` (product form) or ``P`` (additive).
+    ``acc[b]`` holds, for every cell (padded by RADIUS), the product of
+    ``1 - P(s, s')`` over the burning cells s' in reach (the sum of P in the
+    additive form), and ``count[b]`` how many there are: both are kept up to
+    date as cells light and go out, so a step costs work in proportion to the
+    changes, not to the fire. Only the bounding box ``box[b]`` of the burning
+    cells, grown by the kernel radius, is visited. Writes the flat indices of
+    the candidates into ``cand``, their probabilities into ``prob`` and the
+    number per fire into ``counts``; returns the total.
     """
     n_batch, n_rows, n_cols = burning.shape
+    out_r = np.empty(n_rows * n_cols, dtype=np.int64)
+    out_c = np.empty(n_rows * n_cols, dtype=np.int64)
     n = 0
     for b in range(n_batch):
         start = n
@@ -161,63 +204,51 @@ def _burn_and_spread(burning, fuel, keep, additive, burn_rate, box, scratch, can
         counts[b] = 0
         if r1 < 0:
             continue
-        # scratch is padded by RADIUS on every side: no bounds checks below.
-        for r in range(r0, r1 + 2 * RADIUS + 1):
-            for c in range(c0, c1 + 2 * RADIUS + 1):
-                scratch[r, c] = 0.0 if additive else 1.0
-        # Ignition from the old burning map (Eq. 2), scattered from the burning cells.
-        for r in range(r0, r1 + 1):
-            for c in range(c0, c1 + 1):
-                if not burning[b, r, c]:
-                    continue
-                if additive:
-                    for i in range(2 * RADIUS + 1):
-                        for j in range(2 * RADIUS + 1):
-                            scratch[r + i, c + j] += keep[b, i, j]
-                else:
-                    for i in range(2 * RADIUS + 1):
-                        for j in range(2 * RADIUS + 1):
-                            scratch[r + i, c + j] *= keep[b, i, j]
-        # Burning cells lose fuel and go out at zero (Eq. 1); others may ignite.
-        r0, r1 = max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1)
-        c0, c1 = max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1)
+        fire, left, near, reach = burning[b], fuel[b], acc[b], count[b]
         nr0, nr1, nc0, nc1 = n_rows, -1, n_cols, -1
-        for r in range(r0, r1 + 1):
-            for c in range(c0, c1 + 1):
-                if burning[b, r, c]:
-                    left = max(fuel[b, r, c] - burn_rate, 0)
-                    fuel[b, r, c] = left
-                    if left > 0:
+        n_out = 0
+        for r in range(max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1) + 1):
+            for c in range(max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1) + 1):
+                if fire[r, c]:
+                    # Eq. 1: a burning cell loses fuel and goes out at zero.
+                    f = max(left[r, c] - burn_rate, 0)
+                    left[r, c] = f
+                    if f > 0:
                         nr0, nr1 = min(nr0, r), max(nr1, r)
                         nc0, nc1 = min(nc0, c), max(nc1, c)
                     else:
-                        burning[b, r, c] = False
-                elif fuel[b, r, c] > 0:
-                    acc = scratch[r + RADIUS, c + RADIUS]
-                    p = min(acc, 1.0) if additive else 1.0 - acc
+                        fire[r, c] = False
+                        out_r[n_out], out_c[n_out] = r, c
+                        n_out += 1
+                elif left[r, c] > 0 and reach[r + RADIUS, c + RADIUS] > 0:
+                    # Eq. 2 from the old burning map (the accumulators change only below).
+                    a = near[r + RADIUS, c + RADIUS]
+                    p = min(a, 1.0) if additive else 1.0 - a
                     if p > 0.0:
                         cand[n] = (b * n_rows + r) * n_cols + c
                         prob[n] = p
                         n += 1
+        for k in range(n_out):
+            _leave(near, reach, inverse[b], out_r[k], out_c[k], additive)
         box[b, 0], box[b, 1], box[b, 2], box[b, 3] = nr0, nr1, nc0, nc1
         counts[b] = n - start
     return n
 
 
 @numba.njit(cache=True)
-def _ignite(burning, box, cand, prob, uniform):  # pragma: no cover - compiled
-    """Light the candidates whose uniform draw falls below their probability; grow ``box``."""
+def _ignite(burning, factors, additive, acc, count, box, cand, prob, uniform):  # pragma: no cover - compiled
+    """Light the candidates whose uniform draw falls below their probability."""
     _, n_rows, n_cols = burning.shape
-    flat = burning.reshape(-1)
     ignited = 0
     for k in range(uniform.shape[0]):
         if uniform[k] < prob[k]:
-            flat[cand[k]] = True
-            ignited += 1
             b, rc = divmod(cand[k], n_rows * n_cols)
             r, c = divmod(rc, n_cols)
+            burning[b, r, c] = True
+            _enter(acc[b], count[b], factors[b], r, c, additive)
             box[b, 0], box[b, 1] = min(box[b, 0], r), max(box[b, 1], r)
             box[b, 2], box[b, 3] = min(box[b, 2], c), max(box[b, 3], c)
+            ignited += 1
     return ignited
 
 
@@ -230,6 +261,10 @@ class Fire:
         fuel: ``(B, H, W)`` int8 fuel left.
         burning: ``(B, H, W)`` bool burning map.
         steps: fire steps taken since the start block was lit.
+
+    ``burning`` and ``fuel`` are the state; change ``burning`` only through
+    :meth:`step` (or build a new ``Fire``), since the step keeps per-cell
+    accumulators of Eq. 2 in step with it. Lowering ``fuel`` is allowed.
     """
 
     def __init__(self, params: FireParams, wind: np.ndarray, fuel: np.ndarray, burning: np.ndarray):
@@ -240,15 +275,22 @@ class Fire:
         if self.fuel.ndim != 3 or self.fuel.shape != self.burning.shape or len(self.wind) != len(self.fuel):
             raise ValueError("fuel and burning must be (B, H, W) and wind (B, 2)")
         self.kernel = spread_kernel(self.wind, params.kernel_norm)
-        self._keep = self.kernel if params.ignition == Ignition.additive else 1.0 - self.kernel
+        self._additive = params.ignition == Ignition.additive
+        # Each burning cell's Eq. 2 factors, and what undoes them when it goes out.
+        self._factors = self.kernel if self._additive else 1.0 - self.kernel
+        if self.kernel.max() >= 1.0:
+            raise ValueError("the wind is too strong for the kernel: P(s, s') must stay below 1")
+        self._inverse = -self.kernel if self._additive else 1.0 / self._factors
         self.steps = 0
         n_batch, n_rows, n_cols = self.fuel.shape
-        self._scratch = np.empty((n_rows + 2 * RADIUS, n_cols + 2 * RADIUS))
+        padded = (n_batch, n_rows + 2 * RADIUS, n_cols + 2 * RADIUS)
+        self._acc = np.empty(padded)
+        self._count = np.empty(padded, dtype=np.int16)
+        self._box = np.empty((n_batch, 4), dtype=np.int64)
+        _light(self.burning, self._factors, self._additive, self._acc, self._count, self._box)
         self._cand = np.empty(self.fuel.size, dtype=np.int64)
         self._prob = np.empty(self.fuel.size)
         self._counts = np.zeros(n_batch, dtype=np.int64)
-        self._box = np.empty((n_batch, 4), dtype=np.int64)
-        _bounding_boxes(self.burning, self._box)
 
     @classmethod
     def sample(cls, params: FireParams, rng: np.random.Generator, batch: int = 1, wind: np.ndarray | None = None) -> Fire:
@@ -281,15 +323,33 @@ class Fire:
                 fire's course does not depend on the others in its batch.
         """
         self.steps += 1
-        n = _burn_and_spread(
-            self.burning, self.fuel, self._keep, self.params.ignition == Ignition.additive,
-            self.params.burn_rate, self._box, self._scratch, self._cand, self._prob, self._counts,
+        n = _spread_and_burn(
+            self.burning, self.fuel, self._inverse, self._additive, self.params.burn_rate,
+            self._acc, self._count, self._box, self._cand, self._prob, self._counts,
         )
+        # float32 uniforms: half the cost, and a resolution (2^-24) far below any P.
         if isinstance(rng, np.random.Generator):
-            uniform = rng.random(n)
+            uniform = rng.random(n, dtype=np.float32)
         else:
-            uniform = np.concatenate([g.random(k) for g, k in zip(rng, self._counts, strict=True)])
-        return _ignite(self.burning, self._box, self._cand, self._prob, uniform)
+            uniform = np.concatenate([g.random(k, dtype=np.float32) for g, k in zip(rng, self._counts, strict=True)])
+        return _ignite(self.burning, self._factors, self._additive, self._acc, self._count, self._box,
+                       self._cand, self._prob, uniform)
+
+    _STATE = ("wind", "fuel", "burning", "kernel", "_factors", "_inverse", "_acc", "_count", "_box")
+    _WORK = ("_cand", "_prob", "_counts")
+
+    def copy(self) -> Fire:
+        """An independent copy (the state and the bookkeeping that speeds up the step)."""
+        other = copy.copy(self)
+        for name in self._STATE + self._WORK:
+            setattr(other, name, getattr(self, name).copy())
+        return other
+
+    def restore(self, snapshot: Fire) -> None:
+        """Overwrite this fire's state with a :meth:`copy` of the same shape, in place."""
+        for name in self._STATE:
+            np.copyto(getattr(self, name), getattr(snapshot, name))
+        self.steps = snapshot.steps
 
     def near_edge(self) -> np.ndarray:
         """``(B,)`` whether any cell within ``edge_margin`` cells of the grid edge burns."""
