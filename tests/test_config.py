@@ -43,6 +43,10 @@ def test_overrides_reach_the_params():
     ("fire=nope", "fire/nope"),
     ("fire.ignition=sum", "fire.ignition"),
     ("aircraft.decision_dt_s=0.25", "aircraft.decision_dt_s"),
+    ("time_limit_s=-1", "time_limit_s"),
+    ("seed=-2", "seed"),
+    ("render.fps=0", "render.fps"),
+    ("fire.wind_max=30", "fire.kernel_norm"),
 ])
 def test_bad_config_raises_a_one_line_error_naming_the_key(override, names):
     with pytest.raises(ConfigError) as err:
@@ -70,3 +74,12 @@ def test_every_config_field_is_in_the_yaml():
     for group, schema in [("fire", FireParams), ("aircraft", AircraftParams), ("camera", CameraParams)]:
         keys = set(yaml.safe_load(conf.joinpath(group, "default.yaml").read_text()))
         assert keys == {f.name for f in dataclasses.fields(schema)}, group
+
+
+def test_cli_unwritable_out_dir_is_one_line(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    proc = subprocess.run([sys.executable, "-m", "wfmon.cli", "simulate", "-q", "time_limit_s=1", f"out_dir={blocker}/x"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("error: cannot write") and len(proc.stderr.splitlines()) == 1

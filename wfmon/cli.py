@@ -51,7 +51,10 @@ def simulate(
         raw, cfg = load_config(_overrides(ctx))
     except ConfigError as exc:
         fail(str(exc))
-    result = run(raw, cfg, show_progress=not quiet)
+    try:
+        result = run(raw, cfg, show_progress=not quiet)
+    except OSError as exc:
+        fail(f"cannot write {exc.filename or cfg.out_dir}: {exc.strerror or exc}")
     typer.echo(
         f"{result.decisions} decisions, {result.time_s:.1f} s of flight, {result.fire_steps} fire steps, "
         f"{result.burning_cells} cells burning at the end"
@@ -89,7 +92,10 @@ def bench(
         rows.append({"benchmark": t.name, "description": t.description, "median_us": round(t.median_us, 2),
                      "p10_us": round(t.p10_us, 2), "p90_us": round(t.p90_us, 2), "repeats": t.repeats,
                      "target_us": t.target_us, "within_target": t.within_target})
-    write_csv(pd.DataFrame(rows), out)
+    try:
+        write_csv(pd.DataFrame(rows), out)
+    except OSError as exc:
+        fail(f"cannot write {exc.filename or out}: {exc.strerror or exc}")
     typer.echo(f"wrote {out}")
 
 

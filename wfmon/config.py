@@ -18,6 +18,7 @@ from omegaconf import DictConfig, OmegaConf
 from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
 from wfmon.fire import FireParams
+from wfmon.params import check_bounds
 
 CONFIG_MODULE = "wfmon.conf"
 
@@ -35,6 +36,9 @@ class RenderParams:
     fps: int = field(default=8, metadata={"min": 1})
     dpi: int = field(default=80, metadata={"min": 10})
 
+    def __post_init__(self) -> None:
+        check_bounds(self)
+
 
 @dataclass
 class Config:
@@ -45,9 +49,12 @@ class Config:
     camera: CameraParams = field(default_factory=CameraParams)
     render: RenderParams = field(default_factory=RenderParams)
     profile_name: str = "default"
-    seed: int = 0
-    time_limit_s: float = 300.0
+    seed: int = field(default=0, metadata={"min": 0})
+    time_limit_s: float = field(default=300.0, metadata={"gt": 0})
     out_dir: str = "outputs/simulate"
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
 
 
 def register_schemas() -> None:

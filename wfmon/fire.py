@@ -5,9 +5,10 @@ batch of environments and the particle filter's 40 fire models. Index
 ``[b, row, col]`` is ``[b, y, x]``: cell ``(r, c)`` covers
 ``[c * cell_m, (c + 1) * cell_m) x [r * cell_m, (r + 1) * cell_m)`` metres.
 
-The work is proportional to the number of burning cells, not to the grid: the
-ignition kernel scatters from burning cells only, and the random draws are made
-for the cells that can ignite.
+A step costs work in proportion to the fire, not the grid: it visits the
+bounding box of the burning cells once, keeps each cell's Eq. 2 product over
+its burning neighbours up to date as cells light and go out (instead of
+recomputing it), and draws random numbers only for the cells that can ignite.
 """
 
 from __future__ import annotations
