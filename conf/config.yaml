@@ -6,6 +6,9 @@ defaults:
   - fire: default
   - aircraft: default
   - camera: default
+  - filter: ekf
+  - ekf: default
+  - pf: default
   - profile: default
   - _self_
 

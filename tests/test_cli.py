@@ -45,3 +45,23 @@ def test_bench_rejects_bad_input(tmp_path):
     for args in (["--scale", "-1"], ["--only", "nope"]):
         proc = wfmon("bench", *args, "-o", str(tmp_path / "b.csv"))
         assert proc.returncode == 2 and proc.stderr.startswith("error:") and len(proc.stderr.splitlines()) == 1
+
+
+def test_simulate_with_each_filter_prints_the_four_metrics(tmp_path):
+    widths = {}
+    for kind in ("none", "ekf", "pf"):
+        out = tmp_path / kind
+        proc = wfmon("simulate", "-q", "seed=1", "time_limit_s=10", f"filter={kind}", f"out_dir={out}")
+        assert proc.returncode == 0, proc.stderr
+        for name in ("fire cells flown over", "fire cells observed", "belief map error", "wind error"):
+            assert name in proc.stdout
+        widths[kind] = Image.open(out / "episode.gif").size[0]
+    assert "belief map error       nan" in wfmon("simulate", "-q", "time_limit_s=1", "filter=none", "render.gif=false",
+                                                f"out_dir={tmp_path / 'n'}").stdout
+    # Panels: fire and fuel; + belief and particle winds (EKF with its passive PF, or the PF).
+    assert widths["none"] < widths["ekf"] == widths["pf"]
+
+
+def test_simulate_rejects_an_unknown_filter(tmp_path):
+    proc = wfmon("simulate", "filter=kalman", f"out_dir={tmp_path}")
+    assert proc.returncode == 2 and "filter/kalman" in proc.stderr and len(proc.stderr.splitlines()) == 1

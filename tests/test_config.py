@@ -9,6 +9,7 @@ import pytest
 from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
 from wfmon.config import ConfigError, load_config
+from wfmon.filters import EKFParams, FilterKind, PFParams
 from wfmon.fire import FireParams, Ignition
 
 
@@ -17,6 +18,7 @@ def test_yaml_defaults_are_the_schema_defaults():
     assert cfg.fire == FireParams()
     assert cfg.aircraft == AircraftParams()
     assert cfg.camera == CameraParams()
+    assert cfg.ekf == EKFParams() and cfg.pf == PFParams()
     assert cfg.profile_name == "default"
 
 
@@ -25,6 +27,11 @@ def test_profiles():
     assert ref.fire.ignition == Ignition.additive and ref.aircraft.decision_dt_s == 0.5
     _, text = load_config(["profile=paper_text"])
     assert text.fire.ignition == Ignition.product and text.aircraft.decision_dt_s == pytest.approx(0.1)
+    assert ref.ekf.innovation.value == "mean" and ref.ekf.threshold == 0.6 and ref.ekf.mu0_start_block == 1.0
+    assert ref.pf.ignition == Ignition.additive and ref.pf.kernel_norm == 25.0 and ref.pf.resample_min_seen == 180
+    _, default = load_config([])
+    assert default.ekf.innovation.value == "indicator" and default.filter.kind == FilterKind.ekf
+    assert default.filter.passive_pf and default.pf.particles == 40
     _, override = load_config(["profile=reference", "fire.ignition=product"])
     assert override.fire.ignition == Ignition.product
 
@@ -47,6 +54,10 @@ def test_overrides_reach_the_params():
     ("seed=-2", "seed"),
     ("render.fps=0", "render.fps"),
     ("fire.wind_max=30", "fire.kernel_norm"),
+    ("pf.particles=-40", "pf.particles"),
+    ("ekf.r=0", "ekf.r"),
+    ("pf.obs_accuracy=1.5", "pf.obs_accuracy"),
+    ("filter.kind=kalman", "filter.kind"),
 ])
 def test_bad_config_raises_a_one_line_error_naming_the_key(override, names):
     with pytest.raises(ConfigError) as err:
@@ -71,7 +82,9 @@ def test_every_config_field_is_in_the_yaml():
     from importlib.resources import files
 
     conf = files("wfmon.conf")
-    for group, schema in [("fire", FireParams), ("aircraft", AircraftParams), ("camera", CameraParams)]:
+    groups = [("fire", FireParams), ("aircraft", AircraftParams), ("camera", CameraParams), ("ekf", EKFParams),
+              ("pf", PFParams)]
+    for group, schema in groups:
         keys = set(yaml.safe_load(conf.joinpath(group, "default.yaml").read_text()))
         assert keys == {f.name for f in dataclasses.fields(schema)}, group
 

@@ -18,7 +18,7 @@ def trajectory(seed: int, env: WildfireEnv | None = None, policy_seed: int | Non
         trace.record(env, obs)
         observations.append((obs.cells.copy(), obs.bits.copy(), env.burning.copy()))
 
-    run_episode(env, policy, seed, on_decision)
+    run_episode(env, policy, seed, on_decision=on_decision)
     return trace, observations
 
 

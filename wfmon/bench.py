@@ -1,7 +1,8 @@
 """Benchmarks behind ``wfmon bench``: the median of many timed repeats after a warm-up.
 
 Each benchmark is a ``setup`` (untimed: restores the state) and a ``run``
-(timed). Targets are the budgets of the issue tracker, on a 2-core machine.
+(timed). Targets are the budgets of the issue tracker, on a 2-core machine
+(None where the tracker sets none).
 """
 
 from __future__ import annotations
@@ -12,8 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wfmon.camera import Observations
 from wfmon.environment import WildfireEnv
 from wfmon.episode import policy_rng, random_policy, run_episode
+from wfmon.filters import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
 from wfmon.fire import Fire, FireParams
 
 FIRE_AGE_STEPS = 40
@@ -24,7 +27,7 @@ FIRE_AGE_STEPS = 40
 class Benchmark:
     name: str
     description: str
-    target_us: float
+    target_us: float | None
     make: Callable[[], tuple[Callable[[], None], Callable[[], None]]]
     repeats: int = 500
 
@@ -37,11 +40,11 @@ class Timing:
     p10_us: float
     p90_us: float
     repeats: int
-    target_us: float
+    target_us: float | None
 
     @property
-    def within_target(self) -> bool:
-        return self.median_us <= self.target_us
+    def within_target(self) -> bool | None:
+        return None if self.target_us is None else self.median_us <= self.target_us
 
 
 def _grown_fire(batch: int, seed: int = 0) -> Fire:
@@ -60,15 +63,13 @@ def _fire_step(batch: int) -> tuple[Callable[[], None], Callable[[], None]]:
 
 
 def _camera() -> tuple[Callable[[], None], Callable[[], None]]:
-    env = WildfireEnv()
-    env.reset(0)
-    for _ in range(100):
-        env.step(np.array([1, 0]))
+    env, _ = _first_images()
     return (lambda: None), env.observe
 
 
-def _episode() -> tuple[Callable[[], None], Callable[[], None]]:
+def _episode(kind: FilterKind = FilterKind.none) -> tuple[Callable[[], None], Callable[[], None]]:
     env = WildfireEnv()
+    belief, passive = make_filters(FilterChoice(kind, passive_pf=False), EKFParams(), PFParams(), env.fire_params)
     seeds = iter(range(10**9))
     state: dict[str, int] = {}
 
@@ -77,9 +78,50 @@ def _episode() -> tuple[Callable[[], None], Callable[[], None]]:
 
     def run() -> None:
         seed = state["seed"]
-        run_episode(env, random_policy(policy_rng(seed)), seed)
+        run_episode(env, random_policy(policy_rng(seed)), seed, belief, passive)
 
     return setup, run
+
+
+def _first_images() -> tuple[WildfireEnv, Observations]:
+    """The images of a decision in level flight near the fire (the first of seed 0: 2273 observations)."""
+    env = WildfireEnv()
+    obs = env.reset(0)
+    return env, obs
+
+
+def _ekf_update() -> tuple[Callable[[], None], Callable[[], None]]:
+    env, obs = _first_images()
+    ekf = EKFBelief(EKFParams(), env.fire_params)
+    return ekf.reset, lambda: ekf.update(obs)
+
+
+def _grown_particles() -> ParticleFilter:
+    pf = ParticleFilter(PFParams(resample_every=10**9), FireParams())
+    pf.reset(np.random.default_rng(0))
+    for _ in range(FIRE_AGE_STEPS):
+        pf.predict()
+    return pf
+
+
+def _pf_predict() -> tuple[Callable[[], None], Callable[[], None]]:
+    pf = _grown_particles()
+    saved = pf.b.copy(), pf.fuel.copy(), pf.wind.copy(), pf._box.copy()
+
+    def setup() -> None:
+        np.copyto(pf.b, saved[0])
+        np.copyto(pf.fuel, saved[1])
+        np.copyto(pf.wind, saved[2])
+        np.copyto(pf._box, saved[3])
+
+    return setup, pf.predict
+
+
+def _pf_update() -> tuple[Callable[[], None], Callable[[], None]]:
+    _, obs = _first_images()
+    pf = _grown_particles()
+    saved = pf.b.copy()
+    return (lambda: np.copyto(pf.b, saved)), (lambda: pf.update(obs))
 
 
 BENCHMARKS = [
@@ -87,6 +129,13 @@ BENCHMARKS = [
     Benchmark("fire_step_batch40", "one batched fire step, 40 x 100 x 100", 1200.0, lambda: _fire_step(40), 300),
     Benchmark("camera_observe", "camera observations, 2 aircraft, one decision", 300.0, _camera, 2000),
     Benchmark("episode_random", "one whole random episode (fire + 2 aircraft + cameras)", 30_000.0, _episode, 40),
+    Benchmark("ekf_update", "EKF update for 2 aircraft's observations of one decision", None, _ekf_update, 2000),
+    Benchmark("pf_predict", "PF propagation, 40 particles, one fire step", 10_000.0, _pf_predict, 100),
+    Benchmark("pf_update", "PF observation update, 40 particles, one decision", None, _pf_update, 500),
+    Benchmark("episode_random_ekf", "one whole random episode with the EKF", 50_000.0,
+              lambda: _episode(FilterKind.ekf), 20),
+    Benchmark("episode_random_pf", "one whole random episode with the PF", 1_000_000.0,
+              lambda: _episode(FilterKind.pf), 10),
 ]
 
 

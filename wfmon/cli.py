@@ -55,10 +55,15 @@ def simulate(
         result = run(raw, cfg, show_progress=not quiet)
     except OSError as exc:
         fail(f"cannot write {exc.filename or cfg.out_dir}: {exc.strerror or exc}")
+    m = result.metrics
     typer.echo(
-        f"{result.decisions} decisions, {result.time_s:.1f} s of flight, {result.fire_steps} fire steps, "
+        f"{result.decisions} decisions, {m.sim_time_s:.1f} s of flight, {m.fire_steps} fire steps, "
         f"{result.burning_cells} cells burning at the end"
     )
+    typer.echo(f"fire cells flown over  {m.fire_cells_flown_over}")
+    typer.echo(f"fire cells observed    {m.fire_cells_observed}")
+    typer.echo(f"belief map error       {m.belief_map_error:g} (time mean {m.belief_map_error_mean:.1f})")
+    typer.echo(f"wind error             {m.wind_error:.3f} (time mean {m.wind_error_mean:.3f})")
     typer.echo(f"trace: {result.trace_csv}")
     if result.gif:
         typer.echo(f"animation: {result.gif}")
@@ -86,8 +91,9 @@ def bench(
     typer.echo(f"{'benchmark':<20} {'median':>11} {'p10':>11} {'p90':>11} {'target':>11}  n")
     rows = []
     for t in run_benchmarks(chosen, scale=scale):
-        mark = "ok" if t.within_target else "OVER"
-        typer.echo(f"{t.name:<20} {_fmt(t.median_us)} {_fmt(t.p10_us)} {_fmt(t.p90_us)} {_fmt(t.target_us)}  "
+        mark = {True: "ok", False: "OVER", None: "  "}[t.within_target]
+        target = _fmt(t.target_us) if t.target_us is not None else f"{'-':>11}"
+        typer.echo(f"{t.name:<20} {_fmt(t.median_us)} {_fmt(t.p10_us)} {_fmt(t.p90_us)} {target}  "
                    f"{t.repeats:<5} {mark}  {t.description}")
         rows.append({"benchmark": t.name, "description": t.description, "median_us": round(t.median_us, 2),
                      "p10_us": round(t.p10_us, 2), "p90_us": round(t.p90_us, 2), "repeats": t.repeats,

@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
+from wfmon.filters import EKFParams, FilterChoice, PFParams
 from wfmon.fire import FireParams
 from wfmon.params import check_bounds
 
@@ -47,6 +48,9 @@ class Config:
     fire: FireParams = field(default_factory=FireParams)
     aircraft: AircraftParams = field(default_factory=AircraftParams)
     camera: CameraParams = field(default_factory=CameraParams)
+    filter: FilterChoice = field(default_factory=FilterChoice)
+    ekf: EKFParams = field(default_factory=EKFParams)
+    pf: PFParams = field(default_factory=PFParams)
     render: RenderParams = field(default_factory=RenderParams)
     profile_name: str = "default"
     seed: int = field(default=0, metadata={"min": 0})

@@ -11,6 +11,7 @@ import numpy as np
 from wfmon.aircraft import AircraftParams, AircraftState, apply_actions, fly
 from wfmon.camera import CameraParams, CameraRig, Observations
 from wfmon.fire import Fire, FireParams
+from wfmon.seeding import Stream, rng_for
 
 
 class WildfireEnv:
@@ -76,15 +77,15 @@ class WildfireEnv:
         """Simulated time since the aircraft started."""
         return self._ticks * self.aircraft_params.integration_dt_s
 
-    def reset(self, seed: int | None = None) -> Observations:
+    def reset(self, seed: int = 0) -> Observations:
         """Start a new episode; returns the first images."""
-        fire_seq, pose_seq, noise_seq = np.random.SeedSequence(seed).spawn(3)
-        self._fire_rng = np.random.default_rng(fire_seq)
-        self._noise_rng = np.random.default_rng(noise_seq)
+        self._fire_rng = rng_for(seed, Stream.FIRE)
+        self._noise_rng = rng_for(seed, Stream.NOISE)
         self.fire = Fire.sample(self.fire_params, self._fire_rng)
-        self.aircraft = AircraftState.sample(self.aircraft_params, self.fire_params.centre_m, np.random.default_rng(pose_seq))
+        self.aircraft = AircraftState.sample(self.aircraft_params, self.fire_params.centre_m, rng_for(seed, Stream.POSES))
         self._ticks = 0
         self.decisions = 0
+        self.fire_steps_last = 0
         self.done = bool(self.fire.near_edge()[0])
         return self.observe()
 
@@ -116,6 +117,7 @@ class WildfireEnv:
         self._ticks += self.aircraft_params.substeps
         self.decisions += 1
         fire_steps = self._ticks // self._fire_every - before // self._fire_every
+        self.fire_steps_last = fire_steps
         for _ in range(fire_steps):
             self.fire.step(self._fire_rng)
         if fire_steps:

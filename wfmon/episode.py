@@ -9,6 +9,9 @@ import numpy as np
 
 from wfmon.camera import Observations
 from wfmon.environment import WildfireEnv
+from wfmon.filters import BeliefFilter
+from wfmon.metrics import EpisodeMetrics, MetricsRecorder
+from wfmon.seeding import Stream, rng_for
 
 Policy = Callable[[WildfireEnv, Observations], np.ndarray]
 """Maps the env (poses) and the last images to one action per aircraft."""
@@ -80,28 +83,50 @@ def run_episode(
     env: WildfireEnv,
     policy: Policy,
     seed: int,
+    belief: BeliefFilter | None = None,
+    passive: BeliefFilter | None = None,
     on_decision: Callable[[WildfireEnv, Observations], None] | None = None,
-) -> int:
-    """Run one episode to its end; returns the number of decisions.
+) -> EpisodeMetrics:
+    """Run one episode to its end and measure it.
+
+    At every decision instant (the first included) the images are taken, every
+    filter folds them in (after one ``predict`` per fire step since the last
+    instant), the metrics are recorded, then ``on_decision`` is called.
 
     Args:
         env: the world.
         policy: chooses the actions.
-        seed: the episode's seed (fire, start poses, image noise).
-        on_decision: called at every decision instant, the first included,
-            after the images are taken.
+        seed: the episode's seed (fire, start poses, image noise, filter).
+        belief: the filter whose map is the belief (the map error is its).
+        passive: a filter run beside it on the same images (the "EKF + PF"
+            particle filter), for its wind estimate.
+        on_decision: called at every decision instant, after the filters.
     """
+    filters = [f for f in (belief, passive) if f is not None]
     obs = env.reset(seed)
-    if on_decision:
-        on_decision(env, obs)
+    for f in filters:
+        f.reset(rng_for(seed, Stream.FILTER))
+    metrics = MetricsRecorder(env)
+
+    def after_images(obs: Observations) -> None:
+        for f in filters:
+            f.update(obs)
+        wind = next((w for f in filters if (w := f.wind_estimate()) is not None), None)
+        metrics.record(obs, belief.belief() if belief is not None else None, wind)
+        if on_decision:
+            on_decision(env, obs)
+
+    after_images(obs)
     done = env.done
     while not done:
         obs, done = env.step(policy(env, obs))
-        if on_decision:
-            on_decision(env, obs)
-    return env.decisions
+        for f in filters:
+            for _ in range(env.fire_steps_last):
+                f.predict()
+        after_images(obs)
+    return metrics.result()
 
 
 def policy_rng(seed: int) -> np.random.Generator:
-    """The controller's own random stream for a seed, independent of the env's three."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(4)[3])
+    """The controller's own random stream for a seed, independent of the env's."""
+    return rng_for(seed, Stream.POLICY)

@@ -16,6 +16,8 @@ from tqdm import tqdm
 from wfmon.config import Config
 from wfmon.environment import WildfireEnv
 from wfmon.episode import Trace, policy_rng, random_policy, run_episode
+from wfmon.filters import BeliefFilter, ParticleFilter, make_filters
+from wfmon.metrics import EpisodeMetrics
 from wfmon.files import atomic_write, write_csv
 from wfmon.render import Frame, write_gif
 
@@ -25,15 +27,19 @@ def make_env(cfg: Config) -> WildfireEnv:
     return WildfireEnv(cfg.fire, cfg.aircraft, cfg.camera, time_limit_s=cfg.time_limit_s)
 
 
+def make_filters_for(cfg: Config) -> tuple[BeliefFilter | None, BeliefFilter | None]:
+    """The belief filter and the passive particle filter a config asks for."""
+    return make_filters(cfg.filter, cfg.ekf, cfg.pf, cfg.fire)
+
+
 @dataclass(frozen=True)
 class SimulateResult:
     out_dir: Path
     trace_csv: Path
     gif: Path | None
     decisions: int
-    time_s: float
-    fire_steps: int
     burning_cells: int
+    metrics: EpisodeMetrics
 
 
 def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> SimulateResult:
@@ -43,6 +49,8 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> Simula
     with atomic_write(out_dir / "config.yaml") as handle:
         handle.write(OmegaConf.to_yaml(raw, resolve=True))
     env = make_env(cfg)
+    belief, passive = make_filters_for(cfg)
+    particles = belief if isinstance(belief, ParticleFilter) else passive
     policy = random_policy(policy_rng(cfg.seed))
     trace = Trace()
     frames: list[Frame] = []
@@ -66,10 +74,16 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> Simula
                 heading_rad=env.aircraft.heading_rad.copy(),
                 seen=[obs.of(i)[0].copy() for i in range(env.n_aircraft)],
                 trail_m=np.array(trace.pos_m).transpose(1, 0, 2),
+                belief=belief.belief() if belief is not None else None,
+                belief_name=belief.name if belief is not None else "",
+                particle_wind=particles.wind.copy() if particles is not None else None,
+                particle_weight=particles.weights() if particles is not None else None,
+                true_wind=env.fire.wind[0].copy(),
+                wind_estimate=particles.wind_estimate() if particles is not None else None,
             ))
         bar.update(1)
 
-    decisions = run_episode(env, record_actions, cfg.seed, on_decision)
+    metrics = run_episode(env, record_actions, cfg.seed, belief, passive, on_decision)
     bar.close()
     trace_csv = write_csv(trace.to_frame(), out_dir / "trace.csv")
     gif = None
@@ -78,4 +92,4 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> Simula
             gif = write_gif(frames, out_dir / "episode.gif", extent_m=cfg.fire.size * cfg.fire.cell_m,
                             fuel_max=cfg.fire.fuel_max, fps=cfg.render.fps, dpi=cfg.render.dpi,
                             progress=lambda: rbar.update(1))
-    return SimulateResult(out_dir, trace_csv, gif, decisions, env.time_s, env.fire.steps, int(env.burning.sum()))
+    return SimulateResult(out_dir, trace_csv, gif, env.decisions, int(env.burning.sum()), metrics)

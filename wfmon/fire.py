@@ -259,7 +259,7 @@ class Fire:
     Attributes:
         params: the model constants.
         wind: ``(B, 2)`` wind of each fire.
-        fuel: ``(B, H, W)`` int8 fuel left.
+        fuel: ``(B, H, W)`` int8 fuel left (``initial_fuel``: at construction).
         burning: ``(B, H, W)`` bool burning map.
         steps: fire steps taken since the start block was lit.
 
@@ -273,6 +273,7 @@ class Fire:
         self.wind = np.asarray(wind, dtype=float).reshape(-1, 2)
         self.fuel = np.ascontiguousarray(fuel, dtype=np.int8)
         self.burning = np.ascontiguousarray(burning, dtype=bool)
+        self.initial_fuel = self.fuel.copy()
         if self.fuel.ndim != 3 or self.fuel.shape != self.burning.shape or len(self.wind) != len(self.fuel):
             raise ValueError("fuel and burning must be (B, H, W) and wind (B, 2)")
         self.kernel = spread_kernel(self.wind, params.kernel_norm)
@@ -336,7 +337,7 @@ class Fire:
         return _ignite(self.burning, self._factors, self._additive, self._acc, self._count, self._box,
                        self._cand, self._prob, uniform)
 
-    _STATE = ("wind", "fuel", "burning", "kernel", "_factors", "_inverse", "_acc", "_count", "_box")
+    _STATE = ("wind", "fuel", "initial_fuel", "burning", "kernel", "_factors", "_inverse", "_acc", "_count", "_box")
     _WORK = ("_cand", "_prob", "_counts")
 
     def copy(self) -> Fire:
@@ -351,6 +352,10 @@ class Fire:
         for name in self._STATE:
             np.copyto(getattr(self, name), getattr(snapshot, name))
         self.steps = snapshot.steps
+
+    def burned(self) -> np.ndarray:
+        """``(B, H, W)`` cells that have burned at some time (burning now, or fuel spent)."""
+        return self.burning | (self.fuel < self.initial_fuel)
 
     def near_edge(self) -> np.ndarray:
         """``(B,)`` whether any cell within ``edge_margin`` cells of the grid edge burns."""

@@ -42,6 +42,11 @@ class Frame:
         pos_m: ``(N, 2)``; heading_rad: ``(N,)``.
         seen: for each aircraft, the flat indices of the cells its cameras saw.
         trail_m: ``(N, T, 2)`` the positions flown so far.
+        belief: ``(H, W)`` bool belief map, if a filter makes one.
+        belief_name: the filter's name for the panel title.
+        particle_wind: ``(P, 2)`` particle winds and ``particle_weight`` ``(P,)``
+            their normalised weights, if a particle filter runs.
+        true_wind, wind_estimate: ``(2,)``.
     """
 
     time_s: float
@@ -51,11 +56,57 @@ class Frame:
     heading_rad: np.ndarray
     seen: Sequence[np.ndarray]
     trail_m: np.ndarray
+    belief: np.ndarray | None = None
+    belief_name: str = ""
+    particle_wind: np.ndarray | None = None
+    particle_weight: np.ndarray | None = None
+    true_wind: np.ndarray | None = None
+    wind_estimate: np.ndarray | None = None
 
 
 def fire_state_image(burning: np.ndarray, fuel: np.ndarray) -> np.ndarray:
     """0 = has fuel, 1 = burning, 2 = burnt out, for :data:`FIRE_CMAP`."""
     return np.where(burning, 1, np.where(fuel > 0, 0, 2))
+
+
+BELIEF_CMAP = ListedColormap(["#2e7d32", "#ff6f00", "#d50000", "#2962ff"])  # no, both, missed, false
+
+
+def _belief_image(belief: np.ndarray, burning: np.ndarray) -> np.ndarray:
+    """0 = neither, 1 = believed and burning, 2 = burning but not believed, 3 = believed but not burning."""
+    return np.where(belief, np.where(burning, 1, 3), np.where(burning, 2, 0))
+
+
+def _wind_panel(ax, frame: Frame) -> dict:
+    """The paper's Fig. 8: particle winds (size by weight) against the true wind."""
+    ax.set_title("Wind: particles (size: weight)", fontsize=9)
+    ax.set_xlim(-1.05, 1.05)
+    ax.set_ylim(-1.05, 1.05)
+    ax.set_aspect("equal")
+    ax.axhline(0, color="0.85", lw=0.8)
+    ax.axvline(0, color="0.85", lw=0.8)
+    ax.set_xlabel("$w_x$ (east)")
+    ax.set_ylabel("$w_y$ (north)")
+    particles = ax.scatter(frame.particle_wind[:, 0], frame.particle_wind[:, 1], s=_weight_sizes(frame),
+                           color="#1565c0", alpha=0.6, label="particles")
+    (truth,) = ax.plot(*frame.true_wind, marker="*", ms=16, color="#d50000", ls="", label="true wind")
+    (estimate,) = ax.plot(*frame.wind_estimate, marker="X", ms=11, color="black", ls="", label="estimate")
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+    error = ax.text(0.98, 0.98, "", transform=ax.transAxes, ha="right", va="top", fontsize=8)
+    return {"particles": particles, "truth": truth, "estimate": estimate, "error": error}
+
+
+def _weight_sizes(frame: Frame) -> np.ndarray:
+    w = frame.particle_weight
+    return 10 + 400 * w / max(w.max(), 1e-12)
+
+
+def _update_wind(artists: dict, frame: Frame) -> None:
+    artists["particles"].set_offsets(frame.particle_wind)
+    artists["particles"].set_sizes(_weight_sizes(frame))
+    artists["truth"].set_data([frame.true_wind[0]], [frame.true_wind[1]])
+    artists["estimate"].set_data([frame.wind_estimate[0]], [frame.wind_estimate[1]])
+    artists["error"].set_text(f"error {np.linalg.norm(frame.wind_estimate - frame.true_wind):.3f}")
 
 
 def _plane_marker(heading_rad: float) -> MarkerStyle:
@@ -92,15 +143,25 @@ def write_gif(
     path = Path(path)
     first = frames[0]
     extent = (0, extent_m, 0, extent_m)
-    fig, (ax_fire, ax_fuel) = plt.subplots(1, 2, figsize=(10, 5.2), constrained_layout=True)
+    has_belief, has_wind = first.belief is not None, first.particle_wind is not None
+    n_panels = 2 + has_belief + has_wind
+    fig, axes = plt.subplots(1, n_panels, figsize=(4.6 * n_panels + 0.6, 5.0), constrained_layout=True)
+    ax_fire, ax_fuel = axes[0], axes[1]
     fire_img = ax_fire.imshow(fire_state_image(first.burning, first.fuel), cmap=FIRE_CMAP, vmin=0, vmax=2,
                               origin="lower", extent=extent, interpolation="nearest")
     fuel_img = ax_fuel.imshow(first.fuel, cmap="YlGn", vmin=0, vmax=fuel_max, origin="lower", extent=extent,
                               interpolation="nearest")
-    fig.colorbar(fuel_img, ax=ax_fuel, shrink=0.8, label="fuel left (steps)")
+    fig.colorbar(fuel_img, ax=ax_fuel, shrink=0.7, label="fuel left (steps)")
+    map_axes = [(ax_fire, "True fire (orange: burning, brown: burnt)"), (ax_fuel, "Fuel map")]
+    belief_img = None
+    if has_belief:
+        ax_belief = axes[2]
+        belief_img = ax_belief.imshow(_belief_image(first.belief, first.burning), cmap=BELIEF_CMAP, vmin=0, vmax=3,
+                                      origin="lower", extent=extent, interpolation="nearest")
+        map_axes.append((ax_belief, f"{first.belief_name.upper()} belief (red: missed, blue: false)"))
     overlays, trails, planes = [], [], []
-    for ax, title in ((ax_fire, "Fire (orange: burning, brown: burnt)"), (ax_fuel, "Fuel map")):
-        ax.set_title(title, fontsize=10)
+    for ax, title in map_axes:
+        ax.set_title(title, fontsize=9)
         ax.set_xlabel("East (m)")
         ax.set_ylabel("North (m)")
         overlays.append(ax.imshow(_footprint_overlay(first.seen, first.burning.shape), origin="lower",
@@ -112,6 +173,9 @@ def write_gif(
             planes.append((i, ax.scatter([0], [0], s=320, color=colour, edgecolors="white", linewidths=0.6, zorder=5)))
         ax.set_xlim(0, extent_m)
         ax.set_ylim(0, extent_m)
+    wind_artists = None
+    if has_wind:
+        wind_artists = _wind_panel(axes[-1], first)
     suptitle = fig.suptitle("")
     tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
     writer = PillowWriter(fps=fps)
@@ -120,6 +184,10 @@ def write_gif(
             for frame in frames:
                 fire_img.set_data(fire_state_image(frame.burning, frame.fuel))
                 fuel_img.set_data(frame.fuel)
+                if belief_img is not None:
+                    belief_img.set_data(_belief_image(frame.belief, frame.burning))
+                if wind_artists is not None:
+                    _update_wind(wind_artists, frame)
                 overlay = _footprint_overlay(frame.seen, frame.burning.shape)
                 for image in overlays:
                     image.set_data(overlay)
@@ -129,7 +197,10 @@ def write_gif(
                     plane.set_offsets(frame.pos_m[i : i + 1])
                     plane.set_paths([_plane_marker(frame.heading_rad[i]).get_path().transformed(
                         _plane_marker(frame.heading_rad[i]).get_transform())])
-                suptitle.set_text(f"t = {frame.time_s:6.1f} s    burning cells: {int(frame.burning.sum())}")
+                text = f"t = {frame.time_s:6.1f} s    burning cells: {int(frame.burning.sum())}"
+                if frame.belief is not None:
+                    text += f"    belief map error: {int(np.count_nonzero(frame.belief != frame.burning))}"
+                suptitle.set_text(text)
                 writer.grab_frame()
                 if progress:
                     progress()

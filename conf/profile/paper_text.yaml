@@ -5,3 +5,9 @@ fire:
   ignition: product
 aircraft:
   decision_dt_s: 0.1
+ekf:
+  innovation: indicator
+  threshold: 0.5
+pf:
+  ignition: product
+  kernel_norm: 22.0

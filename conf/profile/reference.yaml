@@ -3,3 +3,13 @@
 profile_name: reference
 fire:
   ignition: additive
+ekf:
+  sigma0: 0.01
+  mu0_start_block: 1.0
+  innovation: mean
+  clip: true
+  threshold: 0.6
+pf:
+  ignition: additive
+  kernel_norm: 25.0
+  resample_min_seen: 180

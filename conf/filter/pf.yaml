@@ -1,0 +1,3 @@
+# The particle filter makes the belief map and estimates the wind.
+kind: pf
+passive_pf: false

@@ -1,0 +1,170 @@
+"""Belief filters: the EKF's convergence, the particle filter's model, weights, wind and map estimates."""
+
+import numpy as np
+import pytest
+
+from wfmon.camera import Observations
+from wfmon.environment import WildfireEnv
+from wfmon.episode import policy_rng, random_policy, run_episode
+from wfmon.filters import EKFBelief, EKFParams, ParticleFilter, PFParams
+from wfmon.filters.ekf import Innovation
+from wfmon.filters.particle import _propagate
+from wfmon.fire import Fire, FireParams, Ignition, ignition_probability, spread_kernel
+
+REFERENCE_EKF = EKFParams(sigma0=0.01, innovation=Innovation.mean, clip=True, threshold=0.6, mu0_start_block=1.0)
+
+
+def full_observation(burning: np.ndarray, rng: np.random.Generator, error_rate: float) -> Observations:
+    """Every cell observed once, each bit flipped with probability error_rate."""
+    cells = np.arange(burning.size)
+    bits = burning.reshape(-1) ^ (rng.random(burning.size) < error_rate)
+    return Observations(cells, bits, np.array([0, burning.size]))
+
+
+@pytest.mark.parametrize("params, accuracy", [(REFERENCE_EKF, 0.99), (EKFParams(), 0.88)])
+def test_ekf_converges_on_a_static_fully_observed_map(params, accuracy):
+    """The reference form converges; the paper's indicator innovation settles near 1 - e.
+
+    With h = 1{mu > 0.5}, a correct observation moves mu only when it is on the
+    wrong side of 0.5, and each flipped bit moves it by the gain: every cell
+    hovers at the threshold, so about a tenth are wrong at any time.
+    """
+    truth = np.random.default_rng(1).random((100, 100)) < 0.3
+    ekf = EKFBelief(params, FireParams())
+    rng = np.random.default_rng(2)
+    correct = []
+    for _ in range(60):
+        ekf.update(full_observation(truth, rng, 0.1))
+        correct.append((ekf.belief() == truth).mean())
+    assert np.mean(correct[-20:]) > accuracy
+    assert np.isfinite(ekf.mu).all() and (ekf.sigma > 0).all()
+
+
+def test_ekf_touches_only_observed_cells_and_counts_repeats():
+    ekf = EKFBelief(EKFParams(), FireParams())
+    before = ekf.mu.copy()
+    obs = Observations(np.array([5, 5, 7]), np.array([True, True, False]), np.array([0, 3]))
+    ekf.update(obs)
+    changed = np.flatnonzero(ekf.mu.reshape(-1) != before.reshape(-1))
+    assert changed.tolist() == [5]
+    assert ekf.belief().reshape(-1)[5]  # two sightings: 0 -> 0.306 -> 0.563
+    assert ekf.sigma.reshape(-1)[7] < 0.1 + 0.01  # 7 was updated (variance fell) though its mean stayed
+
+
+def test_ekf_reference_prior_lights_the_start_block():
+    ekf = EKFBelief(REFERENCE_EKF, FireParams())
+    assert ekf.belief().sum() == 25 and ekf.belief()[48:53, 48:53].all()
+
+
+def numpy_propagation(b, fuel, wind, norm=22.0, additive=False):
+    """Sec. V's equations written plainly with numpy, for one particle."""
+    rho = ignition_probability(b[None], spread_kernel(wind[None], norm), additive)[0]
+    f = fuel.copy()
+    new = f * (1 - b[..., None])
+    new[..., :-1] += f[..., 1:] * b[..., None]
+    new[..., 0] = f[..., 0] + f[..., 1] * b
+    return (1 - new[..., 0]) * ((1 - b) * rho + b), new
+
+
+@pytest.mark.parametrize("ignition", list(Ignition))
+def test_particle_propagation_is_sec5_and_conserves_fuel_mass(ignition):
+    rng = np.random.default_rng(3)
+    size = 30
+    b = np.where(rng.random((2, size, size)) < 0.2, rng.random((2, size, size)), 0.0)
+    b[:, :3] = 0
+    b[:, -3:] = 0
+    fuel = rng.random((2, size, size, 21)).astype(np.float32)
+    fuel /= fuel.sum(-1, keepdims=True)
+    wind = rng.uniform(-1, 1, (2, 2))
+    additive = ignition == Ignition.additive
+    box = np.array([[0, size - 1, 0, size - 1]] * 2)
+    got_b, got_f = b.copy(), fuel.copy()
+    _propagate(got_b, got_f, spread_kernel(wind, 22.0), additive, 0.0, box, np.empty((size + 4, size + 4)))
+    for p in range(2):
+        want_b, want_f = numpy_propagation(b[p], fuel[p].astype(float), wind[p], additive=additive)
+        np.testing.assert_allclose(got_b[p], want_b, atol=1e-6)
+        np.testing.assert_allclose(got_f[p], want_f, atol=1e-6)
+    np.testing.assert_allclose(got_f.sum(-1), 1.0, atol=1e-5)
+    assert got_b.min() >= 0 and got_b.max() <= 1
+
+
+def test_pf_mean_map_is_the_true_fire_with_exact_wind_and_noise_free_full_views():
+    params = FireParams()
+    rng = np.random.default_rng(4)
+    fire = Fire.sample(params, rng, wind=np.array([0.4, -0.3]))
+    # Noise-free images, a filter whose observation model knows it, and no pruning: a cell whose
+    # model fuel is nearly spent would otherwise fall to exactly b = 0, which no image can raise.
+    pf = ParticleFilter(PFParams(particles=8, wind_walk_var=0.0, obs_accuracy=1.0, prune_below=0.0), params)
+    pf.reset(np.random.default_rng(5), wind=fire.wind[0])
+    obs_rng = np.random.default_rng(6)
+    for _ in range(30):
+        fire.step(rng)
+        pf.predict()
+        pf.update(full_observation(fire.burning[0], obs_rng, 0.0))
+    assert np.array_equal(pf.belief(), fire.burning[0])
+    np.testing.assert_allclose(pf.wind_estimate(), fire.wind[0])
+
+
+def test_pf_wind_error_on_fully_observed_fires_beats_guessing_no_wind():
+    params = FireParams()
+    errors, guesses = [], []
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        fire = Fire.sample(params, rng)
+        pf = ParticleFilter(PFParams(), params)
+        pf.reset(np.random.default_rng(100 + seed))
+        for _ in range(40):
+            fire.step(rng)
+            pf.predict()
+            pf.update(full_observation(fire.burning[0], rng, 0.1))
+        errors.append(np.linalg.norm(pf.wind_estimate() - fire.wind[0]))
+        guesses.append(np.linalg.norm(fire.wind[0]))
+    assert np.mean(errors) < 0.5 * np.mean(guesses)
+
+
+def test_pf_weights_stay_finite_and_normalised_and_probabilities_in_range():
+    params = FireParams(edge_margin=0)
+    rng = np.random.default_rng(7)
+    fire = Fire.sample(params, rng)
+    pf = ParticleFilter(PFParams(particles=12), params)
+    pf.reset(np.random.default_rng(8))
+    for step in range(120):  # far past the fire reaching the edge, six resamplings
+        fire.step(rng)
+        pf.predict()
+        for _ in range(5):
+            pf.update(full_observation(fire.burning[0], rng, 0.25))
+        w = pf.weights()
+        assert np.isfinite(pf.loglik).all() and np.isfinite(w).all()
+        assert w.sum() == pytest.approx(1.0) and w.min() >= 0
+    assert 0 <= pf.b.min() and pf.b.max() <= 1
+    assert 0 <= pf.fuel.min() and pf.fuel.max() <= 1 + 1e-6
+    np.testing.assert_allclose(pf.fuel.sum(-1), 1.0, atol=1e-4)
+    assert np.abs(pf.wind).max() <= 1.0
+    prob = pf.burn_probability()
+    assert 0 <= prob.min() and prob.max() <= 1
+
+
+def test_pf_resamples_every_20_fire_steps():
+    pf = ParticleFilter(PFParams(particles=6), FireParams())
+    pf.reset(np.random.default_rng(9))
+    pf.loglik[:] = [0, -50, -50, -50, -50, -50]  # one particle dominates
+    winner = pf.wind[0].copy()
+    for _ in range(19):
+        pf.predict()
+    assert pf.loglik[0] == 0 and pf.loglik[1] == -50
+    pf.predict()
+    assert np.all(pf.loglik == 0)
+    assert np.abs(pf.wind - winner).max() < 0.2  # all copies of the winner (plus one walk step)
+
+
+def test_pf_map_beats_ekf_map_on_random_trajectories():
+    pf_errors, ekf_errors = [], []
+    for seed in range(8):
+        env = WildfireEnv()
+        ekf = EKFBelief(EKFParams(), env.fire_params)
+        pf = ParticleFilter(PFParams(), env.fire_params)
+        m_ekf = run_episode(env, random_policy(policy_rng(seed)), seed, ekf, None)
+        m_pf = run_episode(env, random_policy(policy_rng(seed)), seed, pf, None)
+        ekf_errors.append(m_ekf.belief_map_error)
+        pf_errors.append(m_pf.belief_map_error)
+    assert np.mean(pf_errors) < 0.9 * np.mean(ekf_errors)

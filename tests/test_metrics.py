@@ -1,0 +1,47 @@
+"""The paper's metrics."""
+
+import numpy as np
+import pytest
+
+from wfmon.aircraft import AircraftParams
+from wfmon.environment import WildfireEnv
+from wfmon.episode import policy_rng, random_policy, run_episode
+from wfmon.filters import ParticleFilter, PFParams
+from wfmon.metrics import _burning_within
+
+PAPER_RANDOM = {"fire_cells_flown_over": 1869.25, "fire_cells_observed": 1237.3}
+
+
+def test_cells_within_40m():
+    burning = np.ones((100, 100), bool)
+    assert _burning_within(burning, np.array([[505.0, 505.0]]), 40.0, 10.0) == 49
+    assert _burning_within(burning, np.array([[505.0, 505.0], [5.0, 5.0]]), 40.0, 10.0) == 49 + 17  # a corner: 5+4+4+3+1
+    assert _burning_within(~burning, np.array([[505.0, 505.0]]), 40.0, 10.0) == 0
+
+
+def test_random_policy_metrics_are_of_the_order_of_the_papers_random_row():
+    rows = [run_episode(WildfireEnv(), random_policy(policy_rng(seed)), seed).as_dict() for seed in range(20)]
+    for key, paper in PAPER_RANDOM.items():
+        mean = np.mean([r[key] for r in rows])
+        assert paper / 2 < mean < paper * 2, (key, mean)
+    assert all(np.isnan(r["belief_map_error"]) and np.isnan(r["wind_error"]) for r in rows)
+    assert all(r["cells_burned_total"] >= r["fire_cells_observed"] for r in rows)
+
+
+def test_flown_over_is_sampled_every_half_second_whatever_the_decision_rate():
+    counts = {}
+    for dt in (0.5, 0.1):
+        env = WildfireEnv(aircraft=AircraftParams(decision_dt_s=dt), time_limit_s=30.0)
+        calls = []
+        straight = lambda env, obs: np.where(np.arange(env.n_aircraft) % 2 == 0, 1, 0) if env.decisions % 2 else np.array([0, 1])  # noqa: E731
+        m = run_episode(env, straight, 3, on_decision=lambda env, obs: calls.append(env.time_s))
+        counts[dt] = (len(calls), m)
+    assert counts[0.5][0] == 61 and counts[0.1][0] == 301
+    assert counts[0.5][1].sim_time_s == pytest.approx(30.0) == counts[0.1][1].sim_time_s
+
+
+def test_wind_error_comes_from_the_particle_filter():
+    env = WildfireEnv(time_limit_s=20.0)
+    m = run_episode(env, random_policy(policy_rng(1)), 1, None, ParticleFilter(PFParams(particles=10), env.fire_params))
+    assert np.isfinite(m.wind_error) and 0 <= m.wind_error <= 2 * np.sqrt(2)
+    assert m.wind_x == env.fire.wind[0, 0]

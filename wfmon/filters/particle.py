@@ -1,0 +1,215 @@
+"""Particle filter over probabilistic fire models, estimating the wind (paper Sec. V).
+
+Each of the P particles is a probabilistic fire: per cell a burn probability
+``b(s)`` and a fuel distribution ``f^K(s)``, K = 0..fuel_max, and its own wind.
+All particles live in one batched array, ``b`` of shape ``(P, H, W)`` and
+``fuel`` of shape ``(P, H, W, K)``, and are propagated by Sec. V's equations,
+
+    f^0' = f^0 + f^1 b,      f^K' = f^K (1 - b) + f^(K+1) b,
+    rho  = 1 - prod_s' (1 - P(s, s') b(s')),
+    b'   = (1 - f^0') [(1 - b) rho + b],
+
+with ``rho`` scattered by the same Eq. 2 code as the true fire
+(:func:`wfmon.fire._scatter_cell`). Work follows the fire: a cell whose ``b``
+falls below ``prune_below`` (1e-6) is set to exactly 0, so cells far from any
+fire cost nothing (without pruning, ``b`` would creep two cells a step across
+the whole grid at magnitudes like 1e-40).
+
+After each fire step the winds take a Gaussian random walk. Each observation
+updates the particle's ``b`` at that cell by Bayes' rule and adds
+``log p(o | particle)`` to its log-likelihood; every ``resample_every`` fire
+steps the particles are resampled (multinomial) in proportion to their
+normalised likelihoods. Estimates are likelihood-weighted means.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from wfmon.camera import Observations
+from wfmon.fire import RADIUS, FireParams, Ignition, _scatter_cell, spread_kernel
+from wfmon.params import check_bounds
+
+
+@dataclass
+class PFParams:
+    """Constants of the particle filter (SPEC "Particle filter")."""
+
+    particles: int = field(default=40, metadata={"min": 1})
+    wind_init_max: float = field(default=1.0, metadata={"min": 0})
+    wind_walk_var: float = field(default=0.001, metadata={"min": 0})
+    wind_limit: float = field(default=1.0, metadata={"gt": 0})
+    ignition: Ignition = Ignition.product
+    kernel_norm: float = field(default=22.0, metadata={"gt": 0})
+    obs_accuracy: float = field(default=0.8, metadata={"min": 0.5, "max": 1})
+    likelihood_floor: float = field(default=2e-4, metadata={"gt": 0, "max": 1})
+    resample_every: int = field(default=20, metadata={"min": 1})
+    resample_min_seen: int = field(default=0, metadata={"min": 0})
+    threshold: float = field(default=0.5, metadata={"min": 0, "max": 1})
+    prune_below: float = field(default=1e-6, metadata={"min": 0, "max": 0.01})
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+        if 1.0 + 2.0 * self.wind_limit >= self.kernel_norm:
+            raise ValueError(f"kernel_norm={self.kernel_norm} must exceed 1 + 2 wind_limit so that P(s, s') < 1")
+
+
+@numba.njit(cache=True)
+def _propagate(b, fuel, kernel, additive, prune, box, scratch):  # pragma: no cover - compiled
+    """One fire step of every particle, in place (Sec. V); ``box[p]`` bounds the cells with b > 0."""
+    n_part, n_rows, n_cols = b.shape
+    top = fuel.shape[3] - 1
+    factor = np.empty((2 * RADIUS + 1, 2 * RADIUS + 1))
+    for p in range(n_part):
+        r0, r1, c0, c1 = box[p, 0], box[p, 1], box[p, 2], box[p, 3]
+        if r1 < 0:
+            continue
+        bp, fp, kp = b[p], fuel[p], kernel[p]
+        for r in range(r0, r1 + 2 * RADIUS + 1):
+            for c in range(c0, c1 + 2 * RADIUS + 1):
+                scratch[r, c] = 0.0 if additive else 1.0
+        # rho from the old burn probabilities: Eq. 2 with b in place of B.
+        for r in range(r0, r1 + 1):
+            for c in range(c0, c1 + 1):
+                v = bp[r, c]
+                if v == 0.0:
+                    continue
+                for i in range(2 * RADIUS + 1):
+                    for j in range(2 * RADIUS + 1):
+                        factor[i, j] = kp[i, j] * v if additive else 1.0 - kp[i, j] * v
+                _scatter_cell(scratch, factor, r, c, additive)
+        nr0, nr1, nc0, nc1 = n_rows, -1, n_cols, -1
+        for r in range(max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1) + 1):
+            for c in range(max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1) + 1):
+                v = bp[r, c]
+                a = scratch[r + RADIUS, c + RADIUS]
+                rho = min(a, 1.0) if additive else 1.0 - a
+                if v == 0.0 and rho <= 0.0:
+                    continue
+                f = fp[r, c]
+                if v > 0.0:  # burning cells lose fuel: the distribution shifts down by one with probability b
+                    f[0] += f[1] * v
+                    for k in range(1, top):
+                        f[k] = f[k] * (1.0 - v) + f[k + 1] * v
+                    f[top] *= 1.0 - v
+                nb = (1.0 - f[0]) * ((1.0 - v) * rho + v)
+                if nb < prune:
+                    nb = 0.0
+                bp[r, c] = nb
+                if nb > 0.0:
+                    nr0, nr1 = min(nr0, r), max(nr1, r)
+                    nc0, nc1 = min(nc0, c), max(nc1, c)
+        box[p, 0], box[p, 1], box[p, 2], box[p, 3] = nr0, nr1, nc0, nc1
+
+
+@numba.njit(cache=True)
+def _observe(b, loglik, cells, bits, accuracy, floor):  # pragma: no cover - compiled
+    """Bayes update of each particle's b at the observed cells, and its log-likelihood."""
+    n_part = b.shape[0]
+    flat = b.reshape(n_part, -1)
+    for p in range(n_part):
+        total, product = 0.0, 1.0
+        for k in range(cells.shape[0]):
+            s = cells[k]
+            v = flat[p, s]
+            hit = accuracy * v if bits[k] else (1.0 - accuracy) * v  # p(o, burning)
+            miss = (1.0 - accuracy) * (1.0 - v) if bits[k] else accuracy * (1.0 - v)  # p(o, not burning)
+            lik = hit + miss
+            if lik > 0.0:
+                flat[p, s] = hit / lik
+            # Sum the logs as logs of running products: one log per ~100 observations.
+            product *= max(lik, floor)
+            if product < 1e-250:
+                total += np.log(product)
+                product = 1.0
+        loglik[p] += total + np.log(product)
+
+
+class ParticleFilter:
+    """P probabilistic fire models with their winds, weighted by their likelihoods."""
+
+    name = "pf"
+
+    def __init__(self, params: PFParams, fire: FireParams):
+        self.params = params
+        self.fire_params = fire
+        n, size = params.particles, fire.size
+        self.b = np.zeros((n, size, size))
+        self.fuel = np.zeros((n, size, size, fire.fuel_max + 1), dtype=np.float32)
+        self.wind = np.zeros((n, 2))
+        self.loglik = np.zeros(n)
+        self._box = np.zeros((n, 4), dtype=np.int64)
+        self._scratch = np.empty((size + 2 * RADIUS, size + 2 * RADIUS))
+        self._seen = np.zeros(size * size, dtype=bool)
+        self._rng = np.random.default_rng(0)
+        self.steps = 0
+
+    def reset(self, rng: np.random.Generator, wind: np.ndarray | None = None) -> None:
+        """Winds ~ U(-wind_init_max, wind_init_max)^2, uniform fuel prior, the start block, the pre-steps.
+
+        Args:
+            rng: the filter's random stream (initial winds, wind walk, resampling).
+            wind: ``(2,)`` or ``(P, 2)`` to start the particles from known winds instead.
+        """
+        p, f = self.params, self.fire_params
+        self._rng = rng
+        drawn = rng.uniform(-p.wind_init_max, p.wind_init_max, size=self.wind.shape)
+        self.wind[:] = drawn if wind is None else wind
+        self.fuel.fill(0.0)
+        self.fuel[..., f.fuel_min : f.fuel_max + 1] = 1.0 / (f.fuel_max - f.fuel_min + 1)
+        self.b.fill(0.0)
+        lo = f.size // 2 - f.start_block // 2
+        hi = lo + f.start_block
+        self.b[:, lo:hi, lo:hi] = 1.0
+        self._box[:] = (lo, hi - 1, lo, hi - 1)
+        self.loglik.fill(0.0)
+        self._seen.fill(False)
+        self.steps = 0
+        for _ in range(f.pre_steps):
+            self.predict()
+        self.steps = 0
+
+    def predict(self) -> None:
+        """One fire step: propagate every particle, walk the winds, resample when due."""
+        p = self.params
+        kernel = spread_kernel(self.wind, p.kernel_norm)
+        _propagate(self.b, self.fuel, kernel, p.ignition == Ignition.additive, p.prune_below, self._box, self._scratch)
+        self.wind += self._rng.normal(0.0, np.sqrt(p.wind_walk_var), size=self.wind.shape)
+        np.clip(self.wind, -p.wind_limit, p.wind_limit, out=self.wind)
+        self.steps += 1
+        if self.steps % p.resample_every == 0 and self._seen.sum() >= p.resample_min_seen:
+            self.resample()
+
+    def update(self, obs: Observations) -> None:
+        """Fold in one decision's observations."""
+        _observe(self.b, self.loglik, obs.cells, obs.bits, self.params.obs_accuracy, self.params.likelihood_floor)
+        self._seen[obs.cells] = True
+
+    def weights(self) -> np.ndarray:
+        """``(P,)`` normalised likelihoods."""
+        w = np.exp(self.loglik - self.loglik.max())
+        return w / w.sum()
+
+    def resample(self) -> None:
+        """Multinomial resampling in proportion to the weights; the likelihoods start again equal."""
+        idx = self._rng.choice(len(self.loglik), size=len(self.loglik), p=self.weights())
+        self.b = self.b[idx]
+        self.fuel = self.fuel[idx]
+        self.wind = self.wind[idx]
+        self._box = self._box[idx]
+        self.loglik.fill(0.0)
+
+    def burn_probability(self) -> np.ndarray:
+        """``(H, W)`` likelihood-weighted mean of the particles' b."""
+        return np.clip(np.tensordot(self.weights(), self.b, axes=1), 0.0, 1.0)
+
+    def belief(self) -> np.ndarray:
+        """``(H, W)`` bool: weighted mean b > threshold."""
+        return self.burn_probability() > self.params.threshold
+
+    def wind_estimate(self) -> np.ndarray:
+        """``(2,)`` likelihood-weighted mean wind."""
+        return self.weights() @ self.wind
