@@ -9,6 +9,11 @@ defaults:
   - filter: ekf
   - ekf: default
   - pf: default
+  - controller: random
+  - penalty: "off"
+  - reward: default
+  - dqn: default
+  - train: default
   - profile: default
   - _self_
 

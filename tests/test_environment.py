@@ -5,20 +5,36 @@ import pytest
 
 from wfmon.aircraft import AircraftParams
 from wfmon.environment import WildfireEnv
-from wfmon.episode import Trace, policy_rng, random_policy, run_episode
+from wfmon.controllers import RandomController
+from wfmon.episode import Trace, run_episode
 from wfmon.fire import FireParams
 
 
-def trajectory(seed: int, env: WildfireEnv | None = None, policy_seed: int | None = None) -> tuple[Trace, list]:
+class Constant:
+    """Every aircraft always takes the same action."""
+
+    name = "constant"
+
+    def __init__(self, action: int):
+        self.action = action
+
+    def reset(self, seed: int) -> None:
+        pass
+
+    def act(self, ctx):
+        return np.full(len(ctx.pos_m), self.action)
+
+
+def trajectory(seed: int, env: WildfireEnv | None = None, controller=None) -> tuple[Trace, list]:
     env = env or WildfireEnv()
     trace, observations = Trace(), []
-    policy = random_policy(policy_rng(seed if policy_seed is None else policy_seed))
 
-    def on_decision(env, obs):
-        trace.record(env, obs)
-        observations.append((obs.cells.copy(), obs.bits.copy(), env.burning.copy()))
+    def on_decision(episode, actions):
+        trace.record(episode, actions)
+        obs = episode.obs
+        observations.append((obs.cells.copy(), obs.bits.copy(), episode.env.burning.copy()))
 
-    run_episode(env, policy, seed, on_decision=on_decision)
+    run_episode(env, controller or RandomController(), seed, on_decision=on_decision)
     return trace, observations
 
 
@@ -34,7 +50,7 @@ def test_same_seed_same_trajectory_bit_for_bit():
 
 
 def test_the_fire_and_start_poses_do_not_depend_on_the_actions():
-    (t1, o1), (t2, o2) = trajectory(5, policy_seed=1), trajectory(5, policy_seed=2)
+    (t1, o1), (t2, o2) = trajectory(5, controller=Constant(1)), trajectory(5, controller=RandomController())
     assert np.array_equal(t1.pos_m[0], t2.pos_m[0])
     assert not all(np.array_equal(a, b) for a, b in zip(t1.pos_m, t2.pos_m))
     n = min(len(o1), len(o2))

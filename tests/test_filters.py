@@ -5,8 +5,9 @@ import pytest
 
 from wfmon.camera import Observations
 from wfmon.environment import WildfireEnv
-from wfmon.episode import policy_rng, random_policy, run_episode
-from wfmon.filters import EKFBelief, EKFParams, ParticleFilter, PFParams
+from wfmon.controllers import RandomController
+from wfmon.episode import run_episode
+from wfmon.filters import EKFBelief, EKFParams, FilterSet, ParticleFilter, PFParams
 from wfmon.filters.ekf import Innovation
 from wfmon.filters.particle import _propagate
 from wfmon.fire import Fire, FireParams, Ignition, ignition_probability, spread_kernel
@@ -163,8 +164,8 @@ def test_pf_map_beats_ekf_map_on_random_trajectories():
         env = WildfireEnv()
         ekf = EKFBelief(EKFParams(), env.fire_params)
         pf = ParticleFilter(PFParams(), env.fire_params)
-        m_ekf = run_episode(env, random_policy(policy_rng(seed)), seed, ekf, None)
-        m_pf = run_episode(env, random_policy(policy_rng(seed)), seed, pf, None)
+        m_ekf = run_episode(env, RandomController(), seed, FilterSet(belief=ekf))
+        m_pf = run_episode(env, RandomController(), seed, FilterSet(belief=pf))
         ekf_errors.append(m_ekf.belief_map_error)
         pf_errors.append(m_pf.belief_map_error)
     assert np.mean(pf_errors) < 0.9 * np.mean(ekf_errors)

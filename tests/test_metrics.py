@@ -5,8 +5,9 @@ import pytest
 
 from wfmon.aircraft import AircraftParams
 from wfmon.environment import WildfireEnv
-from wfmon.episode import policy_rng, random_policy, run_episode
-from wfmon.filters import ParticleFilter, PFParams
+from wfmon.controllers import RandomController
+from wfmon.episode import run_episode
+from wfmon.filters import FilterSet, ParticleFilter, PFParams
 from wfmon.metrics import _burning_within
 
 PAPER_RANDOM = {"fire_cells_flown_over": 1869.25, "fire_cells_observed": 1237.3}
@@ -20,7 +21,7 @@ def test_cells_within_40m():
 
 
 def test_random_policy_metrics_are_of_the_order_of_the_papers_random_row():
-    rows = [run_episode(WildfireEnv(), random_policy(policy_rng(seed)), seed).as_dict() for seed in range(20)]
+    rows = [run_episode(WildfireEnv(), RandomController(), seed).as_dict() for seed in range(20)]
     for key, paper in PAPER_RANDOM.items():
         mean = np.mean([r[key] for r in rows])
         assert paper / 2 < mean < paper * 2, (key, mean)
@@ -33,8 +34,7 @@ def test_flown_over_is_sampled_every_half_second_whatever_the_decision_rate():
     for dt in (0.5, 0.1):
         env = WildfireEnv(aircraft=AircraftParams(decision_dt_s=dt), time_limit_s=30.0)
         calls = []
-        straight = lambda env, obs: np.where(np.arange(env.n_aircraft) % 2 == 0, 1, 0) if env.decisions % 2 else np.array([0, 1])  # noqa: E731
-        m = run_episode(env, straight, 3, on_decision=lambda env, obs: calls.append(env.time_s))
+        m = run_episode(env, RandomController(), 3, on_decision=lambda episode, actions: calls.append(env.time_s))
         counts[dt] = (len(calls), m)
     assert counts[0.5][0] == 61 and counts[0.1][0] == 301
     assert counts[0.5][1].sim_time_s == pytest.approx(30.0) == counts[0.1][1].sim_time_s
@@ -42,6 +42,7 @@ def test_flown_over_is_sampled_every_half_second_whatever_the_decision_rate():
 
 def test_wind_error_comes_from_the_particle_filter():
     env = WildfireEnv(time_limit_s=20.0)
-    m = run_episode(env, random_policy(policy_rng(1)), 1, None, ParticleFilter(PFParams(particles=10), env.fire_params))
+    filters = FilterSet(passive=ParticleFilter(PFParams(particles=10), env.fire_params))
+    m = run_episode(env, RandomController(), 1, filters)
     assert np.isfinite(m.wind_error) and 0 <= m.wind_error <= 2 * np.sqrt(2)
     assert m.wind_x == env.fire.wind[0, 0]

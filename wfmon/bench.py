@@ -15,7 +15,8 @@ import numpy as np
 
 from wfmon.camera import Observations
 from wfmon.environment import WildfireEnv
-from wfmon.episode import policy_rng, random_policy, run_episode
+from wfmon.controllers import RandomController
+from wfmon.episode import run_episode
 from wfmon.filters import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
 from wfmon.fire import Fire, FireParams
 
@@ -69,7 +70,8 @@ def _camera() -> tuple[Callable[[], None], Callable[[], None]]:
 
 def _episode(kind: FilterKind = FilterKind.none) -> tuple[Callable[[], None], Callable[[], None]]:
     env = WildfireEnv()
-    belief, passive = make_filters(FilterChoice(kind, passive_pf=False), EKFParams(), PFParams(), env.fire_params)
+    filters = make_filters(FilterChoice(kind, passive_pf=False), EKFParams(), PFParams(), env.fire_params, ekf_reward=False)
+    controller = RandomController()
     seeds = iter(range(10**9))
     state: dict[str, int] = {}
 
@@ -78,7 +80,7 @@ def _episode(kind: FilterKind = FilterKind.none) -> tuple[Callable[[], None], Ca
 
     def run() -> None:
         seed = state["seed"]
-        run_episode(env, random_policy(policy_rng(seed)), seed, belief, passive)
+        run_episode(env, controller, seed, filters)
 
     return setup, run
 

@@ -40,19 +40,18 @@ def simulate(
     ctx: typer.Context,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars.")] = False,
 ) -> None:
-    """Run one episode with random actions; write an animated GIF and a per-decision CSV trace.
+    """Run one episode of a controller; print the four metrics; write an animated GIF and a CSV trace.
 
-    Example: wfmon simulate seed=3 fire.wind_max=0.5 out_dir=outputs/demo
+    Example: wfmon simulate controller=heuristic filter=pf seed=3 out_dir=outputs/demo
     """
-    from wfmon.config import ConfigError, load_config
+    from wfmon.controllers.dqn import PolicyError
     from wfmon.experiment import simulate as run
 
-    try:
-        raw, cfg = load_config(_overrides(ctx))
-    except ConfigError as exc:
-        fail(str(exc))
+    raw, cfg = _load(ctx)
     try:
         result = run(raw, cfg, show_progress=not quiet)
+    except PolicyError as exc:
+        fail(str(exc))
     except OSError as exc:
         fail(f"cannot write {exc.filename or cfg.out_dir}: {exc.strerror or exc}")
     m = result.metrics
@@ -67,6 +66,44 @@ def simulate(
     typer.echo(f"trace: {result.trace_csv}")
     if result.gif:
         typer.echo(f"animation: {result.gif}")
+
+
+@app.command(context_settings=OVERRIDES)
+def train(
+    ctx: typer.Context,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+) -> None:
+    """Train a DQN controller; rerun the same command after a kill to resume from the last checkpoint.
+
+    Example: wfmon train filter=pf penalty=low train.samples=1000000
+    """
+    from wfmon.controllers.dqn import PolicyError
+    from wfmon.experiment import train as run
+
+    raw, cfg = _load(ctx)
+    try:
+        result, run_dir, policy = run(raw, cfg, show_progress=not quiet)
+    except PolicyError as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"cannot write {exc.filename or cfg.train.run_dir}: {exc.strerror or exc}")
+    if result.resumed_from:
+        typer.echo(f"resumed at {result.resumed_from} samples")
+    typer.echo(f"{result.samples} samples, {result.updates} updates, {result.episodes} episodes")
+    if result.curve:
+        last = [row["return_mean"] for row in result.curve[-20:]]
+        typer.echo(f"mean return of the last {len(last)} episodes: {sum(last) / len(last):.1f}")
+    typer.echo(f"curve: {run_dir / 'curve.csv'}, {run_dir / 'curve.png'}")
+    typer.echo(f"policy: {policy}")
+
+
+def _load(ctx: typer.Context):
+    from wfmon.config import ConfigError, load_config
+
+    try:
+        return load_config(_overrides(ctx))
+    except ConfigError as exc:
+        fail(str(exc))
 
 
 @app.command()

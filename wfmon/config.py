@@ -17,9 +17,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
+from wfmon.controllers import ControllerParams
+from wfmon.controllers.dqn import DQNParams
 from wfmon.filters import EKFParams, FilterChoice, PFParams
 from wfmon.fire import FireParams
 from wfmon.params import check_bounds
+from wfmon.reward import PenaltyParams, RewardParams
+from wfmon.training import TrainParams
 
 CONFIG_MODULE = "wfmon.conf"
 
@@ -51,6 +55,11 @@ class Config:
     filter: FilterChoice = field(default_factory=FilterChoice)
     ekf: EKFParams = field(default_factory=EKFParams)
     pf: PFParams = field(default_factory=PFParams)
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    penalty: PenaltyParams = field(default_factory=PenaltyParams)
+    reward: RewardParams = field(default_factory=RewardParams)
+    dqn: DQNParams = field(default_factory=DQNParams)
+    train: TrainParams = field(default_factory=TrainParams)
     render: RenderParams = field(default_factory=RenderParams)
     profile_name: str = "default"
     seed: int = field(default=0, metadata={"min": 0})

@@ -86,7 +86,9 @@ class WildfireEnv:
         self._ticks = 0
         self.decisions = 0
         self.fire_steps_last = 0
-        self.done = bool(self.fire.near_edge()[0])
+        self.terminated = bool(self.fire.near_edge()[0])  # the fire reached the edge
+        self.truncated = False  # the time limit passed
+        self.done = self.terminated
         return self.observe()
 
     @property
@@ -121,6 +123,7 @@ class WildfireEnv:
         for _ in range(fire_steps):
             self.fire.step(self._fire_rng)
         if fire_steps:
-            self.done = bool(self.fire.near_edge()[0])
-        self.done = self.done or self._ticks >= self._limit_ticks
+            self.terminated = bool(self.fire.near_edge()[0])
+        self.truncated = not self.terminated and self._ticks >= self._limit_ticks
+        self.done = self.terminated or self.truncated
         return self.observe(), self.done

@@ -1,4 +1,4 @@
-"""The episode loop: an environment, a policy, and what to record each decision."""
+"""The episode loop: the world, the filters, a controller, the reward and the metrics."""
 
 from __future__ import annotations
 
@@ -8,22 +8,120 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wfmon.camera import Observations
+from wfmon.controllers.base import Controller, DecisionContext
 from wfmon.environment import WildfireEnv
-from wfmon.filters import BeliefFilter
+from wfmon.filters import FilterSet
 from wfmon.metrics import EpisodeMetrics, MetricsRecorder
+from wfmon.reward import BeliefTracker, PenaltyParams, RewardParams
 from wfmon.seeding import Stream, rng_for
 
-Policy = Callable[[WildfireEnv, Observations], np.ndarray]
-"""Maps the env (poses) and the last images to one action per aircraft."""
+
+class Episode:
+    """One episode in progress: steps the world, folds the images into the filters, scores each decision.
+
+    The pieces are plain objects, so the evaluation loop (:func:`run_episode`)
+    and the training loop (several episodes side by side) share this one class.
+    """
+
+    def __init__(self, env: WildfireEnv, filters: FilterSet | None = None,
+                 reward: RewardParams | None = None, penalty: PenaltyParams | None = None):
+        self.env = env
+        self.filters = filters or FilterSet()
+        f = env.fire_params
+        self.tracker = BeliefTracker(f.size, f.cell_m, reward or RewardParams(), penalty or PenaltyParams())
+        self.metrics: MetricsRecorder | None = None
+        self.returns = np.zeros(env.n_aircraft)
+        self.last_rewards = np.zeros(env.n_aircraft)
+        self.obs: Observations | None = None
+
+    def reset(self, seed: int) -> Observations:
+        env = self.env
+        obs = env.reset(seed)
+        for f in self.filters.all():
+            f.reset(rng_for(seed, Stream.FILTER))
+        self.metrics = MetricsRecorder(env)
+        self.returns[:] = 0.0
+        self.last_rewards[:] = 0.0
+        self._fold(obs)
+        self.tracker.reset(self._reward_map(), obs, env.time_s)
+        self._record(obs)
+        return obs
+
+    def context(self) -> DecisionContext:
+        """What a controller may see now."""
+        a, belief = self.env.aircraft, self.filters.belief
+        return DecisionContext(a.pos_m, a.heading_rad, a.bank_rad, self.env.time_s,
+                               belief.belief() if belief is not None else None,
+                               self.tracker.ever, self.tracker.last_seen_s)
+
+    def step(self, actions: np.ndarray) -> bool:
+        """Fly one decision; returns whether the episode has ended. Rewards land in ``last_rewards``."""
+        env = self.env
+        obs, done = env.step(actions)
+        for f in self.filters.all():
+            for _ in range(env.fire_steps_last):
+                f.predict()
+        self._fold(obs)
+        reward_map = self._reward_map()
+        if reward_map is not None:
+            self.last_rewards = self.tracker.step(reward_map, obs, env.aircraft.pos_m, env.time_s)
+        self.returns += self.last_rewards
+        self._record(obs)
+        return done
+
+    def result(self) -> EpisodeMetrics:
+        return self.metrics.result(float(self.returns.mean()))
+
+    def _fold(self, obs: Observations) -> None:
+        self.obs = obs
+        for f in self.filters.all():
+            f.update(obs)
+
+    def _reward_map(self) -> np.ndarray | None:
+        return self.filters.reward.belief() if self.filters.reward is not None else None
+
+    def _record(self, obs: Observations) -> None:
+        belief = self.filters.belief
+        wind = next((w for f in self.filters.all() if (w := f.wind_estimate()) is not None), None)
+        self.metrics.record(obs, belief.belief() if belief is not None else None, wind)
 
 
-def random_policy(rng: np.random.Generator) -> Policy:
-    """Each decision, each aircraft banks -5 or +5 deg with equal probability."""
+def run_episode(
+    env: WildfireEnv,
+    controller: Controller,
+    seed: int,
+    filters: FilterSet | None = None,
+    reward: RewardParams | None = None,
+    penalty: PenaltyParams | None = None,
+    on_decision: Callable[[Episode, np.ndarray | None], None] | None = None,
+) -> EpisodeMetrics:
+    """Run one episode to its end and measure it.
 
-    def act(env: WildfireEnv, obs: Observations) -> np.ndarray:
-        return rng.integers(0, 2, size=env.n_aircraft)
+    At every decision instant (the first included) the images are taken, every
+    filter folds them in (after one ``predict`` per fire step since the last
+    instant), the reward and the metrics are recorded, then ``on_decision`` is
+    called with the episode and the actions about to be flown (None at the end).
 
-    return act
+    Args:
+        env: the world.
+        controller: chooses the actions.
+        seed: the episode's seed (fire, start poses, image noise, filter, controller).
+        filters: belief, passive and reward filters (none: no belief map).
+        reward, penalty: the reward's constants and the over-fire penalty.
+        on_decision: a hook for traces and animations.
+    """
+    episode = Episode(env, filters, reward, penalty)
+    episode.reset(seed)
+    controller.reset(seed)
+    done = env.done
+    while not done:
+        actions = controller.act(episode.context())
+        if on_decision:
+            on_decision(episode, actions)
+        done = episode.step(actions)
+    if on_decision:
+        on_decision(episode, None)
+    return episode.result()
 
 
 @dataclass
@@ -37,10 +135,12 @@ class Trace:
     heading_rad: list[np.ndarray] = field(default_factory=list)
     bank_rad: list[np.ndarray] = field(default_factory=list)
     actions: list[np.ndarray] = field(default_factory=list)
+    rewards: list[np.ndarray] = field(default_factory=list)
     seen: list[np.ndarray] = field(default_factory=list)
     seen_burning: list[np.ndarray] = field(default_factory=list)
 
-    def record(self, env: WildfireEnv, obs: Observations) -> None:
+    def record(self, episode: Episode, actions: np.ndarray | None) -> None:
+        env, obs = episode.env, episode.obs
         a = env.aircraft
         self.time_s.append(env.time_s)
         self.fire_step.append(env.fire.steps)
@@ -48,19 +148,18 @@ class Trace:
         self.pos_m.append(a.pos_m.copy())
         self.heading_rad.append(a.heading_rad.copy())
         self.bank_rad.append(a.bank_rad.copy())
+        self.actions.append(np.full(env.n_aircraft, -1) if actions is None else np.asarray(actions).copy())
+        self.rewards.append(episode.last_rewards.copy())
         truth = env.burning.reshape(-1)
-        counts = [obs.of(i)[0] for i in range(env.n_aircraft)]
-        self.seen.append(np.array([len(np.unique(c)) for c in counts]))
-        self.seen_burning.append(np.array([int(truth[np.unique(c)].sum()) for c in counts]))
+        cells = [np.unique(obs.of(i)[0]) for i in range(env.n_aircraft)]
+        self.seen.append(np.array([len(c) for c in cells]))
+        self.seen_burning.append(np.array([int(truth[c].sum()) for c in cells]))
 
     def to_frame(self):
         """Long format, one row per decision per aircraft (pandas DataFrame)."""
         import pandas as pd
 
         n_dec, n_air = len(self.time_s), len(self.pos_m[0])
-        actions = np.full((n_dec, n_air), -1)
-        if self.actions:
-            actions[: len(self.actions)] = np.array(self.actions)
         pos = np.array(self.pos_m)
         rep = lambda x: np.repeat(np.asarray(x), n_air)  # noqa: E731
         return pd.DataFrame({
@@ -73,60 +172,8 @@ class Trace:
             "y_m": pos[:, :, 1].ravel(),
             "heading_deg": np.rad2deg(np.array(self.heading_rad)).ravel(),
             "bank_deg": np.rad2deg(np.array(self.bank_rad)).ravel(),
-            "action": actions.ravel(),
+            "action": np.array(self.actions).ravel(),
+            "reward": np.array(self.rewards).ravel(),
             "cells_seen": np.array(self.seen).ravel(),
             "fire_cells_seen": np.array(self.seen_burning).ravel(),
         })
-
-
-def run_episode(
-    env: WildfireEnv,
-    policy: Policy,
-    seed: int,
-    belief: BeliefFilter | None = None,
-    passive: BeliefFilter | None = None,
-    on_decision: Callable[[WildfireEnv, Observations], None] | None = None,
-) -> EpisodeMetrics:
-    """Run one episode to its end and measure it.
-
-    At every decision instant (the first included) the images are taken, every
-    filter folds them in (after one ``predict`` per fire step since the last
-    instant), the metrics are recorded, then ``on_decision`` is called.
-
-    Args:
-        env: the world.
-        policy: chooses the actions.
-        seed: the episode's seed (fire, start poses, image noise, filter).
-        belief: the filter whose map is the belief (the map error is its).
-        passive: a filter run beside it on the same images (the "EKF + PF"
-            particle filter), for its wind estimate.
-        on_decision: called at every decision instant, after the filters.
-    """
-    filters = [f for f in (belief, passive) if f is not None]
-    obs = env.reset(seed)
-    for f in filters:
-        f.reset(rng_for(seed, Stream.FILTER))
-    metrics = MetricsRecorder(env)
-
-    def after_images(obs: Observations) -> None:
-        for f in filters:
-            f.update(obs)
-        wind = next((w for f in filters if (w := f.wind_estimate()) is not None), None)
-        metrics.record(obs, belief.belief() if belief is not None else None, wind)
-        if on_decision:
-            on_decision(env, obs)
-
-    after_images(obs)
-    done = env.done
-    while not done:
-        obs, done = env.step(policy(env, obs))
-        for f in filters:
-            for _ in range(env.fire_steps_last):
-                f.predict()
-        after_images(obs)
-    return metrics.result()
-
-
-def policy_rng(seed: int) -> np.random.Generator:
-    """The controller's own random stream for a seed, independent of the env's."""
-    return rng_for(seed, Stream.POLICY)

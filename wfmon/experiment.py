@@ -1,4 +1,4 @@
-"""Commands that turn a config into files: ``wfmon simulate`` (and, later, the harness).
+"""Commands that turn a config into files: ``wfmon simulate`` and ``wfmon train`` (the harness follows).
 
 Only this module and :mod:`wfmon.cli` know about configs and disks.
 """
@@ -6,6 +6,7 @@ Only this module and :mod:`wfmon.cli` know about configs and disks.
 from __future__ import annotations
 
 import math
+import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,13 +14,17 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+import wfmon
 from wfmon.config import Config
+from wfmon.controllers import Controller, World, make_controller
+from wfmon.controllers.dqn import save_policy
 from wfmon.environment import WildfireEnv
-from wfmon.episode import Trace, policy_rng, random_policy, run_episode
-from wfmon.filters import BeliefFilter, ParticleFilter, make_filters
-from wfmon.metrics import EpisodeMetrics
+from wfmon.episode import Episode, Trace, run_episode
+from wfmon.filters import FilterChoice, FilterSet, make_filters
 from wfmon.files import atomic_write, write_csv
+from wfmon.metrics import EpisodeMetrics
 from wfmon.render import Frame, write_gif
+from wfmon.training import Trainer, TrainResult, fingerprint, make_training_episode
 
 
 def make_env(cfg: Config) -> WildfireEnv:
@@ -27,9 +32,27 @@ def make_env(cfg: Config) -> WildfireEnv:
     return WildfireEnv(cfg.fire, cfg.aircraft, cfg.camera, time_limit_s=cfg.time_limit_s)
 
 
-def make_filters_for(cfg: Config) -> tuple[BeliefFilter | None, BeliefFilter | None]:
-    """The belief filter and the passive particle filter a config asks for."""
+def make_world(cfg: Config) -> World:
+    return World(cfg.fire, cfg.aircraft, cfg.camera)
+
+
+def make_filters_for(cfg: Config) -> FilterSet:
+    """The belief, passive and reward filters a config asks for."""
     return make_filters(cfg.filter, cfg.ekf, cfg.pf, cfg.fire)
+
+
+def make_controller_for(cfg: Config) -> Controller:
+    return make_controller(cfg.controller, make_world(cfg), cfg.penalty, cfg.reward)
+
+
+def code_version() -> str:
+    """The package version and, in a git checkout, the commit."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5,
+                                cwd=Path(wfmon.__file__).parent).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return f"{wfmon.__version__}+{commit}" if commit else wfmon.__version__
 
 
 @dataclass(frozen=True)
@@ -43,36 +66,33 @@ class SimulateResult:
 
 
 def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> SimulateResult:
-    """One episode with random actions; writes ``trace.csv``, ``episode.gif`` and ``config.yaml``."""
+    """One episode of the configured controller; writes ``trace.csv``, ``episode.gif`` and ``config.yaml``."""
+    controller = make_controller_for(cfg)  # first: a bad policy file fails before anything is written
     out_dir = Path(cfg.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with atomic_write(out_dir / "config.yaml") as handle:
         handle.write(OmegaConf.to_yaml(raw, resolve=True))
     env = make_env(cfg)
-    belief, passive = make_filters_for(cfg)
-    particles = belief if isinstance(belief, ParticleFilter) else passive
-    policy = random_policy(policy_rng(cfg.seed))
+    filters = make_filters_for(cfg)
+    particles = filters.particles()
     trace = Trace()
     frames: list[Frame] = []
     frame_every = max(1, round(cfg.render.frame_every_s / cfg.aircraft.decision_dt_s))
-    total = math.ceil(cfg.time_limit_s / cfg.aircraft.decision_dt_s)
-    bar = tqdm(total=total, desc="simulate", unit="decision", disable=not show_progress, leave=False)
+    total = math.ceil(cfg.time_limit_s / cfg.aircraft.decision_dt_s) + 1
+    bar = tqdm(total=total, desc=f"simulate {controller.name}", unit="decision", disable=not show_progress,
+               leave=False)
 
-    def record_actions(env: WildfireEnv, obs) -> np.ndarray:
-        actions = policy(env, obs)
-        trace.actions.append(actions.copy())
-        return actions
-
-    def on_decision(env: WildfireEnv, obs) -> None:
-        trace.record(env, obs)
-        if cfg.render.gif and (env.decisions % frame_every == 0 or env.done):
+    def on_decision(episode: Episode, actions: np.ndarray | None) -> None:
+        trace.record(episode, actions)
+        if cfg.render.gif and (env.decisions % frame_every == 0 or actions is None):
+            belief = filters.belief
             frames.append(Frame(
                 time_s=env.time_s,
                 burning=env.burning.copy(),
                 fuel=env.fire.fuel[0].copy(),
                 pos_m=env.aircraft.pos_m.copy(),
                 heading_rad=env.aircraft.heading_rad.copy(),
-                seen=[obs.of(i)[0].copy() for i in range(env.n_aircraft)],
+                seen=[episode.obs.of(i)[0].copy() for i in range(env.n_aircraft)],
                 trail_m=np.array(trace.pos_m).transpose(1, 0, 2),
                 belief=belief.belief() if belief is not None else None,
                 belief_name=belief.name if belief is not None else "",
@@ -83,7 +103,7 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> Simula
             ))
         bar.update(1)
 
-    metrics = run_episode(env, record_actions, cfg.seed, belief, passive, on_decision)
+    metrics = run_episode(env, controller, cfg.seed, filters, cfg.reward, cfg.penalty, on_decision)
     bar.close()
     trace_csv = write_csv(trace.to_frame(), out_dir / "trace.csv")
     gif = None
@@ -93,3 +113,78 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True) -> Simula
                             fuel_max=cfg.fire.fuel_max, fps=cfg.render.fps, dpi=cfg.render.dpi,
                             progress=lambda: rbar.update(1))
     return SimulateResult(out_dir, trace_csv, gif, env.decisions, int(env.burning.sum()), metrics)
+
+
+def run_name(cfg: Config) -> str:
+    """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty>``."""
+    return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}"
+
+
+def _training_config(raw: DictConfig) -> str:
+    """The parts of the config that shape a training run (not where files go), as YAML."""
+    keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "pf", "penalty", "reward", "dqn",
+                                "time_limit_s", "profile_name")}
+    train = OmegaConf.to_container(raw.train, resolve=True)
+    keep["train"] = {k: v for k, v in train.items() if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads")}
+    return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
+
+
+def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+    """Train a DQN; resumes from ``<run_dir>/<name>/checkpoint.pt`` if one exists.
+
+    Returns:
+        The result, the run folder (curve CSV and PNG, checkpoint) and the policy file.
+    """
+    name = run_name(cfg)
+    run_dir = Path(cfg.train.run_dir) / name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    config_yaml = _training_config(raw)
+    world = make_world(cfg)
+    # No passive particle filter while training: it only measures the wind.
+    choice = FilterChoice(cfg.filter.kind, passive_pf=False)
+    factory = make_training_episode(world, lambda: make_filters(choice, cfg.ekf, cfg.pf, cfg.fire),
+                                    cfg.reward, cfg.penalty, cfg.time_limit_s)
+    bar = tqdm(total=cfg.train.samples, desc=f"train {name}", unit="sample", disable=not show_progress,
+               smoothing=0.05, mininterval=0.5)
+
+    def progress(n: int, status: dict) -> None:
+        bar.update(n)
+        bar.set_postfix(episodes=status["episodes"], eps=f"{status['eps']:.3f}", ret=f"{status['return']:.1f}",
+                        loss=f"{status['loss']:.3f}", refresh=False)
+
+    trainer = Trainer(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress)
+    if trainer.load_checkpoint():
+        bar.update(trainer.samples)
+        bar.write(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
+    with atomic_write(run_dir / "config.yaml") as handle:
+        handle.write(config_yaml)
+    result = trainer.run() if trainer.samples < cfg.train.samples else None
+    bar.close()
+    curve_csv, _ = write_training_curve(trainer.curve, run_dir)
+    meta = {"config": config_yaml, "samples": trainer.samples, "updates": trainer.updates,
+            "episodes": trainer.episodes, "version": code_version(), "name": name}
+    policy = save_policy(Path(cfg.train.policy_dir) / f"{name}.pt", trainer.q, cfg.dqn, meta)
+    if result is None:
+        result = TrainResult(trainer.samples, trainer.updates, trainer.episodes, policy, trainer.curve, [], [],
+                             trainer.resumed_from)
+    result.policy = policy
+    for extra in ("curve.csv", "curve.png"):  # the curve travels with the policy
+        src = run_dir / extra
+        if src.exists():
+            with atomic_write(Path(cfg.train.policy_dir) / f"{name}.{extra}", "wb") as handle:
+                handle.write(src.read_bytes())
+    return result, run_dir, policy
+
+
+def write_training_curve(curve: list[dict], run_dir: Path) -> tuple[Path, Path | None]:
+    """``curve.csv`` (one row per episode) and ``curve.png`` (return and loss against samples)."""
+    import pandas as pd
+
+    frame = pd.DataFrame(curve, columns=["episode", "samples", "updates", "epsilon", "return_mean", "decisions",
+                                         "loss", "wall_s"])
+    csv = write_csv(frame, run_dir / "curve.csv")
+    if frame.empty:
+        return csv, None
+    from wfmon.plots import plot_training_curve
+
+    return csv, plot_training_curve(frame, run_dir / "curve.png")

@@ -27,7 +27,7 @@ RADIUS = 2
 """The neighbourhood is the 5 x 5 box around a cell: |dx|, |dy| <= 2."""
 
 
-class Ignition(str, enum.Enum):
+class Ignition(enum.StrEnum):
     """How the spread probabilities of burning neighbours combine (Eq. 2)."""
 
     product = "product"  # paper: p = 1 - prod(1 - P B)

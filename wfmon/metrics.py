@@ -9,6 +9,9 @@
   decision instants).
 - ``wind_error``: norm of the estimated minus the true wind at the end (and
   its mean), from the particle filter (passive beside the EKF).
+
+Alongside: fire steps, flight time, cells burned, the true wind, and the
+episode's return (the reward summed over decisions, averaged over aircraft).
 """
 
 from __future__ import annotations
@@ -57,6 +60,7 @@ class EpisodeMetrics:
     cells_burned_total: int
     wind_x: float
     wind_y: float
+    return_mean: float
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -87,7 +91,7 @@ class MetricsRecorder:
         if wind is not None:
             self._wind_errors.append(float(np.linalg.norm(np.asarray(wind) - env.fire.wind[0])))
 
-    def result(self) -> EpisodeMetrics:
+    def result(self, return_mean: float = float("nan")) -> EpisodeMetrics:
         env = self.env
         maps, winds = self._map_errors, self._wind_errors
         return EpisodeMetrics(
@@ -102,4 +106,5 @@ class MetricsRecorder:
             cells_burned_total=int(env.fire.burned()[0].sum()),
             wind_x=float(env.fire.wind[0, 0]),
             wind_y=float(env.fire.wind[0, 1]),
+            return_mean=return_mean,
         )

@@ -40,7 +40,7 @@ class BeliefFilter(Protocol):
         """``(2,)`` estimated wind, or None for a filter without one."""
 
 
-class FilterKind(str, enum.Enum):
+class FilterKind(enum.StrEnum):
     none = "none"
     ekf = "ekf"
     pf = "pf"
@@ -54,16 +54,50 @@ class FilterChoice:
     passive_pf: bool = True
 
 
-def make_filters(
-    choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams
-) -> tuple[BeliefFilter | None, BeliefFilter | None]:
-    """The belief filter and the passive one (the "EKF + PF" particle filter), either may be None."""
+@dataclass
+class FilterSet:
+    """The filters of one episode.
+
+    Attributes:
+        belief: makes the belief map the controller sees and the map error is taken of.
+        passive: a particle filter beside the EKF ("EKF + PF"), for its wind estimate.
+        reward: whose map the reward counts (the EKF's, as in the reference, whenever one runs).
+    """
+
+    belief: BeliefFilter | None = None
+    passive: BeliefFilter | None = None
+    reward: BeliefFilter | None = None
+
+    def all(self) -> list[BeliefFilter]:
+        """Each filter once."""
+        out: list[BeliefFilter] = []
+        for f in (self.belief, self.passive, self.reward):
+            if f is not None and all(f is not g for g in out):
+                out.append(f)
+        return out
+
+    def particles(self) -> ParticleFilter | None:
+        """The particle filter, whichever role it has."""
+        return next((f for f in self.all() if isinstance(f, ParticleFilter)), None)
+
+
+def make_filters(choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams, ekf_reward: bool = True) -> FilterSet:
+    """The filters a config asks for.
+
+    Args:
+        choice: which filter makes the belief, and whether a PF runs passively.
+        ekf, pf, fire: their parameters.
+        ekf_reward: with the PF as belief, also run an EKF for the reward (the reference's choice).
+    """
     if choice.kind == FilterKind.pf:
-        return ParticleFilter(pf, fire), None
+        particles = ParticleFilter(pf, fire)
+        return FilterSet(particles, None, EKFBelief(ekf, fire) if ekf_reward else particles)
+    passive = ParticleFilter(pf, fire) if choice.passive_pf else None
     if choice.kind == FilterKind.ekf:
-        return EKFBelief(ekf, fire), ParticleFilter(pf, fire) if choice.passive_pf else None
-    return None, ParticleFilter(pf, fire) if choice.passive_pf else None
+        belief = EKFBelief(ekf, fire)
+        return FilterSet(belief, passive, belief)
+    return FilterSet(None, passive, None)
 
 
-__all__ = ["BeliefFilter", "EKFBelief", "EKFParams", "FilterChoice", "FilterKind", "ParticleFilter", "PFParams",
-           "make_filters"]
+__all__ = ["BeliefFilter", "EKFBelief", "EKFParams", "FilterChoice", "FilterKind", "FilterSet", "ParticleFilter",
+           "PFParams", "make_filters"]

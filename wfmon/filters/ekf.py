@@ -25,7 +25,7 @@ from wfmon.fire import FireParams
 from wfmon.params import check_bounds
 
 
-class Innovation(str, enum.Enum):
+class Innovation(enum.StrEnum):
     indicator = "indicator"  # paper: y - 1{mu_bar > 0.5}
     mean = "mean"  # reference: y - mu_bar
 

@@ -1,0 +1,6 @@
+# Steer to the nearest believed-burning cell; with the over-fire penalty on,
+# to a point standoff_m short of it (paper Sec. VI).
+kind: heuristic
+heuristic:
+  standoff_m: 120.0    # used only when penalty.over_fire > 0
+  gain: 2.0            # desired bank (rad) per rad of heading error

@@ -1,0 +1,3 @@
+# No penalty for flying over the fire (lambda = 0).
+name: "off"
+over_fire: 0.0

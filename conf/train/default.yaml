@@ -1,0 +1,19 @@
+# Deep Q-learning (SPEC "Reference training").
+name: ""                  # run and policy name; empty: dqn_<filter>_<penalty>
+samples: 1000000          # aircraft decisions (two per env step)
+envs: 8                   # episodes stepped side by side, one forward pass for all
+gamma: 0.99
+lr: 0.002                 # Adamax
+batch_size: 32
+replay_size: 70000
+learning_starts: 35000    # random actions until then
+train_every: 10           # samples per gradient step
+target_sync: 1000         # updates between target-network syncs
+eps_start: 1.0
+eps_end: 0.1
+eps_decay_samples: 500000
+checkpoint_every: 50000
+seed: 0
+threads: 2
+run_dir: outputs/train    # checkpoints and curves go to <run_dir>/<name>/
+policy_dir: results/policies

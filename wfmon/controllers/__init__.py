@@ -1,0 +1,54 @@
+"""Controllers: one ``Controller`` protocol, one short module per controller.
+
+``make_controller`` builds the one a config names: ``random``, ``heuristic``,
+``receding_horizon`` or ``dqn`` (a trained policy file).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+from wfmon.controllers.base import Controller, DecisionContext, World
+from wfmon.controllers.heuristic import HeuristicController, HeuristicParams
+from wfmon.controllers.random import RandomController
+from wfmon.controllers.receding_horizon import RecedingHorizonController, RecedingHorizonParams
+from wfmon.reward import PenaltyParams, RewardParams
+
+
+class ControllerKind(enum.StrEnum):
+    random = "random"
+    heuristic = "heuristic"
+    receding_horizon = "receding_horizon"
+    dqn = "dqn"
+
+
+@dataclass
+class ControllerParams:
+    """``kind`` picks the controller; the other fields configure each kind."""
+
+    kind: ControllerKind = ControllerKind.random
+    heuristic: HeuristicParams = field(default_factory=HeuristicParams)
+    receding_horizon: RecedingHorizonParams = field(default_factory=RecedingHorizonParams)
+    policy: str = ""  # dqn: path of a trained policy (results/policies/*.pt)
+
+
+def make_controller(params: ControllerParams, world: World, penalty: PenaltyParams, reward: RewardParams) -> Controller:
+    """The controller a config names.
+
+    Raises:
+        ValueError: ``dqn`` without a loadable policy (the message names the file).
+    """
+    if params.kind == ControllerKind.heuristic:
+        return HeuristicController(world, params.heuristic, penalty.over_fire)
+    if params.kind == ControllerKind.receding_horizon:
+        return RecedingHorizonController(world, params.receding_horizon, penalty, reward)
+    if params.kind == ControllerKind.dqn:
+        from wfmon.controllers.dqn import DQNController
+
+        return DQNController.load(params.policy, world)
+    return RandomController()
+
+
+__all__ = ["Controller", "ControllerKind", "ControllerParams", "DecisionContext", "HeuristicController",
+           "RandomController", "RecedingHorizonController", "World", "make_controller"]

@@ -1,0 +1,210 @@
+"""The deep Q-network controller (paper Sec. III): its state, its network, and a trained policy.
+
+State of each aircraft: five scalars (distance to the nearest other aircraft,
+its bearing and heading relative to ours, our bank, its bank; normalised) and
+the belief map relative to the aircraft: a ``view_m`` square centred on it,
+rotated to its heading, in three channels (believed burning, time since last
+seen, ever believed burning), max-pooled from the 10 m grid to
+``view_m / image_size`` per pixel; outside the grid every channel is 0.
+
+Network: convolutions with max-pooling on the image, fully connected layers on
+the scalars, concatenated, two more fully connected layers, two outputs (the Q
+values of bank -5 deg and +5 deg).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numba
+import numpy as np
+import torch
+from torch import nn
+
+from wfmon.controllers.base import DecisionContext, World
+from wfmon.params import check_bounds
+
+N_SCALARS = 3 + 2
+N_CHANNELS = 3
+
+
+@dataclass
+class DQNParams:
+    """The network and its input.
+
+    The reference feeds a 3 x 100 x 100 image to 64-filter convolutions and a
+    500-unit dense layer (3.45 M parameters: 443 ms per batch-32 update and
+    2.75 ms per acting sample here, about 13 hours per million samples). The
+    default keeps the same 1 km view at 20 m per pixel (3 x 50 x 50) with 16
+    filters and 128 units: about 15 ms per update and 0.18 ms per sample, so a
+    million samples train in about half an hour on two cores.
+    """
+
+    image_size: int = field(default=50, metadata={"min": 8})
+    view_m: float = field(default=1000.0, metadata={"gt": 0})
+    stale_scale_s: float = field(default=60.0, metadata={"gt": 0})
+    conv_filters: int = field(default=16, metadata={"min": 1})
+    conv_layers: int = field(default=3, metadata={"min": 1, "max": 5})
+    image_dense: int = field(default=128, metadata={"min": 1})
+    scalar_dense: int = field(default=64, metadata={"min": 1})
+    head_dense: int = field(default=128, metadata={"min": 1})
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+        if self.image_size // 2**self.conv_layers < 1:
+            raise ValueError(f"image_size={self.image_size} is too small for conv_layers={self.conv_layers}")
+
+
+class QNetwork(nn.Module):
+    """Q(s, .) for the two bank actions."""
+
+    def __init__(self, params: DQNParams):
+        super().__init__()
+        layers: list[nn.Module] = []
+        channels = N_CHANNELS
+        for _ in range(params.conv_layers):
+            layers += [nn.Conv2d(channels, params.conv_filters, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2)]
+            channels = params.conv_filters
+        side = params.image_size
+        for _ in range(params.conv_layers):
+            side //= 2
+        self.image = nn.Sequential(*layers, nn.Flatten(), nn.Linear(channels * side * side, params.image_dense),
+                                   nn.ReLU())
+        self.scalars = nn.Sequential(nn.Linear(N_SCALARS, params.scalar_dense), nn.ReLU(),
+                                     nn.Linear(params.scalar_dense, params.scalar_dense), nn.ReLU())
+        self.head = nn.Sequential(nn.Linear(params.image_dense + params.scalar_dense, params.head_dense), nn.ReLU(),
+                                  nn.Linear(params.head_dense, params.head_dense), nn.ReLU(),
+                                  nn.Linear(params.head_dense, 2))
+
+    def forward(self, images: torch.Tensor, scalars: torch.Tensor) -> torch.Tensor:
+        """``images`` (B, 3, S, S) uint8 or float in [0, 1]; ``scalars`` (B, 5) -> (B, 2)."""
+        if images.dtype == torch.uint8:
+            images = images.float() / 255.0
+        return self.head(torch.cat([self.image(images), self.scalars(scalars)], dim=1))
+
+
+@numba.njit(cache=True)
+def _relative_images(maps, pos_m, heading_rad, cell_m, view_m, out):  # pragma: no cover - compiled
+    """out[a, ch, u, v]: max over the 2 x 2 10 m samples of each pixel; u forward, v to the left."""
+    n_air, n_ch, size = out.shape[0], out.shape[1], out.shape[2]
+    n_rows, n_cols = maps.shape[1], maps.shape[2]
+    step = view_m / (2 * size)
+    for a in range(n_air):
+        x0, y0 = pos_m[a, 0], pos_m[a, 1]
+        c, s = np.cos(heading_rad[a]), np.sin(heading_rad[a])
+        for u in range(size):
+            for v in range(size):
+                best = np.zeros(n_ch)
+                for du in range(2):
+                    fwd = (2 * u + du + 0.5) * step - view_m / 2
+                    for dv in range(2):
+                        left = (2 * v + dv + 0.5) * step - view_m / 2
+                        col = int(np.floor((x0 + fwd * c - left * s) / cell_m))
+                        row = int(np.floor((y0 + fwd * s + left * c) / cell_m))
+                        if row < 0 or row >= n_rows or col < 0 or col >= n_cols:
+                            continue
+                        for ch in range(n_ch):
+                            best[ch] = max(best[ch], maps[ch, row, col])
+                for ch in range(n_ch):
+                    out[a, ch, u, v] = np.uint8(round(255.0 * min(best[ch], 1.0)))
+
+
+def relative_pose_scalars(ctx: DecisionContext, bank_limit_rad: float, range_m: float = 1000.0) -> np.ndarray:
+    """``(N, 5)`` float32: rho, theta_r, psi_r to the nearest other aircraft, own bank, its bank (normalised)."""
+    pos, psi, bank = ctx.pos_m, ctx.heading_rad, ctx.bank_rad
+    n = len(pos)
+    out = np.zeros((n, N_SCALARS), dtype=np.float32)
+    out[:, 3] = bank / bank_limit_rad
+    if n == 1:
+        out[:, 0] = 1.0
+        return out
+    d = pos[None] - pos[:, None]  # d[i, j] = pos_j - pos_i
+    dist = np.linalg.norm(d, axis=-1)
+    np.fill_diagonal(dist, np.inf)
+    j = dist.argmin(1)
+    i = np.arange(n)
+    wrap = lambda a: np.angle(np.exp(1j * a))  # noqa: E731
+    out[:, 0] = np.minimum(dist[i, j] / range_m, 1.0)
+    out[:, 1] = wrap(np.arctan2(d[i, j, 1], d[i, j, 0]) - psi) / np.pi
+    out[:, 2] = wrap(psi[j] - psi) / np.pi
+    out[:, 4] = bank[j] / bank_limit_rad
+    return out
+
+
+def encode_states(ctx: DecisionContext, world: World, params: DQNParams) -> tuple[np.ndarray, np.ndarray]:
+    """Each aircraft's state: images ``(N, 3, S, S)`` uint8 and scalars ``(N, 5)`` float32."""
+    belief = ctx.belief if ctx.belief is not None else ctx.ever
+    stale = np.clip((ctx.time_s - ctx.last_seen_s) / params.stale_scale_s, 0.0, 1.0)
+    maps = np.stack([belief, stale, ctx.ever]).astype(np.float32)
+    images = np.empty((len(ctx.pos_m), N_CHANNELS, params.image_size, params.image_size), dtype=np.uint8)
+    _relative_images(maps, np.ascontiguousarray(ctx.pos_m), np.ascontiguousarray(ctx.heading_rad),
+                     world.fire.cell_m, params.view_m, images)
+    scalars = relative_pose_scalars(ctx, np.deg2rad(world.aircraft.bank_limit_deg))
+    return images, scalars
+
+
+class PolicyError(ValueError):
+    """A missing, corrupt or mismatched policy or checkpoint file; the message is one line naming it."""
+
+
+def save_policy(path: str | os.PathLike, network: QNetwork, params: DQNParams, meta: dict) -> Path:
+    """Write a trained policy atomically: weights, network params, and ``meta`` (config, samples, version)."""
+    from wfmon.files import atomic_write
+
+    path = Path(path)
+    with atomic_write(path, "wb") as handle:
+        torch.save({"format": "wfmon-dqn-policy/1", "state_dict": network.state_dict(),
+                    "dqn": asdict(params), "meta": meta}, handle)
+    return path
+
+
+def load_policy(path: str | os.PathLike) -> tuple[QNetwork, DQNParams, dict]:
+    """Read a policy written by :func:`save_policy` (``weights_only=True``).
+
+    Raises:
+        PolicyError: the file is missing, unreadable, not a policy, or its weights do not fit its network.
+    """
+    path = Path(path)
+    if not str(path) or not path.is_file():
+        raise PolicyError(f"policy file not found: {path}")
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types for a corrupt file
+        raise PolicyError(f"cannot read policy {path}: {type(exc).__name__}: {str(exc).splitlines()[0][:200]}") from exc
+    if not isinstance(blob, dict) or blob.get("format") != "wfmon-dqn-policy/1":
+        raise PolicyError(f"{path} is not a wfmon DQN policy")
+    try:
+        params = DQNParams(**blob["dqn"])
+        network = QNetwork(params)
+        network.load_state_dict(blob["state_dict"])
+    except (TypeError, ValueError, RuntimeError, KeyError) as exc:
+        raise PolicyError(f"policy {path} does not match its network: {str(exc).splitlines()[0][:200]}") from exc
+    network.eval()
+    return network, params, blob.get("meta", {})
+
+
+class DQNController:
+    """Acts greedily on a trained Q-network; both aircraft share it."""
+
+    name = "dqn"
+
+    def __init__(self, network: QNetwork, params: DQNParams, world: World, meta: dict | None = None):
+        self.network, self.params, self.world, self.meta = network, params, world, meta or {}
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, world: World) -> DQNController:
+        network, params, meta = load_policy(path)
+        return cls(network, params, world, meta)
+
+    def reset(self, seed: int) -> None:
+        """Greedy: nothing to reset."""
+
+    def q_values(self, ctx: DecisionContext) -> np.ndarray:
+        images, scalars = encode_states(ctx, self.world, self.params)
+        with torch.no_grad():
+            return self.network(torch.from_numpy(images), torch.from_numpy(scalars)).numpy()
+
+    def act(self, ctx: DecisionContext) -> np.ndarray:
+        return self.q_values(ctx).argmax(1)

@@ -1,0 +1,84 @@
+"""The controllers' reward (paper Sec. III; SPEC "Reward") and the belief bookkeeping it needs.
+
+Per aircraft per decision,
+
+    r = N_new - proximity_weight exp(-rho / proximity_scale_m) - lambda C_over,
+
+where N_new counts the cells this aircraft's images saw that are newly believed
+burning (not yet in the "ever believed burning" map), rho is the distance to
+the nearest other aircraft, and C_over counts the cells ever believed burning
+within 40 m of the aircraft. lambda is the flying-over penalty of the
+``penalty`` config group.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wfmon.camera import Observations
+from wfmon.metrics import FLOWN_OVER_RADIUS_M, _burning_within
+from wfmon.params import check_bounds
+
+
+@dataclass
+class PenaltyParams:
+    """The flying-over penalty: one level of the Pareto sweep."""
+
+    name: str = "low"
+    over_fire: float = field(default=0.0, metadata={"min": 0})
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+
+
+@dataclass
+class RewardParams:
+    """The reward's fixed constants."""
+
+    proximity_weight: float = field(default=1.5, metadata={"min": 0})
+    proximity_scale_m: float = field(default=100.0, metadata={"gt": 0})
+    over_radius_m: float = field(default=FLOWN_OVER_RADIUS_M, metadata={"gt": 0})
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+
+
+def nearest_other_distance(pos_m: np.ndarray) -> np.ndarray:
+    """``(N,)`` distance from each aircraft to the nearest other one (inf when alone)."""
+    d = np.linalg.norm(pos_m[:, None] - pos_m[None], axis=-1)
+    np.fill_diagonal(d, np.inf)
+    return d.min(1)
+
+
+class BeliefTracker:
+    """What the reward and the DQN's image need beyond the belief map itself.
+
+    Attributes:
+        ever: ``(H, W)`` cells ever believed burning.
+        last_seen_s: ``(H, W)`` time each cell was last in an image (-inf: never).
+    """
+
+    def __init__(self, size: int, cell_m: float, reward: RewardParams, penalty: PenaltyParams):
+        self.reward, self.penalty, self.cell_m = reward, penalty, cell_m
+        self.ever = np.zeros((size, size), dtype=bool)
+        self.last_seen_s = np.full((size, size), -np.inf)
+
+    def reset(self, belief: np.ndarray | None, obs: Observations, time_s: float) -> None:
+        """The first images: they fill the maps but earn nothing."""
+        self.ever[:] = False if belief is None else belief
+        self.last_seen_s.fill(-np.inf)
+        self.last_seen_s.reshape(-1)[obs.cells] = time_s
+
+    def step(self, belief: np.ndarray, obs: Observations, pos_m: np.ndarray, time_s: float) -> np.ndarray:
+        """Rewards ``(N,)`` for the images just taken and the belief after them; updates the maps."""
+        new = (belief & ~self.ever).reshape(-1)
+        n_new = np.array([np.count_nonzero(new[np.unique(obs.of(i)[0])]) for i in range(len(pos_m))], dtype=float)
+        self.ever |= belief
+        self.last_seen_s.reshape(-1)[obs.cells] = time_s
+        r = self.reward
+        proximity = r.proximity_weight * np.exp(-nearest_other_distance(pos_m) / r.proximity_scale_m)
+        over = np.array([_burning_within(self.ever, pos_m[i : i + 1], r.over_radius_m, self.cell_m)
+                         for i in range(len(pos_m))], dtype=float)
+        return n_new - proximity - self.penalty.over_fire * over

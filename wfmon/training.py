@@ -1,0 +1,318 @@
+"""Deep Q-learning of the bank controller (paper Sec. III; SPEC "DQN controller").
+
+Both aircraft share one network and one replay buffer. ``envs`` episodes run
+side by side and step as one batch, so that each forward pass sees all their
+aircraft's states. Epsilon falls linearly; the first ``learning_starts``
+samples are random; one gradient step (Huber loss on the one-step target of a
+target network) per ``train_every`` samples; the target network is synced
+every ``target_sync`` updates. An episode that ends at the time limit is
+truncated (its last target bootstraps); one that ends with the fire at the edge
+terminates.
+
+Checkpoints (networks, optimiser, replay buffer, counters, random states) are
+written atomically every ``checkpoint_every`` samples and load with
+``torch.load(..., weights_only=True)``; running the same command again resumes
+from the last one (episodes in flight at the kill start afresh).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from wfmon.controllers.base import DecisionContext, World
+from wfmon.controllers.dqn import DQNParams, PolicyError, QNetwork, encode_states
+from wfmon.environment import WildfireEnv
+from wfmon.episode import Episode
+from wfmon.filters import FilterSet
+from wfmon.files import atomic_write
+from wfmon.params import check_bounds
+
+CHECKPOINT_FORMAT = "wfmon-dqn-checkpoint/1"
+TRAIN_SEED_OFFSET = 1_000_000
+"""Training episodes use seeds from here on, apart from the evaluation seeds 0, 1, 2, ..."""
+
+
+@dataclass
+class TrainParams:
+    """The reference's training constants (SPEC "Reference training")."""
+
+    name: str = ""  # run and policy name; empty: dqn_<filter>_<penalty>
+    samples: int = field(default=1_000_000, metadata={"min": 1})
+    envs: int = field(default=8, metadata={"min": 1})
+    gamma: float = field(default=0.99, metadata={"min": 0, "max": 1})
+    lr: float = field(default=0.002, metadata={"gt": 0})
+    batch_size: int = field(default=32, metadata={"min": 1})
+    replay_size: int = field(default=70_000, metadata={"min": 1})
+    learning_starts: int = field(default=35_000, metadata={"min": 0})
+    train_every: int = field(default=10, metadata={"min": 1})
+    target_sync: int = field(default=1_000, metadata={"min": 1})
+    eps_start: float = field(default=1.0, metadata={"min": 0, "max": 1})
+    eps_end: float = field(default=0.1, metadata={"min": 0, "max": 1})
+    eps_decay_samples: int = field(default=500_000, metadata={"min": 1})
+    checkpoint_every: int = field(default=50_000, metadata={"min": 1})
+    seed: int = field(default=0, metadata={"min": 0})
+    threads: int = field(default=2, metadata={"min": 1})
+    run_dir: str = "outputs/train"
+    policy_dir: str = "results/policies"
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+
+    def epsilon(self, samples: int) -> float:
+        frac = min(samples / self.eps_decay_samples, 1.0)
+        return self.eps_start + frac * (self.eps_end - self.eps_start)
+
+
+class ReplayBuffer:
+    """A ring buffer of transitions, images kept as uint8."""
+
+    def __init__(self, capacity: int, image_shape: tuple[int, ...], n_scalars: int):
+        self.capacity = capacity
+        self.images = np.zeros((capacity, *image_shape), dtype=np.uint8)
+        self.next_images = np.zeros_like(self.images)
+        self.scalars = np.zeros((capacity, n_scalars), dtype=np.float32)
+        self.next_scalars = np.zeros_like(self.scalars)
+        self.actions = np.zeros(capacity, dtype=np.int64)
+        self.rewards = np.zeros(capacity, dtype=np.float32)
+        self.terminal = np.zeros(capacity, dtype=bool)
+        self.size = 0
+        self.cursor = 0
+
+    def add(self, images, scalars, actions, rewards, next_images, next_scalars, terminal) -> None:
+        for k in range(len(actions)):
+            i = self.cursor
+            self.images[i], self.scalars[i], self.actions[i] = images[k], scalars[k], actions[k]
+            self.rewards[i], self.next_images[i], self.next_scalars[i] = rewards[k], next_images[k], next_scalars[k]
+            self.terminal[i] = terminal[k]
+            self.cursor = (i + 1) % self.capacity
+            self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, rng: np.random.Generator, batch: int) -> dict[str, torch.Tensor]:
+        idx = rng.integers(0, self.size, batch)
+        return {
+            "images": torch.from_numpy(self.images[idx]), "scalars": torch.from_numpy(self.scalars[idx]),
+            "actions": torch.from_numpy(self.actions[idx]), "rewards": torch.from_numpy(self.rewards[idx]),
+            "next_images": torch.from_numpy(self.next_images[idx]),
+            "next_scalars": torch.from_numpy(self.next_scalars[idx]),
+            "terminal": torch.from_numpy(self.terminal[idx]),
+        }
+
+    _FIELDS = ("images", "next_images", "scalars", "next_scalars", "actions", "rewards", "terminal")
+
+    def state(self) -> dict:
+        """The filled part as tensors (for ``weights_only`` checkpoints)."""
+        out = {name: torch.from_numpy(getattr(self, name)[: self.size].copy()) for name in self._FIELDS}
+        return {**out, "size": self.size, "cursor": self.cursor}
+
+    def load(self, state: dict) -> None:
+        n = state["size"]
+        if n > self.capacity or tuple(state["images"].shape[1:]) != self.images.shape[1:]:
+            raise PolicyError("the checkpoint's replay buffer does not fit this config")
+        for name in self._FIELDS:
+            getattr(self, name)[:n] = state[name].numpy()
+        self.size, self.cursor = n, state["cursor"]
+
+
+@dataclass
+class TrainResult:
+    samples: int
+    updates: int
+    episodes: int
+    policy: Path | None
+    curve: list[dict]
+    first_actions: list[list[int]]
+    first_losses: list[float]
+    resumed_from: int
+
+
+def _rng_state(rng: np.random.Generator) -> dict:
+    return rng.bit_generator.state
+
+
+def _set_rng_state(rng: np.random.Generator, state: dict) -> None:
+    rng.bit_generator.state = state
+
+
+class Trainer:
+    """One training run: ``make_episode`` builds an :class:`Episode` (world, filters, reward) per slot."""
+
+    def __init__(self, params: TrainParams, dqn: DQNParams, world: World,
+                 make_episode: Callable[[], Episode], run_dir: Path, fingerprint: str,
+                 progress: Callable[[int, dict], None] | None = None):
+        self.params, self.dqn, self.world = params, dqn, world
+        self.make_episode, self.run_dir, self.fingerprint = make_episode, Path(run_dir), fingerprint
+        self.progress = progress
+        torch.manual_seed(params.seed)
+        self.rng = np.random.default_rng(params.seed)
+        self.q = QNetwork(dqn)
+        self.target = QNetwork(dqn)
+        self.target.load_state_dict(self.q.state_dict())
+        self.optimizer = torch.optim.Adamax(self.q.parameters(), lr=params.lr)
+        shape = (3, dqn.image_size, dqn.image_size)
+        self.replay = ReplayBuffer(params.replay_size, shape, 5)
+        self.samples = self.updates = self.episodes = 0
+        self.next_seed = TRAIN_SEED_OFFSET + params.seed * 100_000
+        self.curve: list[dict] = []
+        self.losses: list[float] = []
+        self.first_actions: list[list[int]] = []
+        self.first_losses: list[float] = []
+        self.resumed_from = 0
+        self._wall0 = time.perf_counter()
+
+    @property
+    def checkpoint_path(self) -> Path:
+        return self.run_dir / "checkpoint.pt"
+
+    # -- checkpoints -------------------------------------------------------------------------------------------
+    def save_checkpoint(self) -> None:
+        blob = {
+            "format": CHECKPOINT_FORMAT, "fingerprint": self.fingerprint,
+            "q": self.q.state_dict(), "target": self.target.state_dict(), "optimizer": self.optimizer.state_dict(),
+            "replay": self.replay.state(), "samples": self.samples, "updates": self.updates,
+            "episodes": self.episodes, "next_seed": self.next_seed, "curve": self.curve,
+            "losses": self.losses[-1000:], "rng": _rng_state(self.rng), "torch_rng": torch.get_rng_state(),
+        }
+        with atomic_write(self.checkpoint_path, "wb") as handle:
+            torch.save(blob, handle)
+
+    def load_checkpoint(self) -> bool:
+        """Resume from the run's checkpoint if there is one; returns whether it did."""
+        path = self.checkpoint_path
+        if not path.exists():
+            return False
+        try:
+            blob = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as exc:
+            raise PolicyError(f"cannot read checkpoint {path}: {type(exc).__name__}: "
+                              f"{str(exc).splitlines()[0][:200]}") from exc
+        if not isinstance(blob, dict) or blob.get("format") != CHECKPOINT_FORMAT:
+            raise PolicyError(f"{path} is not a wfmon training checkpoint")
+        if blob["fingerprint"] != self.fingerprint:
+            raise PolicyError(f"checkpoint {path} was written under another config; "
+                              f"delete it or set train.name to start a new run")
+        try:
+            self.q.load_state_dict(blob["q"])
+            self.target.load_state_dict(blob["target"])
+            self.optimizer.load_state_dict(blob["optimizer"])
+        except (RuntimeError, ValueError, KeyError) as exc:
+            raise PolicyError(f"checkpoint {path} does not match the network: {str(exc).splitlines()[0][:200]}") from exc
+        self.replay.load(blob["replay"])
+        self.samples, self.updates, self.episodes = blob["samples"], blob["updates"], blob["episodes"]
+        self.next_seed, self.curve, self.losses = blob["next_seed"], list(blob["curve"]), list(blob["losses"])
+        _set_rng_state(self.rng, blob["rng"])
+        torch.set_rng_state(blob["torch_rng"])
+        self.resumed_from = self.samples
+        return True
+
+    # -- the loop ----------------------------------------------------------------------------------------------
+    def _start(self, episode: Episode) -> DecisionContext:
+        episode.reset(self.next_seed)
+        self.next_seed += 1
+        return episode.context()
+
+    def _act(self, images: np.ndarray, scalars: np.ndarray) -> np.ndarray:
+        eps = self.params.epsilon(self.samples) if self.samples >= self.params.learning_starts else 1.0
+        with torch.no_grad():
+            greedy = self.q(torch.from_numpy(images), torch.from_numpy(scalars)).argmax(1).numpy()
+        explore = self.rng.random(len(greedy)) < eps
+        return np.where(explore, self.rng.integers(0, 2, len(greedy)), greedy)
+
+    def _update(self) -> float:
+        p = self.params
+        batch = self.replay.sample(self.rng, p.batch_size)
+        q = self.q(batch["images"], batch["scalars"]).gather(1, batch["actions"][:, None]).squeeze(1)
+        with torch.no_grad():
+            best = self.target(batch["next_images"], batch["next_scalars"]).max(1).values
+            target = batch["rewards"] + p.gamma * best * (~batch["terminal"]).float()
+        loss = nn.functional.smooth_l1_loss(q, target)
+        self.optimizer.zero_grad()
+        loss.backward()
+        self.optimizer.step()
+        loss = loss.detach()
+        self.updates += 1
+        if self.updates % p.target_sync == 0:
+            self.target.load_state_dict(self.q.state_dict())
+        return loss.item()
+
+    def run(self) -> TrainResult:
+        p = self.params
+        torch.set_num_threads(p.threads)
+        episodes = [self.make_episode() for _ in range(p.envs)]
+        states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
+        n_air = episodes[0].env.n_aircraft
+        next_checkpoint = (self.samples // p.checkpoint_every + 1) * p.checkpoint_every
+        while self.samples < p.samples:
+            images = np.concatenate([s[0] for s in states])
+            scalars = np.concatenate([s[1] for s in states])
+            actions = self._act(images, scalars)
+            if len(self.first_actions) < 50:
+                self.first_actions.append(actions.tolist())
+            for k, episode in enumerate(episodes):
+                a = actions[k * n_air : (k + 1) * n_air]
+                done = episode.step(a)
+                states[k] = encode_states(episode.context(), self.world, self.dqn)
+                terminal = np.full(n_air, episode.env.terminated)
+                sl = slice(k * n_air, (k + 1) * n_air)
+                self.replay.add(images[sl], scalars[sl], a, episode.last_rewards, *states[k], terminal)
+                if done:
+                    self._log_episode(episode)
+                    states[k] = encode_states(self._start(episode), self.world, self.dqn)
+            before = self.samples
+            self.samples += len(actions)
+            if self.samples >= p.learning_starts and self.replay.size >= p.batch_size:
+                for _ in range(self.samples // p.train_every - before // p.train_every):
+                    loss = self._update()
+                    self.losses.append(loss)
+                    if len(self.first_losses) < 50:
+                        self.first_losses.append(loss)
+            if self.progress:
+                self.progress(self.samples - before, self._status())
+            if self.samples >= next_checkpoint and self.samples < p.samples:
+                self.save_checkpoint()
+                next_checkpoint += p.checkpoint_every
+        self.save_checkpoint()
+        return TrainResult(self.samples, self.updates, self.episodes, None, self.curve, self.first_actions,
+                           self.first_losses, self.resumed_from)
+
+    def _log_episode(self, episode: Episode) -> None:
+        self.episodes += 1
+        recent = self.losses[-200:]
+        self.curve.append({
+            "episode": self.episodes, "samples": self.samples, "updates": self.updates,
+            "epsilon": round(self.params.epsilon(self.samples) if self.samples >= self.params.learning_starts else 1.0, 4),
+            "return_mean": float(episode.returns.mean()), "decisions": episode.env.decisions,
+            "loss": float(np.mean(recent)) if recent else math.nan,
+            "wall_s": round(time.perf_counter() - self._wall0, 2),
+        })
+
+    def _status(self) -> dict:
+        recent = [row["return_mean"] for row in self.curve[-20:]]
+        return {"episodes": self.episodes,
+                "eps": self.params.epsilon(self.samples) if self.samples >= self.params.learning_starts else 1.0,
+                "return": float(np.mean(recent)) if recent else math.nan,
+                "loss": float(np.mean(self.losses[-200:])) if self.losses else math.nan}
+
+
+def fingerprint(config_yaml: str) -> str:
+    """A short hash of the config a run was started under."""
+    return hashlib.sha256(config_yaml.encode()).hexdigest()[:16]
+
+
+def make_training_episode(world: World, make_filters: Callable[[], FilterSet], reward, penalty,
+                          time_limit_s: float) -> Callable[[], Episode]:
+    """A factory of fresh episodes (each with its own env and filters)."""
+
+    def build() -> Episode:
+        env = WildfireEnv(world.fire, world.aircraft, world.camera, time_limit_s=time_limit_s)
+        return Episode(env, make_filters(), reward, penalty)
+
+    return build
