@@ -9,7 +9,13 @@ import pytest
 from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
 from wfmon.config import ConfigError, load_config
+from wfmon.controllers import ControllerKind
+from wfmon.controllers.dqn import DQNParams
+from wfmon.controllers.heuristic import HeuristicParams
+from wfmon.controllers.receding_horizon import RecedingHorizonParams
 from wfmon.filters import EKFParams, FilterKind, PFParams
+from wfmon.reward import PenaltyParams, RewardParams
+from wfmon.training import TrainParams
 from wfmon.fire import FireParams, Ignition
 
 
@@ -58,11 +64,27 @@ def test_overrides_reach_the_params():
     ("ekf.r=0", "ekf.r"),
     ("pf.obs_accuracy=1.5", "pf.obs_accuracy"),
     ("filter.kind=kalman", "filter.kind"),
+    ("controller=nope", "controller/nope"),
+    ("controller.kind=nope", "controller.kind"),
+    ("penalty.over_fire=-1", "penalty.over_fire"),
+    ("train.samples=-5", "train.samples"),
+    ("controller=receding_horizon", None),
 ])
 def test_bad_config_raises_a_one_line_error_naming_the_key(override, names):
+    if names is None:  # a control: valid
+        load_config([override])
+        return
     with pytest.raises(ConfigError) as err:
         load_config([override])
     assert names in str(err.value) and "\n" not in str(err.value)
+
+
+def test_controller_and_penalty_groups():
+    _, cfg = load_config(["controller=dqn", "filter=pf", "penalty=high"])
+    assert cfg.controller.kind == ControllerKind.dqn and cfg.controller.policy == "results/policies/dqn_pf_high.pt"
+    assert cfg.penalty == PenaltyParams(name="high", over_fire=5.0)
+    with pytest.raises(ConfigError, match="execute"):
+        load_config(["controller=receding_horizon", "controller.receding_horizon.execute=30"])
 
 
 @pytest.mark.parametrize("override, names", [("fire.foo=1", "fire.foo"), ("camera.error_rate=2", "camera.error_rate")])
@@ -83,10 +105,13 @@ def test_every_config_field_is_in_the_yaml():
 
     conf = files("wfmon.conf")
     groups = [("fire", FireParams), ("aircraft", AircraftParams), ("camera", CameraParams), ("ekf", EKFParams),
-              ("pf", PFParams)]
+              ("pf", PFParams), ("reward", RewardParams), ("dqn", DQNParams), ("train", TrainParams)]
     for group, schema in groups:
         keys = set(yaml.safe_load(conf.joinpath(group, "default.yaml").read_text()))
         assert keys == {f.name for f in dataclasses.fields(schema)}, group
+    for name, schema in [("heuristic", HeuristicParams), ("receding_horizon", RecedingHorizonParams)]:
+        keys = set(yaml.safe_load(conf.joinpath("controller", f"{name}.yaml").read_text())[name])
+        assert keys == {f.name for f in dataclasses.fields(schema)}, name
 
 
 def test_cli_unwritable_out_dir_is_one_line(tmp_path):

@@ -7,15 +7,25 @@ Each benchmark is a ``setup`` (untimed: restores the state) and a ``run``
 
 from __future__ import annotations
 
+import shutil
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+import torch
+
+from wfmon.aircraft import AircraftParams
+from wfmon.camera import CameraParams
+from wfmon.controllers import ControllerKind, ControllerParams, World, make_controller
+from wfmon.controllers.dqn import DQNParams, QNetwork
+from wfmon.reward import PenaltyParams, RewardParams
+from wfmon.training import Trainer, TrainParams, make_training_episode
 
 from wfmon.camera import Observations
 from wfmon.environment import WildfireEnv
-from wfmon.controllers import RandomController
 from wfmon.episode import run_episode
 from wfmon.filters import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
 from wfmon.fire import Fire, FireParams
@@ -31,6 +41,8 @@ class Benchmark:
     target_us: float | None
     make: Callable[[], tuple[Callable[[], None], Callable[[], None]]]
     repeats: int = 500
+    warmup: int = 3
+    per: int = 1  # the timed run does this many units; the table shows time per unit
 
 
 @dataclass(frozen=True)
@@ -68,10 +80,13 @@ def _camera() -> tuple[Callable[[], None], Callable[[], None]]:
     return (lambda: None), env.observe
 
 
-def _episode(kind: FilterKind = FilterKind.none) -> tuple[Callable[[], None], Callable[[], None]]:
+def _episode(kind: FilterKind = FilterKind.none, controller_kind: str = "random"
+             ) -> tuple[Callable[[], None], Callable[[], None]]:
     env = WildfireEnv()
     filters = make_filters(FilterChoice(kind, passive_pf=False), EKFParams(), PFParams(), env.fire_params, ekf_reward=False)
-    controller = RandomController()
+    world = World(env.fire_params, env.aircraft_params, env.camera_params)
+    controller = make_controller(ControllerParams(kind=ControllerKind(controller_kind)), world, PenaltyParams(),
+                                 RewardParams())
     seeds = iter(range(10**9))
     state: dict[str, int] = {}
 
@@ -96,6 +111,51 @@ def _ekf_update() -> tuple[Callable[[], None], Callable[[], None]]:
     env, obs = _first_images()
     ekf = EKFBelief(EKFParams(), env.fire_params)
     return ekf.reset, lambda: ekf.update(obs)
+
+
+TRAIN_BENCH_SAMPLES = 1600
+
+
+def _dqn_act() -> tuple[Callable[[], None], Callable[[], None]]:
+    torch.set_num_threads(2)
+    q = QNetwork(DQNParams())
+    images = torch.zeros((16, 3, 50, 50), dtype=torch.uint8)
+    scalars = torch.zeros((16, 5))
+
+    def run() -> None:
+        with torch.no_grad():
+            q(images, scalars)
+
+    return (lambda: None), run
+
+
+def _trainer(samples: int, learning_starts: int) -> Trainer:
+    world = World(FireParams(), AircraftParams(), CameraParams())
+    params = TrainParams(samples=samples, learning_starts=learning_starts, checkpoint_every=10**9)
+    factory = make_training_episode(world, lambda: make_filters(FilterChoice(FilterKind.ekf, False), EKFParams(),
+                                                                PFParams(), world.fire), RewardParams(),
+                                    PenaltyParams(), 300.0)
+    return Trainer(params, DQNParams(), world, factory, Path(tempfile.mkdtemp(prefix="wfmon-bench-")), "bench")
+
+
+def _dqn_update() -> tuple[Callable[[], None], Callable[[], None]]:
+    trainer = _trainer(400, 10**9)
+    torch.set_num_threads(2)
+    trainer.run()  # fills the replay buffer with random-action samples
+    return (lambda: None), trainer._update
+
+
+def _train() -> tuple[Callable[[], None], Callable[[], None]]:
+    state: dict[str, Trainer] = {}
+
+    def setup() -> None:
+        state["trainer"] = _trainer(TRAIN_BENCH_SAMPLES, 0)
+
+    def run() -> None:
+        state["trainer"].run()
+        shutil.rmtree(state["trainer"].run_dir, ignore_errors=True)
+
+    return setup, run
 
 
 def _grown_particles() -> ParticleFilter:
@@ -138,22 +198,29 @@ BENCHMARKS = [
               lambda: _episode(FilterKind.ekf), 20),
     Benchmark("episode_random_pf", "one whole random episode with the PF", 1_000_000.0,
               lambda: _episode(FilterKind.pf), 10),
+    Benchmark("episode_receding_horizon", "one whole receding-horizon episode with the EKF", 15_000_000.0,
+              lambda: _episode(FilterKind.ekf, "receding_horizon"), 3, warmup=1),
+    Benchmark("dqn_act", "DQN forward pass for 16 states (8 envs x 2 aircraft), per state", None, _dqn_act, 200,
+              per=16),
+    Benchmark("dqn_update", "DQN batch-32 gradient step (Huber loss, target network)", None, _dqn_update, 100),
+    Benchmark("train_sample", f"training, per sample (learning throughout, {TRAIN_BENCH_SAMPLES} samples a run; "
+              "target: 1 M samples in 60 min)", 3_600.0, _train, 3, warmup=0, per=TRAIN_BENCH_SAMPLES),
 ]
 
 
 def run_benchmarks(
-    benchmarks: list[Benchmark] | None = None, scale: float = 1.0, warmup: int = 3
+    benchmarks: list[Benchmark] | None = None, scale: float = 1.0, warmup: int | None = None
 ) -> Iterator[Timing]:
     """Time each benchmark; yields one :class:`Timing` per benchmark as it finishes.
 
     Args:
         benchmarks: which to run (default: all).
         scale: multiplies every benchmark's repeat count (at least 3 repeats).
-        warmup: untimed runs first (numba compilation, caches).
+        warmup: at most this many untimed runs first (default: each benchmark's own).
     """
     for bench in benchmarks or BENCHMARKS:
         setup, run = bench.make()
-        for _ in range(warmup):
+        for _ in range(bench.warmup if warmup is None else min(warmup, bench.warmup)):
             setup()
             run()
         repeats = max(3, round(bench.repeats * scale))
@@ -163,6 +230,6 @@ def run_benchmarks(
             start = time.perf_counter()
             run()
             times[i] = time.perf_counter() - start
-        us = times * 1e6
+        us = times * 1e6 / bench.per
         yield Timing(bench.name, bench.description, float(np.median(us)), float(np.percentile(us, 10)),
                      float(np.percentile(us, 90)), repeats, bench.target_us)

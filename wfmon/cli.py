@@ -134,7 +134,8 @@ def bench(
                    f"{t.repeats:<5} {mark}  {t.description}")
         rows.append({"benchmark": t.name, "description": t.description, "median_us": round(t.median_us, 2),
                      "p10_us": round(t.p10_us, 2), "p90_us": round(t.p90_us, 2), "repeats": t.repeats,
-                     "target_us": t.target_us, "within_target": t.within_target})
+                     "per_second": round(1e6 / t.median_us, 2), "target_us": t.target_us,
+                     "within_target": t.within_target})
     try:
         write_csv(pd.DataFrame(rows), out)
     except OSError as exc:

@@ -33,6 +33,7 @@ class Episode:
         self.returns = np.zeros(env.n_aircraft)
         self.last_rewards = np.zeros(env.n_aircraft)
         self.obs: Observations | None = None
+        self.belief: np.ndarray | None = None
 
     def reset(self, seed: int) -> Observations:
         env = self.env
@@ -49,9 +50,8 @@ class Episode:
 
     def context(self) -> DecisionContext:
         """What a controller may see now."""
-        a, belief = self.env.aircraft, self.filters.belief
-        return DecisionContext(a.pos_m, a.heading_rad, a.bank_rad, self.env.time_s,
-                               belief.belief() if belief is not None else None,
+        a = self.env.aircraft
+        return DecisionContext(a.pos_m, a.heading_rad, a.bank_rad, self.env.time_s, self.belief,
                                self.tracker.ever, self.tracker.last_seen_s)
 
     def step(self, actions: np.ndarray) -> bool:
@@ -73,17 +73,21 @@ class Episode:
         return self.metrics.result(float(self.returns.mean()))
 
     def _fold(self, obs: Observations) -> None:
+        """Fold the images into every filter; take each map once for this decision."""
         self.obs = obs
         for f in self.filters.all():
             f.update(obs)
+        fs = self.filters
+        self.belief = fs.belief.belief() if fs.belief is not None else None
+        self._reward_belief = self.belief if fs.reward is fs.belief else (
+            fs.reward.belief() if fs.reward is not None else None)
 
     def _reward_map(self) -> np.ndarray | None:
-        return self.filters.reward.belief() if self.filters.reward is not None else None
+        return self._reward_belief
 
     def _record(self, obs: Observations) -> None:
-        belief = self.filters.belief
         wind = next((w for f in self.filters.all() if (w := f.wind_estimate()) is not None), None)
-        self.metrics.record(obs, belief.belief() if belief is not None else None, wind)
+        self.metrics.record(obs, self.belief, wind)
 
 
 def run_episode(

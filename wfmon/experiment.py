@@ -125,7 +125,9 @@ def _training_config(raw: DictConfig) -> str:
     keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "pf", "penalty", "reward", "dqn",
                                 "time_limit_s", "profile_name")}
     train = OmegaConf.to_container(raw.train, resolve=True)
-    keep["train"] = {k: v for k, v in train.items() if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads")}
+    # Where files go, how often to save, the thread count and the total length may change on resume.
+    keep["train"] = {k: v for k, v in train.items()
+                     if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "samples")}
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 

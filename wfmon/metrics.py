@@ -45,6 +45,15 @@ def _burning_within(burning, pos_m, radius_m, cell_m):  # pragma: no cover - com
     return total
 
 
+@numba.njit(cache=True)
+def burning_within_each(burning, pos_m, radius_m, cell_m):  # pragma: no cover - compiled
+    """``(N,)`` burning cells within ``radius_m`` of each position."""
+    out = np.zeros(pos_m.shape[0], dtype=np.int64)
+    for a in range(pos_m.shape[0]):
+        out[a] = _burning_within(burning, pos_m[a : a + 1], radius_m, cell_m)
+    return out
+
+
 @dataclass(frozen=True)
 class EpisodeMetrics:
     """One episode's metrics (one row of the harness's CSV)."""

@@ -18,7 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from wfmon.camera import Observations
-from wfmon.metrics import FLOWN_OVER_RADIUS_M, _burning_within
+import numba
+
+from wfmon.metrics import FLOWN_OVER_RADIUS_M, burning_within_each
 from wfmon.params import check_bounds
 
 
@@ -52,6 +54,22 @@ def nearest_other_distance(pos_m: np.ndarray) -> np.ndarray:
     return d.min(1)
 
 
+@numba.njit(cache=True)
+def _new_cells_seen(new, cells, offsets, stamp):  # pragma: no cover - compiled
+    """``(N,)`` distinct newly believed cells among each aircraft's observed cells."""
+    n_air = offsets.shape[0] - 1
+    out = np.zeros(n_air)
+    for a in range(n_air):
+        for k in range(offsets[a], offsets[a + 1]):
+            s = cells[k]
+            if new[s] and stamp[s] != a + 1:
+                stamp[s] = a + 1
+                out[a] += 1
+        for k in range(offsets[a], offsets[a + 1]):
+            stamp[cells[k]] = 0
+    return out
+
+
 class BeliefTracker:
     """What the reward and the DQN's image need beyond the belief map itself.
 
@@ -64,6 +82,7 @@ class BeliefTracker:
         self.reward, self.penalty, self.cell_m = reward, penalty, cell_m
         self.ever = np.zeros((size, size), dtype=bool)
         self.last_seen_s = np.full((size, size), -np.inf)
+        self._stamp = np.zeros(size * size, dtype=np.int64)
 
     def reset(self, belief: np.ndarray | None, obs: Observations, time_s: float) -> None:
         """The first images: they fill the maps but earn nothing."""
@@ -74,11 +93,10 @@ class BeliefTracker:
     def step(self, belief: np.ndarray, obs: Observations, pos_m: np.ndarray, time_s: float) -> np.ndarray:
         """Rewards ``(N,)`` for the images just taken and the belief after them; updates the maps."""
         new = (belief & ~self.ever).reshape(-1)
-        n_new = np.array([np.count_nonzero(new[np.unique(obs.of(i)[0])]) for i in range(len(pos_m))], dtype=float)
+        n_new = _new_cells_seen(new, obs.cells, obs.offsets, self._stamp)
         self.ever |= belief
         self.last_seen_s.reshape(-1)[obs.cells] = time_s
         r = self.reward
         proximity = r.proximity_weight * np.exp(-nearest_other_distance(pos_m) / r.proximity_scale_m)
-        over = np.array([_burning_within(self.ever, pos_m[i : i + 1], r.over_radius_m, self.cell_m)
-                         for i in range(len(pos_m))], dtype=float)
+        over = burning_within_each(self.ever, np.ascontiguousarray(pos_m), r.over_radius_m, self.cell_m)
         return n_new - proximity - self.penalty.over_fire * over

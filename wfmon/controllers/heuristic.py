@@ -24,6 +24,9 @@ class HeuristicParams:
     standoff_m: float = field(default=120.0, metadata={"min": 0})
     gain: float = field(default=2.0, metadata={"gt": 0})  # desired bank (rad) per rad of heading error
 
+    def __post_init__(self) -> None:
+        check_bounds(self)
+
 
 class HeuristicController:
     name = "heuristic"
@@ -31,7 +34,6 @@ class HeuristicController:
     def __init__(self, world: World, params: HeuristicParams | None = None, over_fire_penalty: float = 0.0):
         self.world = world
         self.params = params or HeuristicParams()
-        check_bounds(self.params)
         self.standoff_m = self.params.standoff_m if over_fire_penalty > 0 else 0.0
         f = world.fire
         centres = (np.arange(f.size) + 0.5) * f.cell_m

@@ -1,0 +1,142 @@
+"""Controllers: the heuristic beats random, receding horizon's descent never loses value, the reward, the DQN state."""
+
+import numpy as np
+import pytest
+
+from wfmon.camera import Observations
+from wfmon.controllers import (ControllerKind, ControllerParams, DecisionContext, HeuristicController,
+                               RandomController, RecedingHorizonController, World, make_controller)
+from wfmon.controllers.dqn import DQNParams, PolicyError, QNetwork, encode_states, relative_pose_scalars
+from wfmon.controllers.receding_horizon import RecedingHorizonParams
+from wfmon.aircraft import AircraftParams
+from wfmon.camera import CameraParams
+from wfmon.environment import WildfireEnv
+from wfmon.episode import run_episode
+from wfmon.filters import EKFBelief, EKFParams, FilterSet
+from wfmon.fire import FireParams
+from wfmon.reward import BeliefTracker, PenaltyParams, RewardParams
+
+WORLD = World(FireParams(), AircraftParams(), CameraParams())
+
+
+def ekf_filters(env: WildfireEnv) -> FilterSet:
+    ekf = EKFBelief(EKFParams(), env.fire_params)
+    return FilterSet(belief=ekf, reward=ekf)
+
+
+def observed(controller, seeds) -> list[int]:
+    out = []
+    for seed in seeds:
+        env = WildfireEnv()
+        out.append(run_episode(env, controller, seed, ekf_filters(env)).fire_cells_observed)
+    return out
+
+
+def test_heuristic_observes_more_fire_than_random():
+    seeds = range(6)
+    heuristic, random = observed(HeuristicController(WORLD), seeds), observed(RandomController(), seeds)
+    assert np.mean(heuristic) > 1.1 * np.mean(random)
+
+
+def test_heuristic_turns_toward_the_fire_and_keeps_its_standoff():
+    belief = np.zeros((100, 100), bool)
+    belief[50, 50] = True
+    ctx = DecisionContext(np.array([[505.0, 205.0], [505.0, 205.0]]), np.array([0.0, np.pi]), np.zeros(2), 0.0,
+                          belief, belief, np.full((100, 100), -np.inf))
+    # Heading east with the fire to the north: turn left (bank up); heading west: turn right.
+    assert HeuristicController(WORLD).act(ctx).tolist() == [1, 0]
+    target = HeuristicController(WORLD, over_fire_penalty=1.0).targets(ctx)[0]
+    assert np.linalg.norm(target - [505, 505]) == pytest.approx(120.0)
+
+
+def test_receding_horizon_objective_never_decreases_across_sweeps():
+    env = WildfireEnv(time_limit_s=20.0)
+    rh = RecedingHorizonController(WORLD, RecedingHorizonParams(restarts=3), PenaltyParams(over_fire=1.0))
+    histories = []
+
+    def collect(episode, actions):
+        histories.extend(rh.sweep_values)
+        rh.sweep_values = []
+
+    run_episode(env, rh, 2, ekf_filters(env), on_decision=collect)
+    assert len(histories) >= 2 * 3 * 2  # aircraft x restarts x re-plans
+    assert any(len(h) > 2 for h in histories)
+    for h in histories:
+        assert np.all(np.diff(h) > 0)
+
+
+def test_receding_horizon_plans_are_executed_then_replanned():
+    rh = RecedingHorizonController(WORLD, RecedingHorizonParams(horizon=6, execute=2, restarts=2))
+    rh.reset(0)
+    belief = np.zeros((100, 100), bool)
+    belief[45:55, 45:55] = True
+    ctx = DecisionContext(np.array([[300.0, 300.0], [700.0, 700.0]]), np.array([0.0, 1.0]), np.zeros(2), 10.0,
+                          belief, belief, np.full((100, 100), -np.inf))
+    first = rh.act(ctx)
+    plan = rh._plans.copy()
+    assert np.array_equal(first, plan[:, 0]) and np.array_equal(rh.act(ctx), plan[:, 1])
+    rh.act(ctx)
+    assert not np.shares_memory(plan, rh._plans)
+
+
+def test_reward_counts_new_cells_proximity_and_over_fire():
+    tracker = BeliefTracker(100, 10.0, RewardParams(), PenaltyParams(over_fire=2.0))
+    empty = Observations(np.zeros(0, np.int64), np.zeros(0, bool), np.array([0, 0, 0]))
+    tracker.reset(np.zeros((100, 100), bool), empty, 0.0)
+    belief = np.zeros((100, 100), bool)
+    belief[10, 10:15] = True  # five cells, seen by aircraft 0 only
+    belief[80, 80] = True  # one cell under aircraft 1
+    cells = np.array([10 * 100 + c for c in range(10, 15)] + [80 * 100 + 80])
+    obs = Observations(cells, np.ones(6, bool), np.array([0, 5, 6]))
+    pos = np.array([[105.0, 205.0], [805.0, 805.0]])  # aircraft 0 100 m from its cells, aircraft 1 on its cell
+    r = tracker.step(belief, obs, pos, 0.5)
+    proximity = 1.5 * np.exp(-np.hypot(700, 600) / 100)
+    assert r == pytest.approx([5 - proximity, 1 - proximity - 2.0 * 1])
+    again = tracker.step(belief, obs, pos, 1.0)  # nothing new the second time
+    assert again == pytest.approx([-proximity, -proximity - 2.0])
+
+
+def test_dqn_state_turns_with_the_aircraft():
+    belief = np.zeros((100, 100), bool)
+    belief[50, 70] = True  # 200 m east of (505, 505)
+    ever = belief.copy()
+    for heading, (forward, left) in [(0.0, (True, False)), (np.pi / 2, (False, False))]:
+        ctx = DecisionContext(np.array([[505.0, 505.0]]), np.array([heading]), np.zeros(1), 0.0, belief, ever,
+                              np.zeros((100, 100)))
+        images, scalars = encode_states(ctx, WORLD, DQNParams())
+        u, v = np.nonzero(images[0, 0])
+        assert images.shape == (1, 3, 50, 50) and len(u) >= 1
+        ahead = u.mean() > 25
+        on_left = v.mean() > 25
+        assert ahead == forward
+        if heading:  # heading north, east is to the right
+            assert not on_left and abs(u.mean() - 24.5) < 1
+    assert scalars[0, 0] == 1.0  # alone
+
+
+def test_relative_pose_scalars():
+    ctx = DecisionContext(np.array([[0.0, 0.0], [0.0, 300.0]]), np.array([0.0, np.pi]), np.deg2rad([10.0, -20.0]),
+                          0.0, None, np.zeros((100, 100), bool), np.zeros((100, 100)))
+    s = relative_pose_scalars(ctx, np.deg2rad(50))
+    assert s[0].tolist() == pytest.approx([0.3, 0.5, 1.0, 0.2, -0.4], abs=1e-6)
+    assert s[1].tolist() == pytest.approx([0.3, 0.5, -1.0, -0.4, 0.2], abs=1e-6)
+
+
+def test_network_shapes_follow_the_params():
+    import torch
+
+    for params in (DQNParams(), DQNParams(image_size=32, conv_filters=8, conv_layers=2)):
+        q = QNetwork(params)
+        out = q(torch.zeros((4, 3, params.image_size, params.image_size), dtype=torch.uint8), torch.zeros((4, 5)))
+        assert out.shape == (4, 2)
+
+
+def test_dqn_controller_needs_a_policy_file(tmp_path):
+    with pytest.raises(PolicyError, match="not found"):
+        make_controller(ControllerParams(kind=ControllerKind.dqn, policy=str(tmp_path / "none.pt")), WORLD,
+                        PenaltyParams(), RewardParams())
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a torch file")
+    with pytest.raises(PolicyError, match="cannot read policy"):
+        make_controller(ControllerParams(kind=ControllerKind.dqn, policy=str(bad)), WORLD, PenaltyParams(),
+                        RewardParams())

@@ -1,0 +1,103 @@
+"""Training: the real command with a tiny budget, determinism, resuming after a kill, bad checkpoints."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import torch
+
+from wfmon.config import load_config
+from wfmon.controllers.dqn import load_policy
+from wfmon.experiment import make_world
+from wfmon.filters import FilterChoice, make_filters
+from wfmon.training import Trainer, make_training_episode
+
+TINY = ["train.learning_starts=64", "train.envs=2", "train.replay_size=2000", "train.batch_size=8",
+        "train.train_every=4", "train.target_sync=20", "dqn.image_size=16", "dqn.conv_filters=4",
+        "dqn.conv_layers=2", "dqn.image_dense=16", "dqn.scalar_dense=8", "dqn.head_dense=16", "time_limit_s=20",
+        "train.eps_decay_samples=500"]
+
+
+def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def dirs(tmp_path, name="tiny"):
+    return [f"train.name={name}", f"train.run_dir={tmp_path / 'runs'}", f"train.policy_dir={tmp_path / 'policies'}"]
+
+
+def test_tiny_training_run_writes_a_loadable_policy_that_flies(tmp_path):
+    proc = wfmon("train", "-q", "train.samples=400", *TINY, *dirs(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    policy = tmp_path / "policies" / "tiny.pt"
+    network, params, meta = load_policy(policy)
+    assert meta["samples"] >= 400 and meta["name"] == "tiny" and "fire:" in meta["config"] and meta["version"]
+    assert params.image_size == 16
+    assert (tmp_path / "policies" / "tiny.curve.csv").exists() and (tmp_path / "runs" / "tiny" / "curve.png").exists()
+    sim = wfmon("simulate", "-q", "controller=dqn", f"controller.policy={policy}", "time_limit_s=5",
+                "render.gif=false", f"out_dir={tmp_path / 'sim'}")
+    assert sim.returncode == 0, sim.stderr
+    assert "fire cells observed" in sim.stdout
+
+
+def trainer(tmp_path, seed: int, samples: int = 200) -> Trainer:
+    raw, cfg = load_config([f"train.samples={samples}", f"train.seed={seed}", *TINY, *dirs(tmp_path, f"s{seed}")])
+    world = make_world(cfg)
+    choice = FilterChoice(cfg.filter.kind, passive_pf=False)
+    factory = make_training_episode(world, lambda: make_filters(choice, cfg.ekf, cfg.pf, cfg.fire), cfg.reward,
+                                    cfg.penalty, cfg.time_limit_s)
+    return Trainer(cfg.train, cfg.dqn, world, factory, tmp_path / f"run{seed}", "fp")
+
+
+def test_same_seed_same_first_actions_and_losses(tmp_path):
+    a, b, c = (trainer(tmp_path / str(i), seed).run() for i, seed in enumerate((3, 3, 4)))
+    assert a.first_actions == b.first_actions and a.first_losses == b.first_losses
+    assert len(a.first_losses) >= 20
+    assert a.first_actions != c.first_actions
+
+
+def test_a_killed_run_resumes_with_its_sample_count(tmp_path):
+    args = [sys.executable, "-m", "wfmon.cli", "train", "-q", "train.samples=100000", "train.checkpoint_every=200",
+            *TINY, *dirs(tmp_path)]
+    checkpoint = tmp_path / "runs" / "tiny" / "checkpoint.pt"
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 180
+        while not checkpoint.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        time.sleep(1.0)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    saved = torch.load(checkpoint, weights_only=True)["samples"]
+    assert saved >= 200
+    more = saved + 200
+    again = wfmon("train", "-q", f"train.samples={more}", "train.checkpoint_every=200", *TINY, *dirs(tmp_path))
+    assert again.returncode == 0, again.stderr
+    assert f"resumed at {saved} samples" in again.stdout
+    assert f"{more} samples" in again.stdout
+    assert load_policy(tmp_path / "policies" / "tiny.pt")[2]["samples"] == more
+
+
+def test_bad_checkpoints_fail_in_one_line(tmp_path):
+    run = tmp_path / "runs" / "tiny"
+    run.mkdir(parents=True)
+    (run / "checkpoint.pt").write_bytes(b"\x00garbage")
+    proc = wfmon("train", "-q", "train.samples=100", *TINY, *dirs(tmp_path))
+    assert proc.returncode == 2 and proc.stderr.startswith("error: cannot read checkpoint")
+    assert len(proc.stderr.splitlines()) == 1
+    (run / "checkpoint.pt").unlink()
+    assert wfmon("train", "-q", "train.samples=100", *TINY, *dirs(tmp_path)).returncode == 0
+    other = wfmon("train", "-q", "train.samples=200", *TINY, "dqn.conv_filters=5", *dirs(tmp_path))
+    assert other.returncode == 2 and "another config" in other.stderr and len(other.stderr.splitlines()) == 1
+
+
+def test_simulate_with_a_missing_or_corrupt_policy_fails_in_one_line(tmp_path):
+    missing = wfmon("simulate", "controller=dqn", f"controller.policy={tmp_path / 'none.pt'}", f"out_dir={tmp_path}")
+    assert missing.returncode == 2 and "policy file not found" in missing.stderr
+    bad = tmp_path / "bad.pt"
+    torch.save({"format": "wfmon-dqn-policy/1", "state_dict": {"x": torch.zeros(1)}, "dqn": {}, "meta": {}}, bad)
+    mismatched = wfmon("simulate", "controller=dqn", f"controller.policy={bad}", f"out_dir={tmp_path / 'o'}")
+    assert mismatched.returncode == 2 and "does not match" in mismatched.stderr
+    assert len(mismatched.stderr.splitlines()) == 1
