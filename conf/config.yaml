@@ -17,7 +17,9 @@ defaults:
   - profile: default
   - _self_
 
-seed: 0
+seed: 0                     # wfmon simulate: the episode's seed
+seeds: 20                    # wfmon evaluate: seeds first_seed .. first_seed + seeds - 1, the same for every controller
+first_seed: 0
 time_limit_s: 300.0          # flight time limit per episode (s)
 out_dir: outputs/simulate/${now:%Y-%m-%d_%H-%M-%S}
 
@@ -26,3 +28,24 @@ render:
   frame_every_s: 2.5         # one GIF frame per fire step
   fps: 8
   dpi: 80
+
+evaluate:
+  dir: outputs/evaluate/${now:%Y-%m-%d_%H-%M-%S}   # a run's folder, or a multirun's (one subfolder per job)
+  n_jobs: 2                  # processes for one job's episodes (a multirun's launcher takes them instead)
+  trace_seed: 0              # keep this seed's trajectory and final maps for the trajectory figures (-1: none)
+  skip_missing_policy: false # sweeps: skip a dqn job whose policy is not trained yet
+  quiet: false
+
+hydra:
+  run:
+    dir: ${evaluate.dir}
+  sweep:
+    dir: ${evaluate.dir}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        kv_sep: "="
+        item_sep: ","
+        exclude_keys: [seeds, first_seed, evaluate.dir, evaluate.n_jobs, evaluate.trace_seed,
+                       evaluate.skip_missing_policy, evaluate.quiet, hydra.launcher.n_jobs]

@@ -97,6 +97,106 @@ def train(
     typer.echo(f"policy: {policy}")
 
 
+@app.command(context_settings=OVERRIDES)
+def evaluate(
+    ctx: typer.Context,
+    multirun: Annotated[bool, typer.Option("--multirun", "-m", help="Sweep comma-separated overrides.")] = False,
+    sweep: Annotated[Path | None, typer.Option(help="A sweep file (sweeps/*.yaml): its blocks, one after another.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars.")] = False,
+) -> None:
+    """Fly a configuration over seeds (default 20) and write its episodes CSV; resumes what a kill left.
+
+    Examples: wfmon evaluate controller=heuristic seeds=5 evaluate.dir=results/h;
+    wfmon evaluate --multirun controller=random,heuristic penalty=off,high evaluate.dir=results/s;
+    wfmon evaluate --sweep sweeps/quick.yaml
+    """
+    from wfmon.config import ConfigError, register_schemas
+    from wfmon.harness import HarnessError, evaluate_task, load_sweep, validate_jobs
+
+    overrides = _overrides(ctx) + (["evaluate.quiet=true"] if quiet else [])
+    if sweep is not None:
+        try:
+            spec = load_sweep(sweep)
+        except HarnessError as exc:
+            fail(str(exc))
+        base = [f"evaluate.dir={spec.dir}", "evaluate.skip_missing_policy=true", *spec.overrides]
+        launches = [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
+    else:
+        launches = [overrides]
+    plans = []
+    for launch in launches:
+        try:
+            jobs = validate_jobs(launch)
+        except (ConfigError, ValueError) as exc:
+            fail(str(exc))
+        if len(jobs) > 1 and sweep is None and not multirun:
+            fail("comma-separated overrides sweep several configs: add --multirun")
+        for _, cfg in jobs:
+            policy = Path(cfg.controller.policy)
+            if str(cfg.controller.kind) == "dqn" and not cfg.evaluate.skip_missing_policy and not policy.is_file():
+                fail(f"policy file not found: {policy} (train it with `wfmon train filter={cfg.filter.kind} "
+                     f"penalty={cfg.penalty.name}`)")
+        plans.append((launch, jobs))
+    register_schemas()
+    for launch, jobs in plans:
+        args = list(launch)
+        many = sweep is not None or multirun
+        if many and len(jobs) > 1 and not any(a.startswith("hydra/launcher=") for a in args):
+            args += ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={jobs[0][1].evaluate.n_jobs}"]
+        _run_hydra(evaluate_task, args, many)
+    if sweep is not None:
+        typer.echo(f"results: {plans[0][1][0][1].evaluate.dir}")
+
+
+@app.command()
+def export(
+    folder: Annotated[Path, typer.Argument(help="A results folder: every episodes.csv below it.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The gathered CSV; the summary goes beside it.")],
+) -> None:
+    """Gather the episodes CSVs under FOLDER into one CSV, and a summary (mean, std, 95 % CI per configuration)."""
+    from wfmon.harness import HarnessError, export as run
+
+    try:
+        episodes, summary, n = run(folder, out)
+    except HarnessError as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"cannot write {exc.filename or out}: {exc.strerror or exc}")
+    typer.echo(f"{n} episodes: {episodes}")
+    typer.echo(f"summary: {summary}")
+
+
+@app.command()
+def plot(
+    folder: Annotated[Path, typer.Argument(help="A results folder (as written by wfmon evaluate).")],
+) -> None:
+    """Draw the paper's figures from FOLDER's episodes (PNG and PDF into FOLDER/figures/)."""
+    from wfmon.harness import HarnessError
+    from wfmon.plots import plot_results
+
+    try:
+        written = plot_results(folder)
+    except HarnessError as exc:
+        fail(str(exc))
+    except OSError as exc:
+        fail(f"cannot write {exc.filename or folder}: {exc.strerror or exc}")
+    for path in written:
+        typer.echo(f"figure: {path}")
+
+
+def _run_hydra(task, args: list[str], multirun: bool) -> None:
+    """Call ``task`` as a ``@hydra.main`` app with ``args`` as its command line."""
+    import hydra
+
+    main_fn = hydra.main(version_base="1.3", config_path="pkg://wfmon.conf", config_name="config")(task)
+    saved = sys.argv
+    sys.argv = ["wfmon-evaluate", *(["--multirun"] if multirun else []), *args]
+    try:
+        main_fn()
+    finally:
+        sys.argv = saved
+
+
 def _load(ctx: typer.Context):
     from wfmon.config import ConfigError, load_config
 

@@ -46,6 +46,20 @@ class RenderParams:
 
 
 @dataclass
+class EvaluateParams:
+    """How ``wfmon evaluate`` runs (not part of what it evaluates)."""
+
+    dir: str = "outputs/evaluate"
+    n_jobs: int = field(default=2, metadata={"min": 1})
+    trace_seed: int = 0  # this seed's trajectory and final maps are kept for the trajectory figures (-1: none)
+    skip_missing_policy: bool = False  # a dqn job without its policy file is skipped (sweeps) instead of failing
+    quiet: bool = False
+
+    def __post_init__(self) -> None:
+        check_bounds(self)
+
+
+@dataclass
 class Config:
     """The primary config (``conf/config.yaml``)."""
 
@@ -61,8 +75,11 @@ class Config:
     dqn: DQNParams = field(default_factory=DQNParams)
     train: TrainParams = field(default_factory=TrainParams)
     render: RenderParams = field(default_factory=RenderParams)
+    evaluate: EvaluateParams = field(default_factory=EvaluateParams)
     profile_name: str = "default"
     seed: int = field(default=0, metadata={"min": 0})
+    seeds: int = field(default=20, metadata={"min": 1})
+    first_seed: int = field(default=0, metadata={"min": 0})
     time_limit_s: float = field(default=300.0, metadata={"gt": 0})
     out_dir: str = "outputs/simulate"
 

@@ -87,7 +87,8 @@ class Episode:
 
     def _record(self, obs: Observations) -> None:
         wind = next((w for f in self.filters.all() if (w := f.wind_estimate()) is not None), None)
-        self.metrics.record(obs, self.belief, wind)
+        passive = self.filters.passive
+        self.metrics.record(obs, self.belief, wind, passive.belief() if passive is not None else None)
 
 
 def run_episode(

@@ -10,7 +10,8 @@
 - ``wind_error``: norm of the estimated minus the true wind at the end (and
   its mean), from the particle filter (passive beside the EKF).
 
-Alongside: fire steps, flight time, cells burned, the true wind, and the
+Alongside: the map error of the particle filter run passively beside the EKF
+(the paper's "EKF + PF" curve), fire steps, flight time, cells burned, the true wind, and the
 episode's return (the reward summed over decisions, averaged over aircraft).
 """
 
@@ -70,6 +71,8 @@ class EpisodeMetrics:
     wind_x: float
     wind_y: float
     return_mean: float
+    passive_map_error: float = float("nan")
+    passive_map_error_mean: float = float("nan")
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -86,10 +89,15 @@ class MetricsRecorder:
         self._observed = np.zeros(size * size, dtype=bool)
         self._flown_over = 0
         self._map_errors: list[int] = []
+        self._passive_errors: list[int] = []
         self._wind_errors: list[float] = []
 
-    def record(self, obs: Observations, belief: np.ndarray | None, wind: np.ndarray | None) -> None:
-        """One decision instant: the images just taken, the belief and wind estimate after them."""
+    def record(self, obs: Observations, belief: np.ndarray | None, wind: np.ndarray | None,
+               passive: np.ndarray | None = None) -> None:
+        """One decision instant: the images just taken, the beliefs and wind estimate after them.
+
+        ``passive`` is the map of the particle filter run beside the EKF ("EKF + PF").
+        """
         env = self.env
         burning = env.burning
         if env.decisions % self._sample_every == 0:
@@ -97,6 +105,8 @@ class MetricsRecorder:
         self._observed[obs.cells[burning.reshape(-1)[obs.cells]]] = True
         if belief is not None:
             self._map_errors.append(int(np.count_nonzero(belief != burning)))
+        if passive is not None:
+            self._passive_errors.append(int(np.count_nonzero(passive != burning)))
         if wind is not None:
             self._wind_errors.append(float(np.linalg.norm(np.asarray(wind) - env.fire.wind[0])))
 
@@ -116,4 +126,6 @@ class MetricsRecorder:
             wind_x=float(env.fire.wind[0, 0]),
             wind_y=float(env.fire.wind[0, 1]),
             return_mean=return_mean,
+            passive_map_error=float(self._passive_errors[-1]) if self._passive_errors else float("nan"),
+            passive_map_error_mean=float(np.mean(self._passive_errors)) if self._passive_errors else float("nan"),
         )

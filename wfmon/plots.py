@@ -1,4 +1,4 @@
-"""Figures: the training curve (the paper's Pareto plots arrive with the harness)."""
+"""Figures: the training curve, and the paper's Fig. 3 and Fig. 6 and trajectory plots from a results folder."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from wfmon.files import atomic_write  # noqa: E402
 
@@ -35,3 +36,146 @@ def plot_training_curve(curve, path: str | os.PathLike) -> Path:
         fig.savefig(handle, format="png", dpi=100)
     plt.close(fig)
     return path
+
+
+# -- the paper's figures ------------------------------------------------------------------------------------------
+METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
+    ("dqn", "ekf", "DQN + EKF", "#1f4fd1", "o"),
+    ("dqn", "pf", "DQN + PF", "#d62728", "s"),
+    ("receding_horizon", None, "Receding horizon", "#6b6b00", "^"),
+    ("heuristic", None, "Heuristic", "black", "*"),
+    ("random", None, "Random", "#00a5c8", "D"),
+]
+PANELS = [("fire_cells_observed", "Fire cells observed"), ("belief_map_error", "Belief map error"),
+          ("wind_error", "Wind estimate error")]
+DEFAULT_ERROR_RATE = 0.10
+
+
+def _errorbar(ax, rows, y: str, label: str, colour: str, marker: str, **kw) -> None:
+    rows = rows.sort_values("over_fire")
+    ax.errorbar(rows["fire_cells_flown_over_mean"], rows[f"{y}_mean"], xerr=rows["fire_cells_flown_over_ci95"],
+                yerr=rows[f"{y}_ci95"], color=colour, marker=marker, ms=6, capsize=2, lw=1.3, label=label, **kw)
+
+
+def plot_fig3(summary, path: Path) -> list[Path]:
+    """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels."""
+    data = summary[np.isclose(summary.error_rate, DEFAULT_ERROR_RATE)]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
+    for controller, filt, label, colour, marker in METHODS:
+        rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
+        if rows.empty:
+            continue
+        for ax, (y, _) in zip(axes, PANELS):
+            if rows[f"{y}_mean"].notna().any():
+                _errorbar(ax, rows, y, label, colour, marker)
+    ekf = data[(data.controller == "dqn") & (data["filter"] == "ekf")]
+    if not ekf.empty and ekf["passive_map_error_mean"].notna().any():
+        _errorbar(axes[1], ekf, "passive_map_error", "EKF + PF", "#2e7d32", "o", mfc="white", ls="--")
+    for ax, (_, ylabel) in zip(axes, PANELS):
+        ax.set_xlabel("Fire cells flown over")
+        ax.set_ylabel(ylabel)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8, loc="best")
+    fig.suptitle("Simulation results (means over seeds, 95 % CI bars; points: over-fire penalty levels)", fontsize=10)
+    return _save(fig, path)
+
+
+def plot_fig6(summary, path: Path) -> list[Path]:
+    """Fig. 6: the DQN controllers at each observation error rate."""
+    data = summary[summary.controller == "dqn"]
+    rates = sorted(data.error_rate.unique())
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
+    styles = {"ekf": ("o", "-"), "pf": ("s", "--")}
+    cmap = plt.get_cmap("viridis")
+    for i, rate in enumerate(rates):
+        for filt, (marker, ls) in styles.items():
+            rows = data[np.isclose(data.error_rate, rate) & (data["filter"] == filt)]
+            if rows.empty:
+                continue
+            colour = cmap(i / max(len(rates) - 1, 1))
+            for ax, (y, _) in zip(axes, PANELS):
+                column = "passive_map_error" if (filt == "ekf" and y == "belief_map_error"
+                                                 and rows["passive_map_error_mean"].notna().any()) else y
+                if rows[f"{column}_mean"].notna().any():
+                    _errorbar(ax, rows, column, f"{filt.upper()}, {rate:.0%} error", colour, marker, ls=ls)
+    for ax, (_, ylabel) in zip(axes, PANELS):
+        ax.set_xlabel("Fire cells flown over")
+        ax.set_ylabel(ylabel)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8)
+    fig.suptitle("DQN controllers with observation errors (EKF map error: its passive PF's)", fontsize=10)
+    return _save(fig, path)
+
+
+def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> list[Path]:
+    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller."""
+    import pandas as pd
+
+    from wfmon.render import AIRCRAFT_COLOURS, FIRE_CMAP
+
+    fig, axes = plt.subplots(1, len(jobs), figsize=(3.6 * len(jobs), 3.9), constrained_layout=True, squeeze=False)
+    for ax, (label, folder) in zip(axes[0], jobs):
+        trace_path = sorted(folder.glob("trace_seed*.csv"))[0]
+        maps = np.load(folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz"))
+        state = np.where(maps["burning"], 1, np.where(maps["ever_burned"], 2, 0))
+        ax.imshow(state, cmap=FIRE_CMAP, vmin=0, vmax=2, origin="lower", extent=(0, 1000, 0, 1000),
+                  interpolation="nearest")
+        trace = pd.read_csv(trace_path)
+        for i, rows in trace.groupby("aircraft"):
+            ax.plot(rows.x_m, rows.y_m, color=AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)], lw=1.0)
+            ax.plot(rows.x_m.iloc[-1], rows.y_m.iloc[-1], "o", color=AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)])
+        ax.set_title(f"{label} ({trace_path.stem.split('_')[-1]})", fontsize=9)
+        ax.set_xlim(0, 1000)
+        ax.set_ylim(0, 1000)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def _save(fig, path: Path) -> list[Path]:
+    written = []
+    for suffix in (".png", ".pdf"):
+        out = path.with_suffix(suffix)
+        with atomic_write(out, "wb") as handle:
+            fig.savefig(handle, format=suffix[1:], dpi=110)
+        written.append(out)
+    plt.close(fig)
+    return written
+
+
+def plot_results(folder: str | os.PathLike) -> list[Path]:
+    """Every figure the episodes under ``folder`` allow, into ``folder/figures/``.
+
+    Raises:
+        HarnessError: no episodes, or a CSV without the harness's columns.
+    """
+    import pandas as pd
+
+    from wfmon.harness import EPISODE_FILE, gather, summarise
+
+    folder = Path(folder)
+    summary = summarise(gather(folder))
+    out = folder / "figures"
+    written = plot_fig3(summary, out / "fig3")
+    if summary[summary.controller == "dqn"].error_rate.nunique() > 1:
+        written += plot_fig6(summary, out / "fig6")
+    by_penalty: dict[str, list[tuple[str, Path]]] = {}
+    for episodes in sorted(folder.rglob(EPISODE_FILE)):
+        job = episodes.parent
+        if not any(job.glob("trace_seed*.csv")):
+            continue
+        first = pd.read_csv(episodes, nrows=1)
+        if first.empty or not np.isclose(first.error_rate.iloc[0], DEFAULT_ERROR_RATE):
+            continue
+        row = first.iloc[0]
+        label = row.controller if row.controller != "dqn" else f"dqn + {row['filter']}"
+        by_penalty.setdefault(str(row.penalty), []).append((label, job))
+    for penalty, jobs in sorted(by_penalty.items()):
+        jobs.sort(key=lambda j: [m[0] for m in METHODS].index(j[0].split(" ")[0]) if j[0].split(" ")[0] in
+                  [m[0] for m in METHODS] else 99)
+        written += plot_trajectories(jobs, out / f"trajectories_{penalty}",
+                                     f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed")
+    return written

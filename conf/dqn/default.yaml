@@ -1,8 +1,10 @@
 # The Q-network and its input (SPEC "DQN controller"). The reference uses a
 # 3 x 100 x 100 image, 64-filter convolutions and a 500-unit dense layer
 # (443 ms per batch-32 update here, ~13 h per million samples). This keeps the
-# 1 km view at 20 m per pixel and narrows the layers: ~15 ms per update,
-# ~30 min per million samples (measured: `wfmon bench --only dqn_update`).
+# 1 km view at 20 m per pixel and narrows the layers: 19 ms per update and
+# 2.2 ms per training sample, ~36 min per million samples (measured:
+# `wfmon bench --only dqn_update --only train_sample`). That it learns: the
+# README's "Does the small network learn?".
 image_size: 50          # pixels per side of the relative belief image
 view_m: 1000.0          # side of the view centred on the aircraft
 stale_scale_s: 60.0     # time-since-seen channel saturates here

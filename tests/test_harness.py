@@ -1,0 +1,143 @@
+"""The harness: evaluate and multirun through the real CLI, resuming a killed sweep, export, plot, bad input."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from wfmon.harness import COLUMNS, summarise
+
+FAST = ["time_limit_s=15", "filter.passive_pf=false", "evaluate.quiet=true"]
+
+
+def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_multirun_writes_one_row_per_seed_per_job(tmp_path):
+    proc = wfmon("evaluate", "--multirun", "controller=random,heuristic", "penalty=off,high", "seeds=3",
+                 f"evaluate.dir={tmp_path}", *FAST)
+    assert proc.returncode == 0, proc.stderr
+    files = sorted(tmp_path.rglob("episodes.csv"))
+    assert len(files) == 4
+    for f in files:
+        rows = pd.read_csv(f)
+        assert list(rows.columns) == COLUMNS
+        assert rows.seed.tolist() == [0, 1, 2] and rows.config_hash.nunique() == 1
+    both = pd.concat(pd.read_csv(f) for f in files)
+    # The same seeds meet the same fires whatever the controller.
+    assert both.groupby("seed").wind_x.nunique().max() == 1
+    assert set(both.controller) == {"random", "heuristic"} and set(both.penalty) == {"off", "high"}
+
+
+def test_rows_do_not_depend_on_the_number_of_workers(tmp_path):
+    frames = []
+    for n in (1, 2):
+        proc = wfmon("evaluate", "controller=heuristic", "seeds=4", f"evaluate.n_jobs={n}",
+                     f"evaluate.dir={tmp_path / str(n)}", *FAST)
+        assert proc.returncode == 0, proc.stderr
+        frames.append(pd.read_csv(tmp_path / str(n) / "episodes.csv").drop(columns="wall_time_s"))
+    pd.testing.assert_frame_equal(frames[0], frames[1])
+
+
+def test_a_killed_sweep_resumes_without_duplicates_or_gaps(tmp_path):
+    args = [sys.executable, "-m", "wfmon.cli", "evaluate", "--multirun", "controller=random,heuristic", "seeds=6",
+            "evaluate.n_jobs=2", f"evaluate.dir={tmp_path}", *FAST]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            rows = sum(len(pd.read_csv(f)) for f in tmp_path.rglob("episodes.csv"))
+            if rows >= 2:
+                break
+            time.sleep(0.1)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    partial = sum(len(pd.read_csv(f)) for f in tmp_path.rglob("episodes.csv"))
+    assert 2 <= partial < 12
+    again = wfmon(*args[3:])
+    assert again.returncode == 0, again.stderr
+    for f in tmp_path.rglob("episodes.csv"):
+        assert pd.read_csv(f).seed.tolist() == list(range(6))
+
+
+def test_export_summary_matches_a_hand_computation(tmp_path):
+    rows = []
+    for controller, values in [("random", [10.0, 20.0, 60.0]), ("heuristic", [5.0, 7.0])]:
+        for seed, v in enumerate(values):
+            row = {c: 0.0 for c in COLUMNS}
+            row.update(controller=controller, filter="ekf", penalty="off", over_fire=0.0, error_rate=0.1,
+                       profile="default", seed=seed, fire_cells_observed=v, config_hash=controller, policy="")
+            rows.append(row)
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    pd.DataFrame(rows[:3]).to_csv(tmp_path / "a" / "episodes.csv", index=False)
+    pd.DataFrame(rows[3:]).to_csv(tmp_path / "b" / "episodes.csv", index=False)
+    proc = wfmon("export", str(tmp_path), "-o", str(tmp_path / "all.csv"))
+    assert proc.returncode == 0, proc.stderr
+    assert len(pd.read_csv(tmp_path / "all.csv")) == 5
+    summary = pd.read_csv(tmp_path / "all_summary.csv").set_index("controller")
+    r = summary.loc["random"]
+    assert r.n == 3 and r.fire_cells_observed_mean == pytest.approx(30.0)
+    assert r.fire_cells_observed_std == pytest.approx(np.sqrt(((10 - 30) ** 2 + (20 - 30) ** 2 + (60 - 30) ** 2) / 2))
+    assert r.fire_cells_observed_ci95 == pytest.approx(4.302653 * r.fire_cells_observed_std / np.sqrt(3), rel=1e-5)
+    h = summary.loc["heuristic"]
+    assert h.fire_cells_observed_ci95 == pytest.approx(12.706205 * np.sqrt(2) / np.sqrt(2), rel=1e-5)
+
+
+def test_plot_writes_nonempty_figures(tmp_path):
+    proc = wfmon("evaluate", "--multirun", "controller=random,heuristic", "penalty=off,high", "seeds=2",
+                 f"evaluate.dir={tmp_path}", *FAST)
+    assert proc.returncode == 0, proc.stderr
+    plot = wfmon("plot", str(tmp_path))
+    assert plot.returncode == 0, plot.stderr
+    figures = tmp_path / "figures"
+    names = {p.name for p in figures.iterdir()}
+    assert {"fig3.png", "fig3.pdf", "trajectories_off.png", "trajectories_high.pdf"} <= names
+    assert all(p.stat().st_size > 5000 for p in figures.iterdir())
+
+
+def test_summarise_groups_by_configuration():
+    frame = pd.DataFrame({c: [0.0, 0.0] for c in COLUMNS})
+    frame["controller"] = ["random", "random"]
+    frame["config_hash"] = ["x", "y"]
+    frame["fire_cells_observed"] = [1.0, 3.0]
+    assert len(summarise(frame)) == 2
+
+
+@pytest.mark.parametrize("args, message", [
+    (["evaluate", "controller=kalman"], "controller/kalman"),
+    (["evaluate", "filter=kalman"], "filter/kalman"),
+    (["evaluate", "controller=random,heuristic"], "--multirun"),
+    (["evaluate", "controller=dqn", "controller.policy=nowhere.pt"], "nowhere.pt"),
+    (["export", "NOWHERE", "-o", "x.csv"], "no results folder"),
+    (["plot", "NOWHERE"], "no results folder"),
+])
+def test_bad_input_is_one_line(tmp_path, args, message):
+    args = [a.replace("NOWHERE", str(tmp_path / "none")) for a in args]
+    if args[0] == "evaluate":
+        args.append(f"evaluate.dir={tmp_path / 'e'}")
+    proc = wfmon(*args)
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_bad_sweep_files_and_results_folders(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("sweeps: [controller: random\n")
+    proc = wfmon("evaluate", "--sweep", str(bad))
+    assert proc.returncode == 2 and "cannot parse sweep file" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    proc = wfmon("plot", str(empty))
+    assert proc.returncode == 2 and "no episodes" in proc.stderr
+    (empty / "x").mkdir()
+    pd.DataFrame({"controller": ["random"], "seed": [0]}).to_csv(empty / "x" / "episodes.csv", index=False)
+    proc = wfmon("export", str(empty), "-o", str(tmp_path / "o.csv"))
+    assert proc.returncode == 2 and "lacks the columns" in proc.stderr and len(proc.stderr.splitlines()) == 1
