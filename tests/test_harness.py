@@ -141,3 +141,13 @@ def test_bad_sweep_files_and_results_folders(tmp_path):
     pd.DataFrame({"controller": ["random"], "seed": [0]}).to_csv(empty / "x" / "episodes.csv", index=False)
     proc = wfmon("export", str(empty), "-o", str(tmp_path / "o.csv"))
     assert proc.returncode == 2 and "lacks the columns" in proc.stderr and len(proc.stderr.splitlines()) == 1
+
+
+def test_a_two_job_sweep_through_the_submitit_local_launcher(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+    proc = wfmon("evaluate", "--multirun", "controller=random,heuristic", "seeds=2", "hydra/launcher=submitit_local",
+                 f"evaluate.dir={tmp_path}", *FAST)
+    assert proc.returncode == 0, proc.stderr
+    files = sorted(tmp_path.rglob("episodes.csv"))
+    assert len(files) == 2 and all(pd.read_csv(f).seed.tolist() == [0, 1] for f in files)
+    assert any(tmp_path.rglob("*submitit*")) or any(tmp_path.rglob("*.pkl"))

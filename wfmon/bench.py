@@ -43,6 +43,7 @@ class Benchmark:
     repeats: int = 500
     warmup: int = 3
     per: int = 1  # the timed run does this many units; the table shows time per unit
+    slow: bool = False  # only with --all or --only
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,7 @@ def _ekf_update() -> tuple[Callable[[], None], Callable[[], None]]:
 
 
 TRAIN_BENCH_SAMPLES = 1600
+EVAL_SEEDS = 20
 
 
 def _dqn_act() -> tuple[Callable[[], None], Callable[[], None]]:
@@ -205,7 +207,51 @@ BENCHMARKS = [
     Benchmark("dqn_update", "DQN batch-32 gradient step (Huber loss, target network)", None, _dqn_update, 100),
     Benchmark("train_sample", f"training, per sample (learning throughout, {TRAIN_BENCH_SAMPLES} samples a run; "
               "target: 1 M samples in 60 min)", 3_600.0, _train, 3, warmup=0, per=TRAIN_BENCH_SAMPLES),
+    Benchmark("evaluate_1_worker", f"wfmon evaluate, {EVAL_SEEDS} random episodes with EKF + PF, 1 worker, "
+              "per episode", None, lambda: _evaluate(1), 3, warmup=1, per=EVAL_SEEDS, slow=True),
+    Benchmark("evaluate_2_workers", "the same on 2 workers (target: 1.7x faster), per episode", None,
+              lambda: _evaluate(2), 3, warmup=1, per=EVAL_SEEDS, slow=True),
+    Benchmark("sweep_quick", "wfmon evaluate --sweep sweeps/quick.yaml, whole sweep, fresh folder", 180e6,
+              lambda: _sweep("quick"), 3, warmup=0, slow=True),
+    Benchmark("sweep_fig3", "wfmon evaluate --sweep sweeps/fig3.yaml, whole sweep (DQN jobs on the 300k policy)",
+              900e6, lambda: _sweep("fig3", "controller.policy=results/policies/dqn_ekf_off_300k.pt"), 1,
+              warmup=0, slow=True),
 ]
+
+
+def _evaluate(n_jobs: int) -> tuple[Callable[[], None], Callable[[], None]]:
+    from wfmon.config import load_config
+    from wfmon.harness import evaluate_job
+
+    state: dict[str, Path] = {}
+
+    def setup() -> None:
+        state["dir"] = Path(tempfile.mkdtemp(prefix="wfmon-bench-"))
+
+    def run() -> None:
+        raw, cfg = load_config([f"seeds={EVAL_SEEDS}", "filter.passive_pf=true", f"evaluate.dir={state['dir']}"])
+        evaluate_job(raw, cfg, state["dir"], n_jobs, show_progress=False)
+        shutil.rmtree(state["dir"], ignore_errors=True)
+
+    return setup, run
+
+
+def _sweep(name: str, *overrides: str) -> tuple[Callable[[], None], Callable[[], None]]:
+    import subprocess
+    import sys
+
+    sweep = Path(__file__).resolve().parents[1] / "sweeps" / f"{name}.yaml"
+    state: dict[str, Path] = {}
+
+    def setup() -> None:
+        state["dir"] = Path(tempfile.mkdtemp(prefix="wfmon-bench-"))
+
+    def run() -> None:
+        subprocess.run([sys.executable, "-m", "wfmon.cli", "evaluate", "-q", "--sweep", str(sweep),
+                        f"evaluate.dir={state['dir']}", *overrides], check=True, capture_output=True)
+        shutil.rmtree(state["dir"], ignore_errors=True)
+
+    return setup, run
 
 
 def run_benchmarks(

@@ -211,6 +211,7 @@ def bench(
     out: Annotated[Path, typer.Option("--out", "-o", help="CSV of the timings.")] = Path("results/bench.csv"),
     only: Annotated[list[str] | None, typer.Option("--only", help="Run only these benchmarks (repeatable).")] = None,
     scale: Annotated[float, typer.Option(help="Multiply every repeat count (> 0).")] = 1.0,
+    all_: Annotated[bool, typer.Option("--all", help="Also the slow ones (workers, whole sweeps: minutes).")] = False,
 ) -> None:
     """Time the hot paths (median of many repeats after warm-up); print a table and write a CSV."""
     import pandas as pd
@@ -224,7 +225,10 @@ def bench(
     unknown = [n for n in (only or []) if n not in names]
     if unknown:
         fail(f"unknown benchmark {unknown[0]!r}; choose from {', '.join(names)}")
-    chosen = [b for b in BENCHMARKS if not only or b.name in only]
+    if only:
+        chosen = [b for b in BENCHMARKS if b.name in only]
+    else:
+        chosen = [b for b in BENCHMARKS if all_ or not b.slow]
     typer.echo(f"{'benchmark':<20} {'median':>11} {'p10':>11} {'p90':>11} {'target':>11}  n")
     rows = []
     for t in run_benchmarks(chosen, scale=scale):

@@ -129,7 +129,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     bar = tqdm(total=cfg.seeds, initial=cfg.seeds - len(seeds), desc=label, unit="episode", disable=not show_progress)
     keep = cfg.evaluate.trace_seed
     tasks = (delayed(episode_row)(cfg, s, s == keep) for s in seeds)
-    results = Parallel(n_jobs=min(n_jobs, max(len(seeds), 1)), return_as="generator_unordered")(tasks)
+    results = Parallel(n_jobs=min(n_jobs, max(len(seeds), 1)), return_as="generator_unordered", batch_size=1)(tasks)
     for row, trace, maps in results:
         records.append({**row, "config_hash": digest})
         if trace is not None:

@@ -1,0 +1,4 @@
+- controller=random
+- filter.passive_pf=False
+- evaluate.dir=results/dqn_300k_check
+- evaluate.quiet=True

@@ -1,0 +1,5 @@
+- controller=dqn
+- controller.policy=results/policies/dqn_ekf_off_300k.pt
+- filter.passive_pf=false
+- evaluate.dir=results/dqn_300k_check/dqn
+- evaluate.quiet=true
