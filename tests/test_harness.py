@@ -151,3 +151,23 @@ def test_a_two_job_sweep_through_the_submitit_local_launcher(tmp_path):
     files = sorted(tmp_path.rglob("episodes.csv"))
     assert len(files) == 2 and all(pd.read_csv(f).seed.tolist() == [0, 1] for f in files)
     assert any(tmp_path.rglob("*submitit*")) or any(tmp_path.rglob("*.pkl"))
+
+
+def test_plot_draws_fig6_when_the_observation_error_varies(tmp_path):
+    rng = np.random.default_rng(0)
+    for filt in ("ekf", "pf"):
+        for rate in (0.10, 0.35):
+            for penalty, lam in (("off", 0.0), ("high", 5.0)):
+                job = tmp_path / f"{filt}_{rate}_{penalty}"
+                job.mkdir()
+                rows = []
+                for seed in range(3):
+                    row = {c: float(rng.random() * 100) for c in COLUMNS}
+                    row.update(controller="dqn", filter=filt, penalty=penalty, over_fire=lam, error_rate=rate,
+                               profile="default", seed=seed, config_hash=f"{filt}{rate}{penalty}", policy="p.pt")
+                    rows.append(row)
+                pd.DataFrame(rows).to_csv(job / "episodes.csv", index=False)
+    proc = wfmon("plot", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "figures" / "fig6.png").stat().st_size > 5000
+    assert (tmp_path / "figures" / "fig3.pdf").exists()
