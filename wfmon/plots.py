@@ -57,8 +57,31 @@ def _errorbar(ax, rows, y: str, label: str, colour: str, marker: str, **kw) -> N
                 yerr=rows[f"{y}_ci95"], color=colour, marker=marker, ms=6, capsize=2, lw=1.3, label=label, **kw)
 
 
-def plot_fig3(summary, path: Path) -> list[Path]:
-    """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels."""
+def _paper_points(axes) -> None:
+    """The paper's Fig. 3 as hollow grey markers, for comparison."""
+    from wfmon.paper import FIG3
+
+    markers = {f"{c}_{f}" if f else c: m for c, f, _, _, m in METHODS}
+    columns = {"fire_cells_observed": 3, "belief_map_error": 4, "wind_error": 5}
+    first = True
+    for method, marker in markers.items():
+        points = [p for p in FIG3 if p[0] == method]
+        for ax, (y, _) in zip(axes, PANELS):
+            xs = [p[2] for p in points]
+            ys = [p[columns[y]] for p in points]
+            ax.plot(xs, ys, marker=marker, ls=":", color="0.55", mfc="none", ms=7, lw=0.9,
+                    label="paper" if first and y == "belief_map_error" else None, zorder=1)
+        first = False
+    ekf_pf = [p for p in FIG3 if p[6] is not None]
+    axes[1].plot([p[2] for p in ekf_pf], [p[6] for p in ekf_pf], marker="o", ls=":", color="0.55", mfc="none", ms=7,
+                 lw=0.9, zorder=1)
+
+
+def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
+    """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels.
+
+    With ``paper``, the paper's own points are drawn too, hollow and grey.
+    """
     data = summary[np.isclose(summary.error_rate, DEFAULT_ERROR_RATE)]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
     for controller, filt, label, colour, marker in METHODS:
@@ -71,13 +94,16 @@ def plot_fig3(summary, path: Path) -> list[Path]:
     ekf = data[(data.controller == "dqn") & (data["filter"] == "ekf")]
     if not ekf.empty and ekf["passive_map_error_mean"].notna().any():
         _errorbar(axes[1], ekf, "passive_map_error", "EKF + PF", "#2e7d32", "o", mfc="white", ls="--")
+    if paper:
+        _paper_points(axes)
     for ax, (_, ylabel) in zip(axes, PANELS):
         ax.set_xlabel("Fire cells flown over")
         ax.set_ylabel(ylabel)
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8, loc="best")
-    fig.suptitle("Simulation results (means over seeds, 95 % CI bars; points: over-fire penalty levels)", fontsize=10)
+    fig.suptitle("Simulation results (means over seeds, 95 % CI bars; points: over-fire penalty levels; "
+                 "grey: the paper's)", fontsize=10)
     return _save(fig, path)
 
 
