@@ -104,6 +104,18 @@ def _scatter_cell(acc, factor, r, c, additive):  # pragma: no cover - compiled
                 acc[r + i, c + j] *= factor[i, j]
 
 
+@numba.njit(inline="always")
+def scatter_probability(acc, kernel, r, c, value, additive, factor):  # pragma: no cover - compiled
+    """A source cell burning with probability ``value``: factors ``1 - P value`` (or ``P value``) into ``acc``.
+
+    ``factor`` is a 5 x 5 work array.
+    """
+    for i in range(2 * RADIUS + 1):
+        for j in range(2 * RADIUS + 1):
+            factor[i, j] = kernel[i, j] * value if additive else 1.0 - kernel[i, j] * value
+    _scatter_cell(acc, factor, r, c, additive)
+
+
 @numba.njit(cache=True)
 def _scatter_all(source, kernel, additive, acc):  # pragma: no cover - compiled
     factor = np.empty((2 * RADIUS + 1, 2 * RADIUS + 1))
@@ -111,13 +123,8 @@ def _scatter_all(source, kernel, additive, acc):  # pragma: no cover - compiled
         acc_b, kernel_b = acc[b], kernel[b]
         for r in range(source.shape[1]):
             for c in range(source.shape[2]):
-                value = source[b, r, c]
-                if value == 0:
-                    continue
-                for i in range(2 * RADIUS + 1):
-                    for j in range(2 * RADIUS + 1):
-                        factor[i, j] = kernel_b[i, j] * value if additive else 1.0 - kernel_b[i, j] * value
-                _scatter_cell(acc_b, factor, r, c, additive)
+                if source[b, r, c] != 0:
+                    scatter_probability(acc_b, kernel_b, r, c, source[b, r, c], additive, factor)
 
 
 def ignition_probability(source: np.ndarray, kernel: np.ndarray, additive: bool = False) -> np.ndarray:

@@ -10,7 +10,7 @@ All particles live in one batched array, ``b`` of shape ``(P, H, W)`` and
     b'   = (1 - f^0') [(1 - b) rho + b],
 
 with ``rho`` scattered by the same Eq. 2 code as the true fire
-(:func:`wfmon.fire._scatter_cell`). Work follows the fire: a cell whose ``b``
+(:func:`wfmon.fire.scatter_probability`, over ``_scatter_cell``). Work follows the fire: a cell whose ``b``
 falls below ``prune_below`` (1e-6) is set to exactly 0, so cells far from any
 fire cost nothing (without pruning, ``b`` would creep two cells a step across
 the whole grid at magnitudes like 1e-40).
@@ -30,7 +30,7 @@ import numba
 import numpy as np
 
 from wfmon.camera import Observations
-from wfmon.fire import RADIUS, FireParams, Ignition, _scatter_cell, spread_kernel
+from wfmon.fire import RADIUS, FireParams, Ignition, scatter_probability, spread_kernel
 from wfmon.params import check_bounds
 
 
@@ -74,13 +74,8 @@ def _propagate(b, fuel, kernel, additive, prune, box, scratch):  # pragma: no co
         # rho from the old burn probabilities: Eq. 2 with b in place of B.
         for r in range(r0, r1 + 1):
             for c in range(c0, c1 + 1):
-                v = bp[r, c]
-                if v == 0.0:
-                    continue
-                for i in range(2 * RADIUS + 1):
-                    for j in range(2 * RADIUS + 1):
-                        factor[i, j] = kp[i, j] * v if additive else 1.0 - kp[i, j] * v
-                _scatter_cell(scratch, factor, r, c, additive)
+                if bp[r, c] != 0.0:
+                    scatter_probability(scratch, kp, r, c, bp[r, c], additive, factor)
         nr0, nr1, nc0, nc1 = n_rows, -1, n_cols, -1
         for r in range(max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1) + 1):
             for c in range(max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1) + 1):
