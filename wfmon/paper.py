@@ -1,4 +1,4 @@
-"""The paper's results, read from the pgfplots coordinates of its Fig. 3.
+"""The paper's results, read from the pgfplots coordinates of its Figs. 3 and 6.
 
 Each curve's points run from the most to the least penalised level; the levels
 are matched to this project's ``penalty`` options (DQN: high, low, off;
@@ -27,3 +27,33 @@ FIG3 = [
     ('random', 'off', 1869.25, 1237.3, 859.0, 0.3682, None),
 ]
 """(method, penalty, flown over, observed, map error, wind error, EKF + PF map error) per Fig. 3 point."""
+
+FIG6_COLUMNS = ("filter", "error_rate", "penalty", "fire_cells_flown_over", "fire_cells_observed", "map_error",
+                "wind_error")
+FIG6 = [
+    ('ekf', 0.1, 'high', 23.6, 2044.35, 395.85, 0.1924),
+    ('ekf', 0.1, 'low', 1230.8, 2377.15, 372.75, 0.2123),
+    ('ekf', 0.1, 'off', 3368.15, 2745.6, 240.5, 0.1851),
+    ('pf', 0.1, 'high', 35.3, 2089.25, 393.45, 0.1832),
+    ('pf', 0.1, 'low', 1508.35, 2424.4, 343.6, 0.1676),
+    ('pf', 0.1, 'off', 4583.75, 2761.9, 238.35, 0.1464),
+    ('ekf', 0.15, 'high', 4.6, 1686.8, 513.75, 0.2557),
+    ('ekf', 0.15, 'low', 1413.85, 2202.6, 475.85, 0.3097),
+    ('ekf', 0.15, 'off', 3603.45, 2733.6, 268.0, 0.2519),
+    ('pf', 0.15, 'high', 41.8, 2088.0, 386.7, 0.2401),
+    ('pf', 0.15, 'low', 1380.7, 2417.05, 364.2, 0.2259),
+    ('pf', 0.15, 'off', 4148.7, 2762.2, 258.75, 0.1921),
+    ('ekf', 0.25, 'high', 356.3, 1686.8, 513.75, 0.2557),
+    ('ekf', 0.25, 'low', 3250.45, 2202.6, 475.85, 0.3097),
+    ('ekf', 0.25, 'off', 4257.45, 2733.6, 268.0, 0.2519),
+    ('pf', 0.25, 'high', 38.4, 2088.0, 386.7, 0.2401),
+    ('pf', 0.25, 'low', 1317.7, 2417.05, 364.2, 0.2259),
+    ('pf', 0.25, 'off', 4376.25, 2762.2, 258.75, 0.1921),
+    ('ekf', 0.35, 'high', 1511.75, 1061.9, 2422.85, 0.9068),
+    ('ekf', 0.35, 'low', 3193.5, 1871.3, 2446.95, 0.6507),
+    ('ekf', 0.35, 'off', 4137.4, 2164.75, 2535.7, 0.6926),
+    ('pf', 0.35, 'high', 147.85, 1954.0, 2798.1, 0.7391),
+    ('pf', 0.35, 'low', 677.35, 2416.4, 2532.1, 0.4218),
+    ('pf', 0.35, 'off', 3288.0, 2823.45, 2045.2, 0.4446),
+]
+"""The DQN controllers at each observation error rate (Fig. 6); the EKF's map error is its passive PF's."""

@@ -107,8 +107,8 @@ def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
     return _save(fig, path)
 
 
-def plot_fig6(summary, path: Path) -> list[Path]:
-    """Fig. 6: the DQN controllers at each observation error rate."""
+def plot_fig6(summary, path: Path, paper: bool = True) -> list[Path]:
+    """Fig. 6: the DQN controllers at each observation error rate (with ``paper``, the paper's too, hollow)."""
     data = summary[summary.controller == "dqn"]
     rates = sorted(data.error_rate.unique())
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
@@ -125,13 +125,23 @@ def plot_fig6(summary, path: Path) -> list[Path]:
                                                  and rows["passive_map_error_mean"].notna().any()) else y
                 if rows[f"{column}_mean"].notna().any():
                     _errorbar(ax, rows, column, f"{filt.upper()}, {rate:.0%} error", colour, marker, ls=ls)
+    if paper:
+        from wfmon.paper import FIG6
+
+        for i, rate in enumerate(rates):
+            for filt, (marker, _) in styles.items():
+                points = [p for p in FIG6 if p[0] == filt and np.isclose(p[1], rate)]
+                for ax, k in zip(axes, (4, 5, 6)):
+                    ax.plot([p[3] for p in points], [p[k] for p in points], marker=marker, ls=":", mfc="none",
+                            color=cmap(i / max(len(rates) - 1, 1)), alpha=0.5, ms=7, lw=0.9, zorder=1)
     for ax, (_, ylabel) in zip(axes, PANELS):
         ax.set_xlabel("Fire cells flown over")
         ax.set_ylabel(ylabel)
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8)
-    fig.suptitle("DQN controllers with observation errors (EKF map error: its passive PF's)", fontsize=10)
+    fig.suptitle("DQN controllers with observation errors (EKF map error: its passive PF's; hollow dotted: the "
+                 "paper's)", fontsize=10)
     return _save(fig, path)
 
 
