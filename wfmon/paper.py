@@ -57,3 +57,31 @@ FIG6 = [
     ('pf', 0.35, 'off', 3288.0, 2823.45, 2045.2, 0.4446),
 ]
 """The DQN controllers at each observation error rate (Fig. 6); the EKF's map error is its passive PF's."""
+
+
+def comparison_table(summary) -> str:
+    """A markdown table of our Fig. 3 points (mean +- 95 % CI) beside the paper's, for the points we have."""
+    import numpy as np
+
+    metrics = [("fire_cells_flown_over", 2, "flown over", 0), ("fire_cells_observed", 3, "observed", 0),
+               ("belief_map_error", 4, "map error", 0), ("wind_error", 5, "wind error", 3)]
+    lines = ["| method | penalty | n | " + " | ".join(f"{name} (ours / paper)" for _, _, name, _ in metrics) + " |",
+             "|---|---|---|" + "---|" * len(metrics)]
+    data = summary[np.isclose(summary.error_rate, 0.10)]
+    for point in FIG3:
+        method, penalty = point[0], point[1]
+        controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "")
+        rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
+        rows = rows if method == "random" else rows[rows.penalty == penalty]
+        if rows.empty:
+            continue
+        row = rows.iloc[0]
+        cells = []
+        for column, k, _, digits in metrics:
+            ours = f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
+            cells.append(f"{ours} / {point[k]:.{digits}f}")
+        lines.append(f"| {method.replace('_', ' ')} | {penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
+        if method == "dqn_ekf" and np.isfinite(row.get("passive_map_error_mean", np.nan)):
+            lines.append(f"| EKF + PF | {penalty} | {int(row.n)} | | | {row['passive_map_error_mean']:.0f} +- "
+                         f"{row['passive_map_error_ci95']:.0f} / {point[6]:.0f} | |")
+    return "\n".join(lines) + "\n"

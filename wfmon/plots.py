@@ -183,7 +183,8 @@ def _save(fig, path: Path) -> list[Path]:
 
 
 def plot_results(folder: str | os.PathLike) -> list[Path]:
-    """Every figure the episodes under ``folder`` allow, into ``folder/figures/``.
+    """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, and ``comparison.md``
+    (our Fig. 3 points beside the paper's).
 
     Raises:
         HarnessError: no episodes, or a CSV without the harness's columns.
@@ -192,10 +193,15 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
 
     from wfmon.harness import EPISODE_FILE, gather, summarise
 
+    from wfmon.paper import comparison_table
+
     folder = Path(folder)
     summary = summarise(gather(folder))
     out = folder / "figures"
     written = plot_fig3(summary, out / "fig3")
+    with atomic_write(out / "comparison.md") as handle:
+        handle.write(comparison_table(summary))
+    written.append(out / "comparison.md")
     if summary[summary.controller == "dqn"].error_rate.nunique() > 1:
         written += plot_fig6(summary, out / "fig6")
     by_penalty: dict[str, list[tuple[str, Path]]] = {}
