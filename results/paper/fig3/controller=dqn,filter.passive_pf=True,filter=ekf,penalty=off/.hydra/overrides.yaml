@@ -1,0 +1,8 @@
+- evaluate.dir=results/paper/fig3
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=True
+- controller=dqn
+- filter=ekf
+- penalty=off
+- evaluate.quiet=True

@@ -1,0 +1,7 @@
+- evaluate.dir=results/paper/fig3
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=True
+- controller=receding_horizon
+- penalty=max
+- evaluate.quiet=True
