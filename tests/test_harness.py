@@ -99,8 +99,10 @@ def test_plot_writes_nonempty_figures(tmp_path):
     assert plot.returncode == 0, plot.stderr
     figures = tmp_path / "figures"
     names = {p.name for p in figures.iterdir()}
-    assert {"fig3.png", "fig3.pdf", "trajectories_off.png", "trajectories_high.pdf"} <= names
-    assert all(p.stat().st_size > 5000 for p in figures.iterdir())
+    assert {"fig3.png", "fig3.pdf", "trajectories_off.png", "trajectories_high.pdf", "comparison.md"} <= names
+    assert all(p.stat().st_size > 5000 for p in figures.iterdir() if p.suffix in (".png", ".pdf"))
+    table = (figures / "comparison.md").read_text()
+    assert table.startswith("| method |") and "| random | off | 2 |" in table and "| heuristic | high | 2 |" in table
 
 
 def test_summarise_groups_by_configuration():
