@@ -46,7 +46,7 @@ def test_rows_do_not_depend_on_the_number_of_workers(tmp_path):
 
 
 def test_a_killed_sweep_resumes_without_duplicates_or_gaps(tmp_path):
-    args = [sys.executable, "-m", "wfmon.cli", "evaluate", "--multirun", "controller=random,heuristic", "seeds=6",
+    args = [sys.executable, "-m", "wfmon.cli", "evaluate", "--multirun", "controller=random,heuristic", "seeds=40",
             "evaluate.n_jobs=2", f"evaluate.dir={tmp_path}", *FAST]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
@@ -55,16 +55,16 @@ def test_a_killed_sweep_resumes_without_duplicates_or_gaps(tmp_path):
             rows = sum(len(pd.read_csv(f)) for f in tmp_path.rglob("episodes.csv"))
             if rows >= 2:
                 break
-            time.sleep(0.1)
+            time.sleep(0.02)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     partial = sum(len(pd.read_csv(f)) for f in tmp_path.rglob("episodes.csv"))
-    assert 2 <= partial < 12
+    assert 2 <= partial < 80
     again = wfmon(*args[3:])
     assert again.returncode == 0, again.stderr
     for f in tmp_path.rglob("episodes.csv"):
-        assert pd.read_csv(f).seed.tolist() == list(range(6))
+        assert pd.read_csv(f).seed.tolist() == list(range(40))
 
 
 def test_export_summary_matches_a_hand_computation(tmp_path):
