@@ -1,0 +1,5 @@
+- controller=random
+- profile=reference
+- filter.passive_pf=true
+- evaluate.dir=results/paper/reference/random
+- evaluate.quiet=true
