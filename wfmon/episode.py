@@ -33,7 +33,8 @@ class Episode:
         self.returns = np.zeros(env.n_aircraft)
         self.last_rewards = np.zeros(env.n_aircraft)
         self.obs: Observations | None = None
-        self.belief: np.ndarray | None = None
+        self.belief: np.ndarray | None = None  # the belief map of this decision
+        self._reward_belief: np.ndarray | None = None  # the map the reward counts
 
     def reset(self, seed: int) -> Observations:
         env = self.env
@@ -44,7 +45,7 @@ class Episode:
         self.returns[:] = 0.0
         self.last_rewards[:] = 0.0
         self._fold(obs)
-        self.tracker.reset(self._reward_map(), obs, env.time_s)
+        self.tracker.reset(self._reward_belief, obs, env.time_s)
         self._record(obs)
         return obs
 
@@ -62,9 +63,8 @@ class Episode:
             for _ in range(env.fire_steps_last):
                 f.predict()
         self._fold(obs)
-        reward_map = self._reward_map()
-        if reward_map is not None:
-            self.last_rewards = self.tracker.step(reward_map, obs, env.aircraft.pos_m, env.time_s)
+        if self._reward_belief is not None:
+            self.last_rewards = self.tracker.step(self._reward_belief, obs, env.aircraft.pos_m, env.time_s)
         self.returns += self.last_rewards
         self._record(obs)
         return done
@@ -81,9 +81,6 @@ class Episode:
         self.belief = fs.belief.belief() if fs.belief is not None else None
         self._reward_belief = self.belief if fs.reward is fs.belief else (
             fs.reward.belief() if fs.reward is not None else None)
-
-    def _reward_map(self) -> np.ndarray | None:
-        return self._reward_belief
 
     def _record(self, obs: Observations) -> None:
         wind = next((w for f in self.filters.all() if (w := f.wind_estimate()) is not None), None)

@@ -264,10 +264,6 @@ def validate_jobs(overrides: list[str]) -> list[tuple[list[str], Config]]:
     return jobs
 
 
-def estimate_episodes(jobs: list[tuple[list[str], Config]]) -> int:
-    return sum(cfg.seeds for _, cfg in jobs)
-
-
 
 
 def evaluate_task(raw: DictConfig) -> None:

@@ -195,8 +195,8 @@ def write_gif(
                     trail.set_data(frame.trail_m[i, :, 0], frame.trail_m[i, :, 1])
                 for i, plane in planes:
                     plane.set_offsets(frame.pos_m[i : i + 1])
-                    plane.set_paths([_plane_marker(frame.heading_rad[i]).get_path().transformed(
-                        _plane_marker(frame.heading_rad[i]).get_transform())])
+                    marker = _plane_marker(frame.heading_rad[i])
+                    plane.set_paths([marker.get_path().transformed(marker.get_transform())])
                 text = f"t = {frame.time_s:6.1f} s    burning cells: {int(frame.burning.sum())}"
                 if frame.belief is not None:
                     text += f"    belief map error: {int(np.count_nonzero(frame.belief != frame.burning))}"

@@ -239,17 +239,20 @@ class RecedingHorizonController:
         self.sweep_values.append(history)
         return plan, value
 
-    def _score(self, plans, start, weight, blocked, over, other, penalty) -> np.ndarray:
-        values, _ = _evaluate(plans, start, self._kin, self._templates, self._counts, self._bank_lo, weight,
-                              blocked, over, np.ascontiguousarray(other, dtype=float), penalty, self._stamp, self._tag)
-        self._tag += len(plans)
-        return values
-
-    def _rollout(self, ctx: DecisionContext, i: int, plans: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        start = np.array([*ctx.pos_m[i], ctx.heading_rad[i], ctx.bank_rad[i]])
-        size = self.world.fire.size
+    def _run(self, plans, start, weight, blocked, over, other, penalty) -> tuple[np.ndarray, np.ndarray]:
+        """The kernel on a batch of plans: values and poses; each call takes fresh stamp tags."""
         out = _evaluate(plans.astype(np.int8), start, self._kin, self._templates, self._counts, self._bank_lo,
-                        np.zeros(size * size), np.zeros(size * size, dtype=bool), np.zeros((size, size)),
-                        np.zeros((0, 2)), np.zeros(3), self._stamp, self._tag)
+                        weight, blocked, over, np.ascontiguousarray(other, dtype=float), penalty, self._stamp,
+                        self._tag)
         self._tag += len(plans)
         return out
+
+    def _score(self, plans, start, weight, blocked, over, other, penalty) -> np.ndarray:
+        return self._run(plans, start, weight, blocked, over, other, penalty)[0]
+
+    def _rollout(self, ctx: DecisionContext, i: int, plans: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Values (meaningless: nothing is worth covering) and poses of plans flown from aircraft i's pose."""
+        start = np.array([*ctx.pos_m[i], ctx.heading_rad[i], ctx.bank_rad[i]])
+        size = self.world.fire.size
+        return self._run(plans, start, np.zeros(size * size), np.zeros(size * size, dtype=bool),
+                         np.zeros((size, size)), np.zeros((0, 2)), np.zeros(3))
