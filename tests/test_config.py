@@ -42,6 +42,19 @@ def test_profiles():
     assert override.fire.ignition == Ignition.product
 
 
+def test_the_reward_counts_the_reference_ekf_unless_told_otherwise():
+    _, default = load_config([])
+    assert default.reward_ekf == EKFParams.reference() != default.ekf
+    _, ref = load_config(["profile=reference"])
+    assert ref.reward_ekf == ref.ekf == EKFParams.reference()
+    _, text = load_config(["profile=paper_text"])
+    assert text.reward_ekf == text.ekf == EKFParams()
+    _, literal = load_config(["ekf@reward_ekf=default"])
+    assert literal.reward_ekf == literal.ekf
+    _, ref_yaml = load_config(["ekf=reference"])
+    assert ref_yaml.ekf == EKFParams.reference()
+
+
 def test_overrides_reach_the_params():
     _, cfg = load_config(["fire.wind_max=0.5", "camera.error_rate=0.25", "aircraft.count=3", "seed=9"])
     assert (cfg.fire.wind_max, cfg.camera.error_rate, cfg.aircraft.count, cfg.seed) == (0.5, 0.25, 3, 9)

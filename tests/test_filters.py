@@ -15,6 +15,14 @@ from wfmon.fire import Fire, FireParams, Ignition, ignition_probability, spread_
 REFERENCE_EKF = EKFParams(sigma0=0.01, innovation=Innovation.mean, clip=True, threshold=0.6, mu0_start_block=1.0)
 
 
+def test_reference_ekf_params_match_the_yaml():
+    import yaml
+    from importlib.resources import files
+
+    assert EKFParams.reference() == REFERENCE_EKF
+    assert EKFParams(**yaml.safe_load(files("wfmon.conf").joinpath("ekf", "reference.yaml").read_text())) == REFERENCE_EKF
+
+
 def full_observation(burning: np.ndarray, rng: np.random.Generator, error_rate: float) -> Observations:
     """Every cell observed once, each bit flipped with probability error_rate."""
     cells = np.arange(burning.size)
@@ -169,3 +177,45 @@ def test_pf_map_beats_ekf_map_on_random_trajectories():
         ekf_errors.append(m_ekf.belief_map_error)
         pf_errors.append(m_pf.belief_map_error)
     assert np.mean(pf_errors) < 0.9 * np.mean(ekf_errors)
+
+
+def test_the_reward_ekf_runs_apart_from_a_different_belief_ekf():
+    from wfmon.filters import FilterChoice, FilterKind, make_filters
+
+    fire = FireParams()
+    shared = make_filters(FilterChoice(FilterKind.ekf, False), EKFParams(), PFParams(), fire, EKFParams())
+    assert shared.reward is shared.belief and len(shared.all()) == 1
+    apart = make_filters(FilterChoice(FilterKind.ekf, False), EKFParams(), PFParams(), fire, EKFParams.reference())
+    assert apart.reward is not apart.belief and apart.reward.params == EKFParams.reference()
+    pf = make_filters(FilterChoice(FilterKind.pf, False), EKFParams(), PFParams(), fire, EKFParams.reference())
+    assert isinstance(pf.belief, ParticleFilter) and pf.reward.params == EKFParams.reference()
+
+
+@pytest.mark.parametrize("params, most", [(EKFParams(), None), (EKFParams.reference(), 0.1)])
+def test_false_alarms_in_the_map_the_reward_counts(params, most):
+    """The paper's EKF believes most noisy first sightings; the reference's keeps false alarms rare.
+
+    This is why the reward counts the reference EKF by default (README "The reward's EKF"):
+    with the paper's, two thirds of the rewarded cells never burn, and a DQN learns to chase noise.
+    """
+    from wfmon.aircraft import AircraftParams
+    from wfmon.camera import CameraParams
+    from wfmon.controllers import HeuristicController, World
+
+    fire = FireParams()
+    env = WildfireEnv(fire, AircraftParams(), CameraParams())
+    ekf = EKFBelief(params, fire)
+    ever_true = np.zeros((fire.size, fire.size), dtype=bool)
+    state = {}
+
+    def watch(episode, actions):
+        ever_true[:] |= env.burning
+        state["ever"] = episode.tracker.ever
+
+    controller = HeuristicController(World(fire, AircraftParams(), CameraParams()))
+    run_episode(env, controller, 1, FilterSet(ekf, None, ekf), on_decision=watch)
+    share = (state["ever"] & ~ever_true).sum() / state["ever"].sum()
+    if most is None:
+        assert share > 0.4
+    else:
+        assert share < most

@@ -103,6 +103,8 @@ def test_plot_writes_nonempty_figures(tmp_path):
     assert all(p.stat().st_size > 5000 for p in figures.iterdir() if p.suffix in (".png", ".pdf"))
     table = (figures / "comparison.md").read_text()
     assert table.startswith("| method |") and "| random | off | 2 |" in table and "| heuristic | high | 2 |" in table
+    claims = (figures / "claims.md").read_text()
+    assert claims.startswith("Profile `default`:") and claims.count("not yet tested") == 4
 
 
 def test_summarise_groups_by_configuration():

@@ -131,12 +131,13 @@ def _dqn_act() -> tuple[Callable[[], None], Callable[[], None]]:
     return (lambda: None), run
 
 
-def _trainer(samples: int, learning_starts: int) -> Trainer:
+def _trainer(samples: int, learning_starts: int, kind: FilterKind = FilterKind.ekf) -> Trainer:
+    """A trainer with the default config's filters (the belief filter and the reward's EKF)."""
     world = World(FireParams(), AircraftParams(), CameraParams())
     params = TrainParams(samples=samples, learning_starts=learning_starts, checkpoint_every=10**9)
-    factory = make_training_episode(world, lambda: make_filters(FilterChoice(FilterKind.ekf, False), EKFParams(),
-                                                                PFParams(), world.fire), RewardParams(),
-                                    PenaltyParams(), 300.0)
+    factory = make_training_episode(world, lambda: make_filters(FilterChoice(kind, False), EKFParams(), PFParams(),
+                                                                world.fire, EKFParams.reference()),
+                                    RewardParams(), PenaltyParams(), 300.0)
     return Trainer(params, DQNParams(), world, factory, Path(tempfile.mkdtemp(prefix="wfmon-bench-")), "bench")
 
 
@@ -147,11 +148,11 @@ def _dqn_update() -> tuple[Callable[[], None], Callable[[], None]]:
     return (lambda: None), trainer._update
 
 
-def _train() -> tuple[Callable[[], None], Callable[[], None]]:
+def _train(kind: FilterKind = FilterKind.ekf) -> tuple[Callable[[], None], Callable[[], None]]:
     state: dict[str, Trainer] = {}
 
     def setup() -> None:
-        state["trainer"] = _trainer(TRAIN_BENCH_SAMPLES, 0)
+        state["trainer"] = _trainer(TRAIN_BENCH_SAMPLES, 0, kind)
 
     def run() -> None:
         state["trainer"].run()
@@ -207,6 +208,8 @@ BENCHMARKS = [
     Benchmark("dqn_update", "DQN batch-32 gradient step (Huber loss, target network)", None, _dqn_update, 100),
     Benchmark("train_sample", f"training, per sample (learning throughout, {TRAIN_BENCH_SAMPLES} samples a run; "
               "target: 1 M samples in 60 min)", 3_600.0, _train, 3, warmup=0, per=TRAIN_BENCH_SAMPLES),
+    Benchmark("train_sample_pf", "the same with the PF as belief (plus the reward's EKF), per sample", None,
+              lambda: _train(FilterKind.pf), 1, warmup=0, per=TRAIN_BENCH_SAMPLES, slow=True),
     Benchmark("evaluate_1_worker", f"wfmon evaluate, {EVAL_SEEDS} random episodes with EKF + PF, 1 worker, "
               "per episode", None, lambda: _evaluate(1), 3, warmup=1, per=EVAL_SEEDS, slow=True),
     Benchmark("evaluate_2_workers", "the same on 2 workers (target: 1.7x faster), per episode", None,

@@ -68,6 +68,7 @@ class Config:
     camera: CameraParams = field(default_factory=CameraParams)
     filter: FilterChoice = field(default_factory=FilterChoice)
     ekf: EKFParams = field(default_factory=EKFParams)
+    reward_ekf: EKFParams = field(default_factory=EKFParams.reference)
     pf: PFParams = field(default_factory=PFParams)
     controller: ControllerParams = field(default_factory=ControllerParams)
     penalty: PenaltyParams = field(default_factory=PenaltyParams)

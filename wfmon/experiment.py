@@ -38,7 +38,7 @@ def make_world(cfg: Config) -> World:
 
 def make_filters_for(cfg: Config) -> FilterSet:
     """The belief, passive and reward filters a config asks for."""
-    return make_filters(cfg.filter, cfg.ekf, cfg.pf, cfg.fire)
+    return make_filters(cfg.filter, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf)
 
 
 def make_controller_for(cfg: Config) -> Controller:
@@ -122,7 +122,7 @@ def run_name(cfg: Config) -> str:
 
 def _training_config(raw: DictConfig) -> str:
     """The parts of the config that shape a training run (not where files go), as YAML."""
-    keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "pf", "penalty", "reward", "dqn",
+    keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
                                 "time_limit_s", "profile_name")}
     train = OmegaConf.to_container(raw.train, resolve=True)
     # Where files go, how often to save, the thread count and the total length may change on resume.
@@ -144,7 +144,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
     world = make_world(cfg)
     # No passive particle filter while training: it only measures the wind.
     choice = FilterChoice(cfg.filter.kind, passive_pf=False)
-    factory = make_training_episode(world, lambda: make_filters(choice, cfg.ekf, cfg.pf, cfg.fire),
+    factory = make_training_episode(world, lambda: make_filters(choice, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf),
                                     cfg.reward, cfg.penalty, cfg.time_limit_s)
     bar = tqdm(total=cfg.train.samples, desc=f"train {name}", unit="sample", disable=not show_progress,
                smoothing=0.05, mininterval=0.5)

@@ -9,6 +9,8 @@ particle filter's.
 
 from __future__ import annotations
 
+import numpy as np
+
 FIG3_COLUMNS = ("method", "penalty", "fire_cells_flown_over", "fire_cells_observed", "belief_map_error", "wind_error",
                 "passive_map_error")
 FIG3 = [
@@ -59,10 +61,28 @@ FIG6 = [
 """The DQN controllers at each observation error rate (Fig. 6); the EKF's map error is its passive PF's."""
 
 
+def paper_summary():
+    """Figs. 3 and 6 as a summary frame (the ``_mean`` columns of :func:`wfmon.harness.summarise`; profile "paper")."""
+    import pandas as pd
+
+    rows = []
+    for method, penalty, flown, observed, error, wind, passive in FIG3:
+        controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "ekf")
+        rows.append(dict(controller=controller, filter=filt, penalty=penalty, error_rate=0.10,
+                         fire_cells_flown_over_mean=flown, fire_cells_observed_mean=observed,
+                         belief_map_error_mean=error, wind_error_mean=wind,
+                         passive_map_error_mean=np.nan if passive is None else passive))
+    for filt, rate, penalty, flown, observed, error, wind in FIG6:
+        if not np.isclose(rate, 0.10):
+            rows.append(dict(controller="dqn", filter=filt, penalty=penalty, error_rate=rate,
+                             fire_cells_flown_over_mean=flown, fire_cells_observed_mean=observed,
+                             belief_map_error_mean=error, wind_error_mean=wind,
+                             passive_map_error_mean=error if filt == "ekf" else np.nan))
+    return pd.DataFrame(rows).assign(profile="paper")
+
+
 def comparison_table(summary) -> str:
     """A markdown table of our Fig. 3 points (mean +- 95 % CI) beside the paper's, for the points we have."""
-    import numpy as np
-
     metrics = [("fire_cells_flown_over", 2, "flown over", 0), ("fire_cells_observed", 3, "observed", 0),
                ("belief_map_error", 4, "map error", 0), ("wind_error", 5, "wind error", 3)]
     lines = ["| method | penalty | n | " + " | ".join(f"{name} (ours / paper)" for _, _, name, _ in metrics) + " |",

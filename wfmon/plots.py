@@ -183,8 +183,8 @@ def _save(fig, path: Path) -> list[Path]:
 
 
 def plot_results(folder: str | os.PathLike) -> list[Path]:
-    """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, and ``comparison.md``
-    (our Fig. 3 points beside the paper's).
+    """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, with ``comparison.md``
+    (our Fig. 3 points beside the paper's) and ``claims.md`` (the paper's claims checked, per profile).
 
     Raises:
         HarnessError: no episodes, or a CSV without the harness's columns.
@@ -193,6 +193,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
 
     from wfmon.harness import EPISODE_FILE, gather, summarise
 
+    from wfmon.claims import check_claims, claims_markdown
     from wfmon.paper import comparison_table
 
     folder = Path(folder)
@@ -202,6 +203,10 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     with atomic_write(out / "comparison.md") as handle:
         handle.write(comparison_table(summary))
     written.append(out / "comparison.md")
+    with atomic_write(out / "claims.md") as handle:
+        for profile in sorted(summary.profile.unique()):
+            handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile))}\n")
+    written.append(out / "claims.md")
     if summary[summary.controller == "dqn"].error_rate.nunique() > 1:
         written += plot_fig6(summary, out / "fig6")
     by_penalty: dict[str, list[tuple[str, Path]]] = {}

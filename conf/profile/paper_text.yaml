@@ -11,3 +11,9 @@ ekf:
 pf:
   ignition: product
   kernel_norm: 22.0
+reward_ekf:             # the reward counts the paper's EKF map
+  sigma0: 0.1
+  mu0_start_block: 0.0
+  innovation: indicator
+  clip: false
+  threshold: 0.5

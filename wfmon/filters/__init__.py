@@ -61,7 +61,8 @@ class FilterSet:
     Attributes:
         belief: makes the belief map the controller sees and the map error is taken of.
         passive: a particle filter beside the EKF ("EKF + PF"), for its wind estimate.
-        reward: whose map the reward counts (the EKF's, as in the reference, whenever one runs).
+        reward: the EKF whose map the reward counts (an EKF runs for it in both modes, as in the
+            reference; it is the belief EKF itself when both have the same parameters).
     """
 
     belief: BeliefFilter | None = None
@@ -81,21 +82,25 @@ class FilterSet:
         return next((f for f in self.all() if isinstance(f, ParticleFilter)), None)
 
 
-def make_filters(choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams, ekf_reward: bool = True) -> FilterSet:
+def make_filters(choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams,
+                 reward_ekf: EKFParams | None = None, ekf_reward: bool = True) -> FilterSet:
     """The filters a config asks for.
 
     Args:
         choice: which filter makes the belief, and whether a PF runs passively.
         ekf, pf, fire: their parameters.
-        ekf_reward: with the PF as belief, also run an EKF for the reward (the reference's choice).
+        reward_ekf: the parameters of the EKF whose map the reward counts (None: ``ekf``'s).
+        ekf_reward: with the PF as belief, run an EKF for the reward (the reference's choice);
+            without, the reward counts the PF's map.
     """
+    reward_ekf = reward_ekf or ekf
     if choice.kind == FilterKind.pf:
         particles = ParticleFilter(pf, fire)
-        return FilterSet(particles, None, EKFBelief(ekf, fire) if ekf_reward else particles)
+        return FilterSet(particles, None, EKFBelief(reward_ekf, fire) if ekf_reward else particles)
     passive = ParticleFilter(pf, fire) if choice.passive_pf else None
     if choice.kind == FilterKind.ekf:
         belief = EKFBelief(ekf, fire)
-        return FilterSet(belief, passive, belief)
+        return FilterSet(belief, passive, belief if reward_ekf == ekf else EKFBelief(reward_ekf, fire))
     return FilterSet(None, passive, None)
 
 

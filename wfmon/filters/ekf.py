@@ -46,6 +46,11 @@ class EKFParams:
     def __post_init__(self) -> None:
         check_bounds(self)
 
+    @classmethod
+    def reference(cls) -> EKFParams:
+        """The reference implementation's EKF (``conf/ekf/reference.yaml``): it converges under noise."""
+        return cls(sigma0=0.01, mu0_start_block=1.0, innovation=Innovation.mean, clip=True, threshold=0.6)
+
 
 @numba.njit(cache=True)
 def _ekf_update(mu, sigma, cells, bits, q, r, indicator, threshold, clip):  # pragma: no cover - compiled
