@@ -209,12 +209,16 @@ def test_false_alarms_in_the_map_the_reward_counts(params, most):
     state = {}
 
     def watch(episode, actions):
+        if "ever" not in state:  # what burned during the pre-steps, before the first images
+            ever_true[:] = env.fire.burning[0] | (env.fire.fuel[0] < env.fire.initial_fuel[0])
         ever_true[:] |= env.burning
         state["ever"] = episode.tracker.ever
 
     controller = HeuristicController(World(fire, AircraftParams(), CameraParams()))
-    run_episode(env, controller, 1, FilterSet(ekf, None, ekf), on_decision=watch)
-    share = (state["ever"] & ~ever_true).sum() / state["ever"].sum()
+    metrics = run_episode(env, controller, 1, FilterSet(ekf, None, ekf), on_decision=watch)
+    false = (state["ever"] & ~ever_true).sum()
+    assert metrics.rewarded_false_cells == false
+    share = false / state["ever"].sum()
     if most is None:
         assert share > 0.4
     else:

@@ -175,3 +175,17 @@ def test_plot_draws_fig6_when_the_observation_error_varies(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "figures" / "fig6.png").stat().st_size > 5000
     assert (tmp_path / "figures" / "fig3.pdf").exists()
+
+
+def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):
+    from wfmon.config import compose_config
+    from wfmon.harness import config_hash
+
+    policy = tmp_path / "p.pt"
+    policy.write_bytes(b"first weights")
+    overrides = ["controller=dqn", f"controller.policy={policy}"]
+    first = config_hash(compose_config(overrides))
+    assert config_hash(compose_config([*overrides, "seeds=3", "evaluate.n_jobs=1"])) == first
+    policy.write_bytes(b"retrained weights")
+    assert config_hash(compose_config(overrides)) != first
+    assert config_hash(compose_config(["controller=random"])) != first

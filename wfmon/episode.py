@@ -70,7 +70,8 @@ class Episode:
         return done
 
     def result(self) -> EpisodeMetrics:
-        return self.metrics.result(float(self.returns.mean()))
+        rewarded = self.tracker.ever if self.filters.reward is not None else None
+        return self.metrics.result(float(self.returns.mean()), rewarded)
 
     def _fold(self, obs: Observations) -> None:
         """Fold the images into every filter; take each map once for this decision."""

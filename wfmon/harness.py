@@ -40,7 +40,7 @@ EPISODE_FILE = "episodes.csv"
 CONFIG_COLUMNS = ["controller", "filter", "penalty", "over_fire", "error_rate", "profile"]
 METRIC_COLUMNS = ["fire_cells_flown_over", "fire_cells_observed", "belief_map_error", "belief_map_error_mean",
                   "wind_error", "wind_error_mean", "passive_map_error", "passive_map_error_mean", "fire_steps",
-                  "sim_time_s", "cells_burned_total", "wind_x", "wind_y", "return_mean"]
+                  "sim_time_s", "cells_burned_total", "wind_x", "wind_y", "return_mean", "rewarded_false_cells"]
 COLUMNS = [*CONFIG_COLUMNS, "seed", *METRIC_COLUMNS, "wall_time_s", "config_hash", "policy"]
 REQUIRED_COLUMNS = ["controller", "filter", "penalty", "error_rate", "seed", "fire_cells_flown_over",
                     "fire_cells_observed", "belief_map_error", "belief_map_error_mean", "wind_error",
@@ -58,6 +58,9 @@ def config_hash(raw: DictConfig) -> str:
     """A short hash of what a job evaluates (not how or where it runs)."""
     resolved = OmegaConf.to_container(raw, resolve=True)
     what = {k: v for k, v in resolved.items() if k not in RUN_KEYS}
+    policy = Path(str(resolved.get("controller", {}).get("policy", "")))
+    if resolved.get("controller", {}).get("kind") == "dqn" and policy.is_file():
+        what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
     return hashlib.sha256(OmegaConf.to_yaml(OmegaConf.create(what)).encode()).hexdigest()[:12]
 
 

@@ -11,8 +11,10 @@
   its mean), from the particle filter (passive beside the EKF).
 
 Alongside: the map error of the particle filter run passively beside the EKF
-(the paper's "EKF + PF" curve), fire steps, flight time, cells burned, the true wind, and the
-episode's return (the reward summed over decisions, averaged over aircraft).
+(the paper's "EKF + PF" curve), fire steps, flight time, cells burned, the true wind, the
+episode's return (the reward summed over decisions, averaged over aircraft), and
+``rewarded_false_cells``: cells the reward's map came to believe burning that never burned
+(false alarms that were paid for).
 """
 
 from __future__ import annotations
@@ -73,6 +75,7 @@ class EpisodeMetrics:
     return_mean: float
     passive_map_error: float = float("nan")
     passive_map_error_mean: float = float("nan")
+    rewarded_false_cells: float = float("nan")
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -110,7 +113,8 @@ class MetricsRecorder:
         if wind is not None:
             self._wind_errors.append(float(np.linalg.norm(np.asarray(wind) - env.fire.wind[0])))
 
-    def result(self, return_mean: float = float("nan")) -> EpisodeMetrics:
+    def result(self, return_mean: float = float("nan"), rewarded: np.ndarray | None = None) -> EpisodeMetrics:
+        """The episode's metrics; ``rewarded`` is the reward's map of cells ever believed burning."""
         env = self.env
         maps, winds = self._map_errors, self._wind_errors
         return EpisodeMetrics(
@@ -128,4 +132,6 @@ class MetricsRecorder:
             return_mean=return_mean,
             passive_map_error=float(self._passive_errors[-1]) if self._passive_errors else float("nan"),
             passive_map_error_mean=float(np.mean(self._passive_errors)) if self._passive_errors else float("nan"),
+            rewarded_false_cells=float(np.count_nonzero(rewarded & ~env.fire.burned()[0])) if rewarded is not None
+            else float("nan"),
         )

@@ -1,5 +1,0 @@
-- controller=random
-- profile=reference
-- filter.passive_pf=true
-- evaluate.dir=results/paper/reference/random
-- evaluate.quiet=true
