@@ -69,6 +69,10 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
     from wfmon.episode import Trace, run_episode
     from wfmon.experiment import make_controller_for, make_env, make_filters_for
 
+    if str(cfg.controller.kind) == "dqn":
+        import torch
+
+        torch.set_num_threads(1)  # two states per forward pass: more threads only contend with the other workers
     start = time.perf_counter()
     env, filters = make_env(cfg), make_filters_for(cfg)
     trace = Trace() if keep_trace else None
