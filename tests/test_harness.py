@@ -177,6 +177,24 @@ def test_plot_draws_fig6_when_the_observation_error_varies(tmp_path):
     assert (tmp_path / "figures" / "fig3.pdf").exists()
 
 
+def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp_path):
+    from wfmon.harness import gather
+    from wfmon.plots import plot_results
+
+    for folder, profile in (("fig3", "default"), ("fig6", "default"), ("reference", "reference")):
+        job = tmp_path / folder / "random"
+        job.mkdir(parents=True)
+        rows = [{**{c: 10.0 + seed for c in COLUMNS}, "controller": "random", "filter": "ekf", "penalty": "off",
+                 "over_fire": 0.0, "error_rate": 0.1, "profile": profile, "seed": seed,
+                 "config_hash": profile, "policy": ""} for seed in range(3)]
+        pd.DataFrame(rows).to_csv(job / "episodes.csv", index=False)
+    assert len(gather(tmp_path)) == 6  # fig6's copy of the default job counts once
+    names = {p.name for p in plot_results(tmp_path)}
+    assert {"fig3_default.png", "fig3_reference.png"} <= names and "fig3.png" not in names
+    comparison = (tmp_path / "figures" / "comparison.md").read_text()
+    assert "Profile `reference`:" in comparison and comparison.count("| random | off | 3 |") == 2
+
+
 def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):
     from wfmon.config import compose_config
     from wfmon.harness import config_hash

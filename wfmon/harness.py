@@ -157,7 +157,7 @@ def _write_rows(records: list[dict], path: Path) -> None:
 
 
 def gather(folder: str | os.PathLike) -> pd.DataFrame:
-    """Every episodes CSV under ``folder``, concatenated.
+    """Every episodes CSV under ``folder``, concatenated, each (configuration, seed) once.
 
     Raises:
         HarnessError: the folder is missing or unreadable, holds no episodes, or a CSV lacks columns.
@@ -173,7 +173,9 @@ def gather(folder: str | os.PathLike) -> pd.DataFrame:
     frames = [f for f in frames if len(f)]
     if not frames:
         raise HarnessError(f"no episodes under {folder} (no non-empty {EPISODE_FILE})")
-    return pd.concat(frames, ignore_index=True)
+    episodes = pd.concat(frames, ignore_index=True)
+    # the same configuration and seed flown in two sweeps (Fig. 3's DQN rows are Fig. 6's 10 % rows) count once
+    return episodes.drop_duplicates(["config_hash", "seed"], ignore_index=True)
 
 
 def t_critical(n: np.ndarray) -> np.ndarray:

@@ -199,17 +199,25 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     folder = Path(folder)
     summary = summarise(gather(folder))
     out = folder / "figures"
-    written = plot_fig3(summary, out / "fig3")
+    profiles = sorted(summary.profile.unique())
+    written: list[Path] = []
+    tables = []
+    for profile in profiles:  # one profile's points per figure: never mix the two models in one curve
+        data = summary[summary.profile == profile]
+        suffix = "" if len(profiles) == 1 else f"_{profile}"
+        written += plot_fig3(data, out / f"fig3{suffix}")
+        if data[data.controller == "dqn"].error_rate.nunique() > 1:
+            written += plot_fig6(data, out / f"fig6{suffix}")
+        tables.append((profile, comparison_table(data)))
     with atomic_write(out / "comparison.md") as handle:
-        handle.write(comparison_table(summary))
+        handle.write(tables[0][1] if len(tables) == 1 else
+                     "\n".join(f"Profile `{profile}`:\n\n{table}" for profile, table in tables))
     written.append(out / "comparison.md")
     with atomic_write(out / "claims.md") as handle:
-        for profile in sorted(summary.profile.unique()):
+        for profile in profiles:
             handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile))}\n")
     written.append(out / "claims.md")
-    if summary[summary.controller == "dqn"].error_rate.nunique() > 1:
-        written += plot_fig6(summary, out / "fig6")
-    by_penalty: dict[str, list[tuple[str, Path]]] = {}
+    by_penalty: dict[tuple[str, str], list[tuple[str, Path]]] = {}
     for episodes in sorted(folder.rglob(EPISODE_FILE)):
         job = episodes.parent
         if not any(job.glob("trace_seed*.csv")):
@@ -219,10 +227,14 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
             continue
         row = first.iloc[0]
         label = row.controller if row.controller != "dqn" else f"dqn + {row['filter']}"
-        by_penalty.setdefault(str(row.penalty), []).append((label, job))
-    for penalty, jobs in sorted(by_penalty.items()):
-        jobs.sort(key=lambda j: [m[0] for m in METHODS].index(j[0].split(" ")[0]) if j[0].split(" ")[0] in
-                  [m[0] for m in METHODS] else 99)
-        written += plot_trajectories(jobs, out / f"trajectories_{penalty}",
-                                     f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed")
+        jobs = by_penalty.setdefault((str(row.get("profile", profiles[0])), str(row.penalty)), [])
+        if label not in [j[0] for j in jobs]:  # one job per method (a config swept twice is drawn once)
+            jobs.append((label, job))
+    order = [m[0] for m in METHODS]
+    for (profile, penalty), jobs in sorted(by_penalty.items()):
+        jobs.sort(key=lambda j: order.index(j[0].split(" ")[0]) if j[0].split(" ")[0] in order else 99)
+        suffix = "" if len(profiles) == 1 else f"_{profile}"
+        written += plot_trajectories(jobs, out / f"trajectories_{penalty}{suffix}",
+                                     f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed"
+                                     + (f" (profile {profile})" if suffix else ""))
     return written
