@@ -5,10 +5,11 @@ import subprocess
 import sys
 import time
 
+import pytest
 import torch
 
 from wfmon.config import load_config
-from wfmon.controllers.dqn import load_policy
+from wfmon.controllers.dqn import PolicyError, load_policy, save_policy
 from wfmon.experiment import make_world
 from wfmon.filters import FilterChoice, make_filters
 from wfmon.training import Trainer, make_training_episode
@@ -41,8 +42,9 @@ def test_tiny_training_run_writes_a_loadable_policy_that_flies(tmp_path):
     assert "fire cells observed" in sim.stdout
 
 
-def trainer(tmp_path, seed: int, samples: int = 200) -> Trainer:
-    raw, cfg = load_config([f"train.samples={samples}", f"train.seed={seed}", *TINY, *dirs(tmp_path, f"s{seed}")])
+def trainer(tmp_path, seed: int, samples: int = 200, extra: tuple[str, ...] = ()) -> Trainer:
+    raw, cfg = load_config([f"train.samples={samples}", f"train.seed={seed}", *TINY, *dirs(tmp_path, f"s{seed}"),
+                            *extra])
     world = make_world(cfg)
     choice = FilterChoice(cfg.filter.kind, passive_pf=False)
     factory = make_training_episode(world, lambda: make_filters(choice, cfg.ekf, cfg.pf, cfg.fire), cfg.reward,
@@ -55,6 +57,20 @@ def test_same_seed_same_first_actions_and_losses(tmp_path):
     assert a.first_actions == b.first_actions and a.first_losses == b.first_losses
     assert len(a.first_losses) >= 20
     assert a.first_actions != c.first_actions
+
+
+def test_fine_tuning_starts_from_the_policy_without_a_random_phase(tmp_path):
+    first = trainer(tmp_path / "a", 3)
+    first.run()
+    policy = save_policy(tmp_path / "start.pt", first.q, first.dqn, {})
+    tuned = trainer(tmp_path / "b", 5, extra=(f"train.init_policy={policy}", "train.eps_start=0.3"))
+    assert all(torch.equal(a, b) for a, b in zip(tuned.q.state_dict().values(), first.q.state_dict().values()))
+    assert all(torch.equal(a, b) for a, b in zip(tuned.target.state_dict().values(), first.q.state_dict().values()))
+    assert tuned.epsilon() == 0.3 and trainer(tmp_path / "c", 5).epsilon() == 1.0
+    with pytest.raises(PolicyError, match="another network"):
+        trainer(tmp_path / "d", 5, extra=(f"train.init_policy={policy}", "dqn.head_dense=12"))
+    with pytest.raises(PolicyError, match="policy file not found"):
+        trainer(tmp_path / "e", 5, extra=(f"train.init_policy={tmp_path / 'missing.pt'}",))
 
 
 def test_a_killed_run_resumes_with_its_sample_count(tmp_path):

@@ -3,7 +3,8 @@
 Both aircraft share one network and one replay buffer. ``envs`` episodes run
 side by side and step as one batch, so that each forward pass sees all their
 aircraft's states. Epsilon falls linearly; the first ``learning_starts``
-samples are random; one gradient step (Huber loss on the one-step target of a
+samples are random (with ``init_policy``, fine-tuning a trained policy, they
+are epsilon-greedy on it) and no update happens before them; one gradient step (Huber loss on the one-step target of a
 target network) per ``train_every`` samples; the target network is synced
 every ``target_sync`` updates. An episode that ends at the time limit is
 truncated (its last target bootstraps); one that ends with the fire at the edge
@@ -58,6 +59,7 @@ class TrainParams:
     eps_start: float = field(default=1.0, metadata={"min": 0, "max": 1})
     eps_end: float = field(default=0.1, metadata={"min": 0, "max": 1})
     eps_decay_samples: int = field(default=500_000, metadata={"min": 1})
+    init_policy: str = ""  # a policy file the Q-network starts from (fine-tuning); then no random-action phase
     checkpoint_every: int = field(default=50_000, metadata={"min": 1})
     seed: int = field(default=0, metadata={"min": 0})
     threads: int = field(default=2, metadata={"min": 1})
@@ -154,6 +156,8 @@ class Trainer:
         torch.manual_seed(params.seed)
         self.rng = np.random.default_rng(params.seed)
         self.q = QNetwork(dqn)
+        if params.init_policy:
+            self._start_from(Path(params.init_policy))
         self.target = QNetwork(dqn)
         self.target.load_state_dict(self.q.state_dict())
         self.optimizer = torch.optim.Adamax(self.q.parameters(), lr=params.lr)
@@ -167,6 +171,22 @@ class Trainer:
         self.first_losses: list[float] = []
         self.resumed_from = 0
         self._wall0 = time.perf_counter()
+
+    def _start_from(self, path: Path) -> None:
+        """Copy a trained policy's weights into the Q-network (its network must be this config's)."""
+        from wfmon.controllers.dqn import load_policy
+
+        network, params, _ = load_policy(path)
+        if params != self.dqn:
+            raise PolicyError(f"train.init_policy {path} has another network (dqn config) than this run")
+        self.q.load_state_dict(network.state_dict())
+
+    def _exploring_at_random(self) -> bool:
+        """Random actions until ``learning_starts``, unless the network starts from a trained policy."""
+        return not self.params.init_policy and self.samples < self.params.learning_starts
+
+    def epsilon(self) -> float:
+        return 1.0 if self._exploring_at_random() else self.params.epsilon(self.samples)
 
     @property
     def checkpoint_path(self) -> Path:
@@ -220,7 +240,7 @@ class Trainer:
         return episode.context()
 
     def _act(self, images: np.ndarray, scalars: np.ndarray) -> np.ndarray:
-        eps = self.params.epsilon(self.samples) if self.samples >= self.params.learning_starts else 1.0
+        eps = self.epsilon()
         with torch.no_grad():
             greedy = self.q(torch.from_numpy(images), torch.from_numpy(scalars)).argmax(1).numpy()
         explore = self.rng.random(len(greedy)) < eps
@@ -288,7 +308,7 @@ class Trainer:
         recent = self.losses[-200:]
         self.curve.append({
             "episode": self.episodes, "samples": self.samples, "updates": self.updates,
-            "epsilon": round(self.params.epsilon(self.samples) if self.samples >= self.params.learning_starts else 1.0, 4),
+            "epsilon": round(self.epsilon(), 4),
             "return_mean": float(episode.returns.mean()), "decisions": episode.env.decisions,
             "loss": float(np.mean(recent)) if recent else math.nan,
             "wall_s": round(time.perf_counter() - self._wall0, 2),
@@ -297,7 +317,7 @@ class Trainer:
     def _status(self) -> dict:
         recent = [row["return_mean"] for row in self.curve[-20:]]
         return {"episodes": self.episodes,
-                "eps": self.params.epsilon(self.samples) if self.samples >= self.params.learning_starts else 1.0,
+                "eps": self.epsilon(),
                 "return": float(np.mean(recent)) if recent else math.nan,
                 "loss": float(np.mean(self.losses[-200:])) if self.losses else math.nan}
 

@@ -12,6 +12,7 @@ target_sync: 1000         # updates between target-network syncs
 eps_start: 1.0
 eps_end: 0.1
 eps_decay_samples: 500000
+init_policy: ""            # a policy file to start from (fine-tuning: no random-action phase); see train=finetune
 checkpoint_every: 50000
 seed: 0
 threads: 2

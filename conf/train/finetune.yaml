@@ -1,0 +1,13 @@
+# The committed low- and high-penalty policies: the same filter's penalty-off
+# policy, fine-tuned under this run's penalty. 80,000 samples, epsilon-greedy on
+# the starting policy from the first sample (0.3 -> 0.1 over 40,000); updates
+# begin once 5,000 samples are in the replay buffer (README: "Reproducing the paper").
+defaults:
+  - short
+  - _self_
+
+init_policy: results/policies/dqn_${filter.kind}_off.pt
+samples: 80000
+learning_starts: 5000
+eps_start: 0.3
+eps_decay_samples: 40000
