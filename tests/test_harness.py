@@ -184,7 +184,7 @@ def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp
     for folder, profile in (("fig3", "default"), ("fig6", "default"), ("reference", "reference")):
         job = tmp_path / folder / "random"
         job.mkdir(parents=True)
-        rows = [{**{c: 10.0 + seed for c in COLUMNS}, "controller": "random", "filter": "ekf", "penalty": "off",
+        rows = [{**{c: (10.0 if profile == "default" else 20.0) + seed for c in COLUMNS}, "controller": "random", "filter": "ekf", "penalty": "off",
                  "over_fire": 0.0, "error_rate": 0.1, "profile": profile, "seed": seed,
                  "config_hash": profile, "policy": ""} for seed in range(3)]
         pd.DataFrame(rows).to_csv(job / "episodes.csv", index=False)
@@ -193,6 +193,8 @@ def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp
     assert {"fig3_default.png", "fig3_reference.png"} <= names and "fig3.png" not in names
     comparison = (tmp_path / "figures" / "comparison.md").read_text()
     assert "Profile `reference`:" in comparison and comparison.count("| random | off | 3 |") == 2
+    profiles = (tmp_path / "figures" / "profiles.md").read_text().splitlines()
+    assert len(profiles) == 3 and profiles[2].startswith("| random | off | 3 / 3 | 11 +- 2 / 21 +- 2 (+10) |")
 
 
 def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):

@@ -105,3 +105,34 @@ def comparison_table(summary) -> str:
             lines.append(f"| EKF + PF | {penalty} | {int(row.n)} | | | {row['passive_map_error_mean']:.0f} +- "
                          f"{row['passive_map_error_ci95']:.0f} / {point[6]:.0f} | |")
     return "\n".join(lines) + "\n"
+
+
+def profile_table(summary, profiles: tuple[str, str] = ("default", "reference")) -> str:
+    """The configurations flown under both ``profiles`` (10 % error), each metric's means side by side.
+
+    Cells read ``a +- ci / b +- ci (b - a)``: the two profiles' means with their 95 % half-widths, and the
+    difference. The profiles change the fire model too, so a seed's fire differs between them: the rows are
+    not paired, and a difference within about the root sum of squares of the two half-widths is noise.
+    """
+    metrics = [("fire_cells_flown_over", "flown over", 0), ("fire_cells_observed", "observed", 0),
+               ("belief_map_error", "map error", 0), ("passive_map_error", "passive PF map error", 0),
+               ("wind_error", "wind error", 3)]
+    data = summary[np.isclose(summary.error_rate, 0.10)]
+    keys = ["controller", "filter", "penalty"]
+    a, b = (data[data.profile == p].set_index(keys) for p in profiles)
+    common = [k for k in a.index if k in b.index]
+    head = f"| method | penalty | n | " + " | ".join(f"{name} ({profiles[0]} / {profiles[1]})" for _, name, _ in
+                                                    metrics) + " |"
+    lines = [head, "|---|---|---|" + "---|" * len(metrics)]
+    for key in common:
+        x, y = a.loc[[key]].iloc[0], b.loc[[key]].iloc[0]
+        cells = []
+        for column, _, d in metrics:
+            mx, my = x[f"{column}_mean"], y[f"{column}_mean"]
+            cells.append("" if not (np.isfinite(mx) and np.isfinite(my)) else
+                         f"{mx:.{d}f} +- {x[f'{column}_ci95']:.{d}f} / {my:.{d}f} +- {y[f'{column}_ci95']:.{d}f} "
+                         f"({my - mx:+.{d}f})")
+        controller, filt, penalty = key
+        method = controller if controller != "dqn" else f"dqn {filt}"
+        lines.append(f"| {method} | {penalty} | {int(x.n)} / {int(y.n)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

@@ -184,7 +184,8 @@ def _save(fig, path: Path) -> list[Path]:
 
 def plot_results(folder: str | os.PathLike) -> list[Path]:
     """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, with ``comparison.md``
-    (our Fig. 3 points beside the paper's) and ``claims.md`` (the paper's claims checked, per profile).
+    (our Fig. 3 points beside the paper's), ``claims.md`` (the paper's claims checked, per profile) and, when the
+    folder holds both, ``profiles.md`` (each configuration under the default and the reference profile).
 
     Raises:
         HarnessError: no episodes, or a CSV without the harness's columns.
@@ -194,7 +195,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     from wfmon.harness import EPISODE_FILE, gather, summarise
 
     from wfmon.claims import check_claims, claims_markdown
-    from wfmon.paper import comparison_table
+    from wfmon.paper import comparison_table, profile_table
 
     folder = Path(folder)
     summary = summarise(gather(folder))
@@ -213,6 +214,10 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         handle.write(tables[0][1] if len(tables) == 1 else
                      "\n".join(f"Profile `{profile}`:\n\n{table}" for profile, table in tables))
     written.append(out / "comparison.md")
+    if {"default", "reference"} <= set(profiles):
+        with atomic_write(out / "profiles.md") as handle:
+            handle.write(profile_table(summary))
+        written.append(out / "profiles.md")
     with atomic_write(out / "claims.md") as handle:
         for profile in profiles:
             handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile))}\n")
