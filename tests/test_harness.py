@@ -174,6 +174,8 @@ def test_plot_draws_fig6_when_the_observation_error_varies(tmp_path):
     proc = wfmon("plot", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "figures" / "fig6.png").stat().st_size > 5000
+    fig6 = (tmp_path / "figures" / "comparison.md").read_text().split("Fig. 6:")[1]
+    assert fig6.count("| pf | 35% | high | 3 |") == 1 and "/ 2823 |" in fig6  # the paper's PF off at 35 %: 2823.45
     assert (tmp_path / "figures" / "fig3.pdf").exists()
 
 

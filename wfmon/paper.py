@@ -136,3 +136,28 @@ def profile_table(summary, profiles: tuple[str, str] = ("default", "reference"))
         method = controller if controller != "dqn" else f"dqn {filt}"
         lines.append(f"| {method} | {penalty} | {int(x.n)} / {int(y.n)} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def fig6_table(summary) -> str:
+    """A markdown table of our DQN points at each observation error rate beside the paper's Fig. 6.
+
+    The map error is the particle filter's (passive beside the EKF, or the PF's own), as in Fig. 6.
+    """
+    metrics = [("fire_cells_flown_over", 3, "flown over", 0), ("fire_cells_observed", 4, "observed", 0),
+               ("map_error", 5, "map error", 0), ("wind_error", 6, "wind error", 3)]
+    lines = ["| filter | error | penalty | n | " + " | ".join(f"{name} (ours / paper)" for _, _, name, _ in metrics)
+             + " |", "|---|---|---|---|" + "---|" * len(metrics)]
+    data = summary[summary.controller == "dqn"]
+    for point in FIG6:
+        filt, rate, penalty = point[:3]
+        rows = data[(data["filter"] == filt) & np.isclose(data.error_rate, rate) & (data.penalty == penalty)]
+        if rows.empty:
+            continue
+        row = rows.iloc[0]
+        cells = []
+        for column, k, _, d in metrics:
+            if column == "map_error":
+                column = "passive_map_error" if filt == "ekf" else "belief_map_error"
+            cells.append(f"{row[f'{column}_mean']:.{d}f} +- {row[f'{column}_ci95']:.{d}f} / {point[k]:.{d}f}")
+        lines.append(f"| {filt} | {rate:.0%} | {penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

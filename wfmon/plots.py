@@ -195,7 +195,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     from wfmon.harness import EPISODE_FILE, gather, summarise
 
     from wfmon.claims import check_claims, claims_markdown
-    from wfmon.paper import comparison_table, profile_table
+    from wfmon.paper import comparison_table, fig6_table, profile_table
 
     folder = Path(folder)
     summary = summarise(gather(folder))
@@ -207,9 +207,11 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         data = summary[summary.profile == profile]
         suffix = "" if len(profiles) == 1 else f"_{profile}"
         written += plot_fig3(data, out / f"fig3{suffix}")
+        table = comparison_table(data)
         if data[data.controller == "dqn"].error_rate.nunique() > 1:
             written += plot_fig6(data, out / f"fig6{suffix}")
-        tables.append((profile, comparison_table(data)))
+            table += f"\nFig. 6:\n\n{fig6_table(data)}"
+        tables.append((profile, table))
     with atomic_write(out / "comparison.md") as handle:
         handle.write(tables[0][1] if len(tables) == 1 else
                      "\n".join(f"Profile `{profile}`:\n\n{table}" for profile, table in tables))
