@@ -195,7 +195,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     from wfmon.harness import EPISODE_FILE, gather, summarise
 
     from wfmon.claims import check_claims, claims_markdown
-    from wfmon.paper import comparison_table, fig6_table, profile_table
+    from wfmon.paper import comparison_table, fig6_table, paper_summary, profile_table
 
     folder = Path(folder)
     summary = summarise(gather(folder))
@@ -221,8 +221,9 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
             handle.write(profile_table(summary))
         written.append(out / "profiles.md")
     with atomic_write(out / "claims.md") as handle:
+        paper = check_claims(paper_summary(), "paper")  # the same tests on the paper's own points, beside ours
         for profile in profiles:
-            handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile))}\n")
+            handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile), paper)}\n")
     written.append(out / "claims.md")
     by_penalty: dict[tuple[str, str], list[tuple[str, Path]]] = {}
     for episodes in sorted(folder.rglob(EPISODE_FILE)):
