@@ -178,6 +178,7 @@ hydra:
       penalty: 'off'
       controller: dqn
       pf: default
+      ekf@reward_ekf: reference
       ekf: default
       filter: ekf
       camera: default

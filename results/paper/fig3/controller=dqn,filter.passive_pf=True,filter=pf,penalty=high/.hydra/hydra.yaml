@@ -178,6 +178,7 @@ hydra:
       penalty: high
       controller: dqn
       pf: default
+      ekf@reward_ekf: reference
       ekf: default
       filter: pf
       camera: default

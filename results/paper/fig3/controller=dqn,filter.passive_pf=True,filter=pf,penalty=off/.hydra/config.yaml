@@ -48,6 +48,15 @@ ekf:
   innovation: indicator
   clip: false
   threshold: 0.5
+reward_ekf:
+  q: 0.01
+  r: 0.25
+  sigma0: 0.01
+  mu0: 0.0
+  mu0_start_block: 1.0
+  innovation: mean
+  clip: true
+  threshold: 0.6
 pf:
   particles: 40
   wind_init_max: 1.0
@@ -105,6 +114,7 @@ train:
   eps_start: 1.0
   eps_end: 0.1
   eps_decay_samples: 500000
+  init_policy: ''
   checkpoint_every: 50000
   seed: 0
   threads: 2

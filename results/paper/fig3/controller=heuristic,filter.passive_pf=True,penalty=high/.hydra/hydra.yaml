@@ -177,6 +177,7 @@ hydra:
       penalty: high
       controller: heuristic
       pf: default
+      ekf@reward_ekf: reference
       ekf: default
       filter: ekf
       camera: default

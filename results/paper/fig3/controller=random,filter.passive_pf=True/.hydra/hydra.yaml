@@ -163,6 +163,7 @@ hydra:
       penalty: 'off'
       controller: random
       pf: default
+      ekf@reward_ekf: reference
       ekf: default
       filter: ekf
       camera: default

@@ -177,6 +177,7 @@ hydra:
       penalty: low
       controller: receding_horizon
       pf: default
+      ekf@reward_ekf: reference
       ekf: default
       filter: ekf
       camera: default

@@ -1,0 +1,9 @@
+- evaluate.dir=results/paper/fig6
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=True
+- controller=dqn
+- filter=ekf
+- penalty=low
+- camera.error_rate=0.25
+- evaluate.quiet=True

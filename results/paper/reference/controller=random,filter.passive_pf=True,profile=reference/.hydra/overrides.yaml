@@ -1,0 +1,7 @@
+- evaluate.dir=results/paper/reference
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=True
+- profile=reference
+- controller=random
+- evaluate.quiet=True

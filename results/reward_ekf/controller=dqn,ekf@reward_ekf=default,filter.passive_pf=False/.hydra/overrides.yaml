@@ -1,0 +1,8 @@
+- evaluate.dir=results/reward_ekf
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=False
+- controller=dqn
+- ekf@reward_ekf=default
+- evaluate.n_jobs=1
+- evaluate.quiet=True
