@@ -186,7 +186,8 @@ def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp
     for folder, profile in (("fig3", "default"), ("fig6", "default"), ("reference", "reference")):
         job = tmp_path / folder / "random"
         job.mkdir(parents=True)
-        rows = [{**{c: (10.0 if profile == "default" else 20.0) + seed for c in COLUMNS}, "controller": "random", "filter": "ekf", "penalty": "off",
+        base = 10.0 if profile == "default" else 20.0
+        rows = [{**{c: base + seed for c in COLUMNS}, "controller": "random", "filter": "ekf", "penalty": "off",
                  "over_fire": 0.0, "error_rate": 0.1, "profile": profile, "seed": seed,
                  "config_hash": profile, "policy": ""} for seed in range(3)]
         pd.DataFrame(rows).to_csv(job / "episodes.csv", index=False)

@@ -121,8 +121,8 @@ def profile_table(summary, profiles: tuple[str, str] = ("default", "reference"))
     keys = ["controller", "filter", "penalty"]
     a, b = (data[data.profile == p].set_index(keys) for p in profiles)
     common = [k for k in a.index if k in b.index]
-    head = f"| method | penalty | n | " + " | ".join(f"{name} ({profiles[0]} / {profiles[1]})" for _, name, _ in
-                                                    metrics) + " |"
+    head = "| method | penalty | n | " + " | ".join(f"{name} ({profiles[0]} / {profiles[1]})" for _, name, _ in
+                                                   metrics) + " |"
     lines = [head, "|---|---|---|" + "---|" * len(metrics)]
     for key in common:
         x, y = a.loc[[key]].iloc[0], b.loc[[key]].iloc[0]

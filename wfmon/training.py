@@ -4,8 +4,9 @@ Both aircraft share one network and one replay buffer. ``envs`` episodes run
 side by side and step as one batch, so that each forward pass sees all their
 aircraft's states. Epsilon falls linearly; the first ``learning_starts``
 samples are random (with ``init_policy``, fine-tuning a trained policy, they
-are epsilon-greedy on it) and no update happens before them; one gradient step (Huber loss on the one-step target of a
-target network) per ``train_every`` samples; the target network is synced
+are epsilon-greedy on it) and no update happens before them; one gradient
+step (Huber loss on the one-step target of a target network) per
+``train_every`` samples; the target network is synced
 every ``target_sync`` updates. An episode that ends at the time limit is
 truncated (its last target bootstraps); one that ends with the fire at the edge
 terminates.
@@ -181,12 +182,11 @@ class Trainer:
             raise PolicyError(f"train.init_policy {path} has another network (dqn config) than this run")
         self.q.load_state_dict(network.state_dict())
 
-    def _exploring_at_random(self) -> bool:
-        """Random actions until ``learning_starts``, unless the network starts from a trained policy."""
-        return not self.params.init_policy and self.samples < self.params.learning_starts
-
     def epsilon(self) -> float:
-        return 1.0 if self._exploring_at_random() else self.params.epsilon(self.samples)
+        """Random actions until ``learning_starts``, unless the network starts from a trained policy."""
+        if not self.params.init_policy and self.samples < self.params.learning_starts:
+            return 1.0
+        return self.params.epsilon(self.samples)
 
     @property
     def checkpoint_path(self) -> Path:
