@@ -216,9 +216,8 @@ BENCHMARKS = [
               lambda: _evaluate(2), 3, warmup=1, per=EVAL_SEEDS, slow=True),
     Benchmark("sweep_quick", "wfmon evaluate --sweep sweeps/quick.yaml, whole sweep, fresh folder", 180e6,
               lambda: _sweep("quick"), 3, warmup=0, slow=True),
-    Benchmark("sweep_fig3", "wfmon evaluate --sweep sweeps/fig3.yaml, whole sweep (DQN jobs on the 300k policy)",
-              900e6, lambda: _sweep("fig3", "controller.policy=results/policies/dqn_ekf_off_300k.pt"), 1,
-              warmup=0, slow=True),
+    Benchmark("sweep_fig3", "wfmon evaluate --sweep sweeps/fig3.yaml, whole sweep (DQN on the committed policies)",
+              900e6, lambda: _sweep("fig3"), 1, warmup=0, slow=True),
 ]
 
 
