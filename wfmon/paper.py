@@ -81,6 +81,11 @@ def paper_summary():
     return pd.DataFrame(rows).assign(profile="paper")
 
 
+def _mean_ci(row, column: str, digits: int) -> str:
+    """A summary row's ``column`` as ``mean +- 95 % half-width``."""
+    return f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
+
+
 def comparison_table(summary) -> str:
     """A markdown table of our Fig. 3 points (mean +- 95 % CI) beside the paper's, for the points we have."""
     metrics = [("fire_cells_flown_over", 2, "flown over", 0), ("fire_cells_observed", 3, "observed", 0),
@@ -98,12 +103,11 @@ def comparison_table(summary) -> str:
         row = rows.iloc[0]
         cells = []
         for column, k, _, digits in metrics:
-            ours = f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
-            cells.append(f"{ours} / {point[k]:.{digits}f}")
+            cells.append(f"{_mean_ci(row, column, digits)} / {point[k]:.{digits}f}")
         lines.append(f"| {method.replace('_', ' ')} | {penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
         if method == "dqn_ekf" and np.isfinite(row.get("passive_map_error_mean", np.nan)):
-            lines.append(f"| EKF + PF | {penalty} | {int(row.n)} | | | {row['passive_map_error_mean']:.0f} +- "
-                         f"{row['passive_map_error_ci95']:.0f} / {point[6]:.0f} | |")
+            lines.append(f"| EKF + PF | {penalty} | {int(row.n)} | | | {_mean_ci(row, 'passive_map_error', 0)} / "
+                         f"{point[6]:.0f} | |")
     return "\n".join(lines) + "\n"
 
 
@@ -130,8 +134,7 @@ def profile_table(summary, profiles: tuple[str, str] = ("default", "reference"))
         for column, _, d in metrics:
             mx, my = x[f"{column}_mean"], y[f"{column}_mean"]
             cells.append("" if not (np.isfinite(mx) and np.isfinite(my)) else
-                         f"{mx:.{d}f} +- {x[f'{column}_ci95']:.{d}f} / {my:.{d}f} +- {y[f'{column}_ci95']:.{d}f} "
-                         f"({my - mx:+.{d}f})")
+                         f"{_mean_ci(x, column, d)} / {_mean_ci(y, column, d)} ({my - mx:+.{d}f})")
         controller, filt, penalty = key
         method = controller if controller != "dqn" else f"dqn {filt}"
         lines.append(f"| {method} | {penalty} | {int(x.n)} / {int(y.n)} | " + " | ".join(cells) + " |")
@@ -158,6 +161,6 @@ def fig6_table(summary) -> str:
         for column, k, _, d in metrics:
             if column == "map_error":
                 column = "passive_map_error" if filt == "ekf" else "belief_map_error"
-            cells.append(f"{row[f'{column}_mean']:.{d}f} +- {row[f'{column}_ci95']:.{d}f} / {point[k]:.{d}f}")
+            cells.append(f"{_mean_ci(row, column, d)} / {point[k]:.{d}f}")
         lines.append(f"| {filt} | {rate:.0%} | {penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
