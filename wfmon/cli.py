@@ -16,8 +16,8 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
-    help="Image-based guidance of aircraft for wildfire surveillance: simulate, benchmark, and (soon) train, "
-    "evaluate and plot. Config overrides use Hydra's syntax, e.g. `wfmon simulate seed=3 profile=reference`.",
+    help="Image-based guidance of aircraft for wildfire surveillance: simulate, train, evaluate, export, plot "
+    "and benchmark. Config overrides use Hydra's syntax, e.g. `wfmon simulate seed=3 profile=reference`.",
 )
 OVERRIDES = {"allow_extra_args": True, "ignore_unknown_options": True}
 
