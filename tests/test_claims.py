@@ -40,3 +40,14 @@ def test_pf_map_claim_uses_the_ekf_s_own_map():
     # The EKF + PF (passive) map would be much closer; the claim is about the EKF's own map.
     ekf_off = next(p for p in FIG3 if p[:2] == ("dqn_ekf", "off"))
     assert "EKF 532" in pf_map_better(summary, "paper").evidence and ekf_off[4] == 531.55
+
+
+def test_a_miss_inside_the_confidence_intervals_is_marked():
+    summary = paper_summary()
+    better = summary.controller.eq("heuristic") & summary.penalty.eq("off")
+    summary.loc[better, "fire_cells_observed_mean"] = 2800.0  # DQN + PF off: 2762 at fewer cells flown over
+    summary["fire_cells_observed_ci95"] = 100.0
+    pf = dominance(summary, "paper")[1]
+    assert not pf.holds and "1 of 1 within the 95 % CIs: heuristic off (observed)" in pf.evidence
+    summary.loc[better, "fire_cells_observed_mean"] = 3000.0  # 238 above: beyond sqrt(2) * 100
+    assert "within the 95 % CIs" not in dominance(summary, "paper")[1].evidence

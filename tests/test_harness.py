@@ -111,8 +111,10 @@ def test_summarise_groups_by_configuration():
     frame = pd.DataFrame({c: [0.0, 0.0] for c in COLUMNS})
     frame["controller"] = ["random", "random"]
     frame["config_hash"] = ["x", "y"]
+    frame["policy"] = ["a.pt", "b.pt"]
     frame["fire_cells_observed"] = [1.0, 3.0]
-    assert len(summarise(frame)) == 2
+    summary = summarise(frame)
+    assert list(summary.policy) == ["a.pt", "b.pt"] and list(summary.fire_cells_observed_mean) == [1.0, 3.0]
 
 
 @pytest.mark.parametrize("args, message", [

@@ -93,7 +93,14 @@ def test_a_killed_run_resumes_with_its_sample_count(tmp_path):
     assert again.returncode == 0, again.stderr
     assert f"resumed at {saved} samples" in again.stdout
     assert f"{more} samples" in again.stdout
-    assert load_policy(tmp_path / "policies" / "tiny.pt")[2]["samples"] == more
+    final = load_policy(tmp_path / "policies" / "tiny.pt")
+    assert final[2]["samples"] == more
+    # Every checkpoint left a policy snapshot; the last one is the final policy.
+    snapshots = tmp_path / "runs" / "tiny" / "snapshots"
+    assert (snapshots / f"{saved}.pt").exists()
+    last = load_policy(snapshots / f"{more}.pt")
+    assert last[2]["samples"] == more
+    assert all(torch.equal(a, b) for a, b in zip(last[0].state_dict().values(), final[0].state_dict().values()))
 
 
 def test_bad_checkpoints_fail_in_one_line(tmp_path):

@@ -11,6 +11,9 @@
    per filter and penalty level.
 
 Comparisons are of means over the seeds; each verdict lists the numbers it rests on.
+A missed dominance pair is also marked "within the CIs" when the baseline's edge
+over the best cheaper DQN point is smaller than their combined 95 % confidence
+half-widths (``sqrt(ci_b**2 + ci_d**2)``): a difference 20 seeds cannot resolve.
 Map errors compare like with like: where a particle filter runs (passively beside
 an EKF, or as the belief) its map is used, as in the paper's "EKF + PF" curve;
 claim 2 compares the EKF's own map with the PF's.
@@ -41,9 +44,19 @@ class Verdict:
 def _points(summary: pd.DataFrame, profile: str, rate: float) -> pd.DataFrame:
     """One row per (controller, filter, penalty) at an error rate, with ``map_error`` the PF's map where one ran."""
     data = summary[(summary.profile == profile) & np.isclose(summary.error_rate, rate)].copy()
-    passive = data.get("passive_map_error_mean", pd.Series(np.nan, index=data.index))
+    nan = pd.Series(np.nan, index=data.index)
+    passive = data.get("passive_map_error_mean", nan)
     data["map_error_mean"] = passive.where(passive.notna(), data.belief_map_error_mean)
+    data["map_error_ci95"] = data.get("passive_map_error_ci95", nan).where(
+        passive.notna(), data.get("belief_map_error_ci95", nan))
     return data
+
+
+def _within_cis(baseline, best, column: str) -> bool:
+    """Whether the gap between a baseline point and a DQN point is inside their combined 95 % CIs."""
+    ci_b, ci_d = baseline.get(f"{column}_ci95", np.nan), best.get(f"{column}_ci95", np.nan)
+    gap = abs(baseline[f"{column}_mean"] - best[f"{column}_mean"])
+    return bool(np.isfinite(ci_b) and np.isfinite(ci_d) and gap <= np.hypot(ci_b, ci_d))
 
 
 def _label(row) -> str:
@@ -62,7 +75,7 @@ def dominance(summary: pd.DataFrame, profile: str = "default") -> list[Verdict]:
         if dqn.empty or baselines.empty:
             out.append(Verdict(claim, None, f"needs DQN + {filt.upper()} and baseline results"))
             continue
-        failures, checked, missed = [], 0, 0
+        failures, ties, checked, missed = [], [], 0, 0
         for _, b in baselines.iterrows():
             cheaper = dqn[dqn.fire_cells_flown_over_mean <= b.fire_cells_flown_over_mean]
             lost = []
@@ -72,12 +85,15 @@ def dominance(summary: pd.DataFrame, profile: str = "default") -> list[Verdict]:
                 checked += 1
                 if cheaper[sign * (cheaper[f"{column}_mean"] - b[f"{column}_mean"]) >= 0].empty:
                     lost.append(name)
+                    if len(cheaper) and _within_cis(b, cheaper.loc[(sign * cheaper[f"{column}_mean"]).idxmax()], column):
+                        ties.append(f"{_label(b)} ({name})")
             if lost:
                 missed += len(lost)
                 failures.append(f"{_label(b)} ({', '.join(lost)})")
         levels = ", ".join(sorted(dqn.penalty))
         evidence = (f"{checked - missed} of {checked} (baseline point, panel) pairs dominated (DQN levels {levels})"
-                    + ("; not: " + "; ".join(failures) if failures else ""))
+                    + ("; not: " + "; ".join(failures) if failures else "")
+                    + (f"; of these, {len(ties)} of {missed} within the 95 % CIs: " + "; ".join(ties) if ties else ""))
         out.append(Verdict(claim, not failures, evidence))
     return out
 

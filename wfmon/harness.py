@@ -190,8 +190,8 @@ def t_critical(n: np.ndarray) -> np.ndarray:
 
 
 def summarise(episodes: pd.DataFrame) -> pd.DataFrame:
-    """Mean, standard deviation and 95 % confidence half-width of each metric, per configuration."""
-    keys = [c for c in [*CONFIG_COLUMNS, "config_hash"] if c in episodes.columns]
+    """Mean, standard deviation and 95 % confidence half-width of each metric, per configuration (and policy file)."""
+    keys = [c for c in [*CONFIG_COLUMNS, "policy", "config_hash"] if c in episodes.columns]
     metrics = [c for c in METRIC_COLUMNS if c in episodes.columns]
     grouped = episodes.groupby(keys, dropna=False, sort=True)
     out = grouped.size().rename("n").reset_index()

@@ -14,7 +14,8 @@ terminates.
 Checkpoints (networks, optimiser, replay buffer, counters, random states) are
 written atomically every ``checkpoint_every`` samples and load with
 ``torch.load(..., weights_only=True)``; running the same command again resumes
-from the last one (episodes in flight at the kill start afresh).
+from the last one (episodes in flight at the kill start afresh). Each checkpoint
+also leaves its Q-network as a policy file, ``snapshots/<samples>.pt``.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import torch
 from torch import nn
 
 from wfmon.controllers.base import DecisionContext, World
-from wfmon.controllers.dqn import DQNParams, PolicyError, QNetwork, encode_states
+from wfmon.controllers.dqn import DQNParams, PolicyError, QNetwork, encode_states, save_policy
 from wfmon.environment import WildfireEnv
 from wfmon.episode import Episode
 from wfmon.filters import FilterSet
@@ -203,6 +204,13 @@ class Trainer:
         }
         with atomic_write(self.checkpoint_path, "wb") as handle:
             torch.save(blob, handle)
+        # Training returns swing (epsilon, the penalty): keep each checkpoint's network as a policy file, so
+        # that a snapshot can be chosen on validation seeds rather than taking whichever came last.
+        save_policy(self.snapshot_path(self.samples), self.q, self.dqn,
+                    {"samples": self.samples, "updates": self.updates, "episodes": self.episodes})
+
+    def snapshot_path(self, samples: int) -> Path:
+        return self.run_dir / "snapshots" / f"{samples}.pt"
 
     def load_checkpoint(self) -> bool:
         """Resume from the run's checkpoint if there is one; returns whether it did."""

@@ -132,7 +132,6 @@ hydra:
     - controller=dqn
     - filter=ekf,pf
     - penalty=off,low,high
-    - evaluate.quiet=true
   job:
     name: harness
     chdir: null
@@ -326,7 +325,7 @@ evaluate:
   n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: default
 seed: 0
 seeds: 20

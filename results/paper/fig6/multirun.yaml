@@ -133,7 +133,6 @@ hydra:
     - filter=ekf,pf
     - penalty=off,low,high
     - camera.error_rate=0.10,0.15,0.25,0.35
-    - evaluate.quiet=true
   job:
     name: harness
     chdir: null
@@ -327,7 +326,7 @@ evaluate:
   n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: default
 seed: 0
 seeds: 20

@@ -133,7 +133,6 @@ hydra:
     - controller=dqn
     - filter=ekf,pf
     - penalty=off,low,high
-    - evaluate.quiet=true
   job:
     name: harness
     chdir: null
@@ -327,7 +326,7 @@ evaluate:
   n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: reference
 seed: 0
 seeds: 20

@@ -132,7 +132,6 @@ hydra:
     - controller=dqn
     - filter=ekf
     - penalty=high
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -5,4 +5,3 @@
 - controller=dqn
 - filter=ekf
 - penalty=off
-- evaluate.quiet=True

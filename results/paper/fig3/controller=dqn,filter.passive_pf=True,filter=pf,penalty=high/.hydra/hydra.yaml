@@ -132,7 +132,6 @@ hydra:
     - controller=dqn
     - filter=pf
     - penalty=high
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -132,7 +132,6 @@ hydra:
     - controller=dqn
     - filter=pf
     - penalty=low
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -5,4 +5,3 @@
 - controller=dqn
 - filter=pf
 - penalty=low
-- evaluate.quiet=True

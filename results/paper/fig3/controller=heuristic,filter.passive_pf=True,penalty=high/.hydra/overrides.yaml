@@ -4,4 +4,3 @@
 - filter.passive_pf=True
 - controller=heuristic
 - penalty=high
-- evaluate.quiet=True

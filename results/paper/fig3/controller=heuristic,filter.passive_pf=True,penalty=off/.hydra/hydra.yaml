@@ -131,7 +131,6 @@ hydra:
     - filter.passive_pf=True
     - controller=heuristic
     - penalty=off
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

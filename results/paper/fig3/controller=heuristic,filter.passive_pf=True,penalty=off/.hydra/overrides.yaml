@@ -4,4 +4,3 @@
 - filter.passive_pf=True
 - controller=heuristic
 - penalty=off
-- evaluate.quiet=True

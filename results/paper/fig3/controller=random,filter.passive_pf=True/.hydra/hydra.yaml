@@ -117,7 +117,6 @@ hydra:
     - seeds=20
     - filter.passive_pf=True
     - controller=random
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -3,4 +3,3 @@
 - seeds=20
 - filter.passive_pf=True
 - controller=random
-- evaluate.quiet=True

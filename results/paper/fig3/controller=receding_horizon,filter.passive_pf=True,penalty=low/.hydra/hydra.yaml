@@ -131,7 +131,6 @@ hydra:
     - filter.passive_pf=True
     - controller=receding_horizon
     - penalty=low
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

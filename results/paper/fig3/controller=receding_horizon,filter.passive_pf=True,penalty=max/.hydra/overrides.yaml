@@ -4,4 +4,3 @@
 - filter.passive_pf=True
 - controller=receding_horizon
 - penalty=max
-- evaluate.quiet=True

@@ -6,4 +6,3 @@
 - filter=pf
 - penalty=high
 - camera.error_rate=0.1
-- evaluate.quiet=True

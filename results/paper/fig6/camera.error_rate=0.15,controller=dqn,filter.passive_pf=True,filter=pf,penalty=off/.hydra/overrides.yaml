@@ -6,4 +6,3 @@
 - filter=pf
 - penalty=off
 - camera.error_rate=0.15
-- evaluate.quiet=True

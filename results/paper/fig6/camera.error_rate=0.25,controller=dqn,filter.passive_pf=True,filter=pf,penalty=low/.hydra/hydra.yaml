@@ -133,7 +133,6 @@ hydra:
     - filter=pf
     - penalty=low
     - camera.error_rate=0.25
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

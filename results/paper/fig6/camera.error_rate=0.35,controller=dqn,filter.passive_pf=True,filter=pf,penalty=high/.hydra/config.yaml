@@ -130,7 +130,7 @@ evaluate:
   n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: default
 seed: 0
 seeds: 20

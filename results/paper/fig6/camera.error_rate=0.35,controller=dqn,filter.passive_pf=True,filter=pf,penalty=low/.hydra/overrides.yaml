@@ -6,4 +6,3 @@
 - filter=pf
 - penalty=low
 - camera.error_rate=0.35
-- evaluate.quiet=True

@@ -6,4 +6,3 @@
 - controller=dqn
 - filter=ekf
 - penalty=high
-- evaluate.quiet=True

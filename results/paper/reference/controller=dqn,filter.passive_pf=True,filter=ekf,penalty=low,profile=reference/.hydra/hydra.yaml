@@ -133,7 +133,6 @@ hydra:
     - controller=dqn
     - filter=ekf
     - penalty=low
-    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

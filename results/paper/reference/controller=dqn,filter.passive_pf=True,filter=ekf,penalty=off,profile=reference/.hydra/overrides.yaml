@@ -6,4 +6,3 @@
 - controller=dqn
 - filter=ekf
 - penalty=off
-- evaluate.quiet=True

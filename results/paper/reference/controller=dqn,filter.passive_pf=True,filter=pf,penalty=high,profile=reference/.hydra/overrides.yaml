@@ -6,4 +6,3 @@
 - controller=dqn
 - filter=pf
 - penalty=high
-- evaluate.quiet=True

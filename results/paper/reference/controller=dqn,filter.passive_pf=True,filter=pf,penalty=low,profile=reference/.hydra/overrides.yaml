@@ -6,4 +6,3 @@
 - controller=dqn
 - filter=pf
 - penalty=low
-- evaluate.quiet=True

@@ -6,4 +6,3 @@
 - controller=dqn
 - filter=pf
 - penalty=off
-- evaluate.quiet=True

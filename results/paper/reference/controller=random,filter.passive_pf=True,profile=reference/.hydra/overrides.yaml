@@ -4,4 +4,3 @@
 - filter.passive_pf=True
 - profile=reference
 - controller=random
-- evaluate.quiet=True
