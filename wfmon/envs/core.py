@@ -13,10 +13,9 @@ import numpy as np
 from gymnasium import spaces
 
 from wfmon.config import Config, ConfigError, load_config
-from wfmon.controllers.base import World
 from wfmon.controllers.dqn import N_CHANNELS, N_SCALARS, encode_states
 from wfmon.episode import Episode
-from wfmon.environment import WildfireEnv
+from wfmon.experiment import make_env, make_world
 from wfmon.filters import FilterChoice, FilterKind, make_filters
 from wfmon.render import FIRE_CMAP, fire_state_image
 
@@ -63,7 +62,7 @@ class SurveillanceCore:
 
     def __init__(self, cfg: Config, passive_pf: bool = False):
         self.cfg = cfg
-        self.world = World(cfg.fire, cfg.aircraft, cfg.camera)
+        self.world = make_world(cfg)
         self.filter_choice = FilterChoice(cfg.filter.kind, passive_pf=passive_pf and cfg.filter.kind == "ekf")
         self.n_aircraft = cfg.aircraft.count
         self.episode: Episode | None = None
@@ -71,9 +70,8 @@ class SurveillanceCore:
 
     def reset(self, seed: int) -> None:
         cfg = self.cfg
-        env = WildfireEnv(cfg.fire, cfg.aircraft, cfg.camera, time_limit_s=cfg.time_limit_s)
         filters = make_filters(self.filter_choice, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf)
-        self.episode = Episode(env, filters, cfg.reward, cfg.penalty)
+        self.episode = Episode(make_env(cfg), filters, cfg.reward, cfg.penalty)
         self.episode.reset(seed)
         self.seed = seed
 

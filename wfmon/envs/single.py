@@ -8,8 +8,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from wfmon.controllers import make_controller
 from wfmon.envs.core import RENDER_MODES, SurveillanceCore, check_render_mode, env_config, observation_space
+from wfmon.experiment import make_controller_for
 
 OTHER_CONTROLLERS = ("random", "heuristic", "receding_horizon", "dqn")
 
@@ -47,7 +47,7 @@ class WildfireSurveillanceEnv(gym.Env):
         if cfg.aircraft.count < 2:
             raise ValueError(f"aircraft.count={cfg.aircraft.count}: the single-agent env needs another aircraft")
         self.core = SurveillanceCore(cfg, passive_pf)
-        self.other = make_controller(cfg.controller, self.core.world, cfg.penalty, cfg.reward)
+        self.other = make_controller_for(cfg)
         self.observation_space = observation_space(cfg)
         self.action_space = spaces.Discrete(2)
 
