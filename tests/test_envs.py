@@ -122,7 +122,16 @@ def sb3_dqn(seed: int):
     return model, env, before
 
 
-def test_stable_baselines3_dqn_trains_on_the_gymnasium_env_and_repeats_with_its_seed():
+@pytest.fixture
+def one_torch_thread():
+    """Two torch threads may split a gradient's sums differently from run to run; one cannot."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def test_stable_baselines3_dqn_trains_on_the_gymnasium_env_and_repeats_with_its_seed(one_torch_thread):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     model, env, before = sb3_dqn(seed=0)
@@ -132,5 +141,8 @@ def test_stable_baselines3_dqn_trains_on_the_gymnasium_env_and_repeats_with_its_
     obs, _ = env.reset(seed=0)
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(int(action))
-    again, _, _ = sb3_dqn(seed=0)  # the same seed trains the same network
+    again, _, _ = sb3_dqn(seed=0)  # the same seed flies the same episodes and trains the same network
+    first, second = model.replay_buffer, again.replay_buffer
+    assert all(np.array_equal(first.observations[k], second.observations[k]) for k in first.observations)
+    assert np.array_equal(first.actions, second.actions) and np.array_equal(first.rewards, second.rewards)
     assert all(torch.equal(a, b) for a, b in zip(model.q_net.parameters(), again.q_net.parameters()))
