@@ -63,7 +63,7 @@ class SurveillanceCore:
     def __init__(self, cfg: Config, passive_pf: bool = False):
         self.cfg = cfg
         self.world = make_world(cfg)
-        self.filter_choice = FilterChoice(cfg.filter.kind, passive_pf=passive_pf and cfg.filter.kind == "ekf")
+        self.filter_choice = FilterChoice(cfg.filter.kind, passive_pf=passive_pf)  # make_filters: only beside an EKF
         self.n_aircraft = cfg.aircraft.count
         self.episode: Episode | None = None
         self.seed: int | None = None
@@ -105,6 +105,10 @@ class SurveillanceCore:
         if self.episode.env.done:
             out["metrics"] = self.episode.result().as_dict()
         return out
+
+    def render(self, render_mode: str | None) -> np.ndarray | None:
+        """The envs' ``render()``: an ``rgb_array`` frame once an episode has begun, else None."""
+        return self.render_rgb() if render_mode == "rgb_array" and self.episode is not None else None
 
     def render_rgb(self) -> np.ndarray:
         """``(H, W, 3)`` uint8: the true fire (fuel, burning, burnt out), north up, aircraft cells in white."""

@@ -88,14 +88,12 @@ class WildfireParallelEnv(ParallelEnv):
         truncated = {a: self.core.truncated for a in agents}
         info = self.core.info()
         infos = {a: dict(info) for a in agents}
-        if self.core.terminated or self.core.truncated:
+        if self.core.episode.env.done:
             self.agents = []
         return observations, rewards, terminated, truncated, infos
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode == "rgb_array" and self.core.episode is not None:
-            return self.core.render_rgb()
-        return None
+        return self.core.render(self.render_mode)
 
     def close(self) -> None:
         pass

@@ -66,6 +66,4 @@ class WildfireSurveillanceEnv(gym.Env):
                 self.core.info())
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode == "rgb_array" and self.core.episode is not None:
-            return self.core.render_rgb()
-        return None
+        return self.core.render(self.render_mode)
