@@ -114,6 +114,26 @@ def test_dqn_state_turns_with_the_aircraft():
     assert scalars[0, 0] == 1.0  # alone
 
 
+def test_the_ever_channel_comes_from_the_reward_map_or_the_controllers_own():
+    belief = np.zeros((100, 100), bool)
+    reward_ever, own_ever = belief.copy(), belief.copy()
+    reward_ever[50, 60] = True  # 100 m ahead of (505, 505) heading east
+    own_ever[60, 50] = True  # 100 m to the left
+    ctx = DecisionContext(np.array([[505.0, 505.0]]), np.array([0.0]), np.zeros(1), 0.0, belief, reward_ever,
+                          np.zeros((100, 100)), own_ever)
+    for source, (forward, left) in [("reward", (True, False)), ("belief", (False, True))]:
+        images, _ = encode_states(ctx, WORLD, DQNParams(ever_source=source))
+        u, v = np.nonzero(images[0, 2])
+        assert len(u) >= 1 and not images[0, 0].any()
+        assert (u.mean() > 27) == forward and (v.mean() > 27) == left  # 100 m: five 20 m pixels off centre
+    no_own = DecisionContext(*[getattr(ctx, f) for f in ("pos_m", "heading_rad", "bank_rad", "time_s", "belief",
+                                                          "ever", "last_seen_s")])
+    assert np.array_equal(encode_states(no_own, WORLD, DQNParams(ever_source="belief"))[0],
+                          encode_states(ctx, WORLD, DQNParams())[0])  # without a belief filter: the reward's
+    with pytest.raises(ValueError, match="ever_source=both must be one of reward, belief"):
+        DQNParams(ever_source="both")
+
+
 def test_relative_pose_scalars():
     ctx = DecisionContext(np.array([[0.0, 0.0], [0.0, 300.0]]), np.array([0.0, np.pi]), np.deg2rad([10.0, -20.0]),
                           0.0, None, np.zeros((100, 100), bool), np.zeros((100, 100)))

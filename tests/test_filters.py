@@ -223,3 +223,34 @@ def test_false_alarms_in_the_map_the_reward_counts(params, most):
         assert share > 0.4
     else:
         assert share < most
+
+
+@pytest.mark.parametrize("overrides, accuracy", [([], 0.8), (["camera.error_rate=0.35"], 0.65),
+                                                 (["camera.error_rate=0.35", "pf.cap_accuracy=false"], 0.8),
+                                                 (["camera.error_rate=0.35", "profile=reference"], 0.8),
+                                                 (["camera.error_rate=0.7"], 0.5)])
+def test_the_pf_is_never_surer_of_an_image_than_the_camera(overrides, accuracy):
+    from wfmon.config import load_config
+    from wfmon.experiment import make_filters_for
+
+    _, cfg = load_config(["filter=pf", *overrides])
+    assert make_filters_for(cfg).belief.params.obs_accuracy == pytest.approx(accuracy)
+
+
+def test_the_episode_keeps_the_controllers_own_ever_believed_map():
+    from wfmon.episode import Episode
+    from wfmon.filters import FilterChoice, FilterKind, make_filters
+
+    env = WildfireEnv()
+    episode = Episode(env, make_filters(FilterChoice(FilterKind.pf, False), EKFParams(), PFParams(),
+                                        env.fire_params, EKFParams.reference()))
+    episode.reset(0)
+    union = episode.belief.copy()
+    for _ in range(20):
+        episode.step(np.zeros(env.n_aircraft, dtype=int))
+        union |= episode.belief
+    ctx = episode.context()
+    assert np.array_equal(ctx.belief_ever, union) and (ctx.belief_ever & ~ctx.belief).any()
+    assert not np.array_equal(ctx.belief_ever, ctx.ever)  # the PF's, not the reward EKF's
+    episode.reset(1)
+    assert np.array_equal(episode.context().belief_ever, episode.belief)

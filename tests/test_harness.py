@@ -173,9 +173,16 @@ def test_plot_draws_fig6_when_the_observation_error_varies(tmp_path):
                                profile="default", seed=seed, config_hash=f"{filt}{rate}{penalty}", policy="p.pt")
                     rows.append(row)
                 pd.DataFrame(rows).to_csv(job / "episodes.csv", index=False)
+                pd.DataFrame({"aircraft": [0, 0, 1, 1], "x_m": [100.0, 200, 800, 700], "y_m": [100.0, 300, 800, 600]}
+                             ).to_csv(job / "trace_seed0.csv", index=False)
+                fire = np.zeros((100, 100), bool)
+                fire[40:60, 40:60] = True
+                np.savez(job / "maps_seed0.npz", burning=fire, ever_burned=fire, belief=rng.random((100, 100)) < rate)
     proc = wfmon("plot", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "figures" / "fig6.png").stat().st_size > 5000
+    for penalty in ("off", "high"):  # the belief maps at each error rate, a panel per (filter, rate)
+        assert (tmp_path / "figures" / f"beliefs_{penalty}.png").stat().st_size > 5000
     fig6 = (tmp_path / "figures" / "comparison.md").read_text().split("Fig. 6:")[1]
     assert fig6.count("| pf | 35% | high | 3 |") == 1 and "/ 2823 |" in fig6  # the paper's PF off at 35 %: 2823.45
     assert (tmp_path / "figures" / "fig3.pdf").exists()
@@ -211,6 +218,7 @@ def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):
     overrides = ["controller=dqn", f"controller.policy={policy}"]
     first = config_hash(compose_config(overrides))
     assert config_hash(compose_config([*overrides, "seeds=3", "evaluate.n_jobs=1"])) == first
+    assert config_hash(compose_config([*overrides, "dqn.head_dense=12"])) == first  # training's, not the job's
     policy.write_bytes(b"retrained weights")
     assert config_hash(compose_config(overrides)) != first
     assert config_hash(compose_config(["controller=random"])) != first

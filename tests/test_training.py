@@ -69,6 +69,9 @@ def test_fine_tuning_starts_from_the_policy_without_a_random_phase(tmp_path):
     assert tuned.epsilon() == 0.3 and trainer(tmp_path / "c", 5).epsilon() == 1.0
     with pytest.raises(PolicyError, match="another network"):
         trainer(tmp_path / "d", 5, extra=(f"train.init_policy={policy}", "dqn.head_dense=12"))
+    belief = trainer(tmp_path / "f", 5, extra=(f"train.init_policy={policy}", "dqn.ever_source=belief"))
+    assert belief.dqn.ever_source == "belief"  # the same network, fed its own filter's ever-believed map
+    assert all(torch.equal(a, b) for a, b in zip(belief.q.state_dict().values(), first.q.state_dict().values()))
     with pytest.raises(PolicyError, match="policy file not found"):
         trainer(tmp_path / "e", 5, extra=(f"train.init_policy={tmp_path / 'missing.pt'}",))
 
@@ -99,7 +102,7 @@ def test_a_killed_run_resumes_with_its_sample_count(tmp_path):
     snapshots = tmp_path / "runs" / "tiny" / "snapshots"
     assert (snapshots / f"{saved}.pt").exists()
     last = load_policy(snapshots / f"{more}.pt")
-    assert last[2]["samples"] == more
+    assert last[2]["samples"] == more and last[2]["name"] == "tiny" and "fire:" in last[2]["config"]
     assert all(torch.equal(a, b) for a, b in zip(last[0].state_dict().values(), final[0].state_dict().values()))
 
 

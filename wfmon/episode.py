@@ -34,6 +34,7 @@ class Episode:
         self.last_rewards = np.zeros(env.n_aircraft)
         self.obs: Observations | None = None
         self.belief: np.ndarray | None = None  # the belief map of this decision
+        self.belief_ever: np.ndarray | None = None  # cells ever in the belief map this episode
         self._reward_belief: np.ndarray | None = None  # the map the reward counts
 
     def reset(self, seed: int) -> Observations:
@@ -44,6 +45,7 @@ class Episode:
         self.metrics = MetricsRecorder(env)
         self.returns[:] = 0.0
         self.last_rewards[:] = 0.0
+        self.belief_ever = None
         self._fold(obs)
         self.tracker.reset(self._reward_belief, obs, env.time_s)
         self._record(obs)
@@ -53,7 +55,7 @@ class Episode:
         """What a controller may see now."""
         a = self.env.aircraft
         return DecisionContext(a.pos_m, a.heading_rad, a.bank_rad, self.env.time_s, self.belief,
-                               self.tracker.ever, self.tracker.last_seen_s)
+                               self.tracker.ever, self.tracker.last_seen_s, self.belief_ever)
 
     def step(self, actions: np.ndarray) -> bool:
         """Fly one decision; returns whether the episode has ended. Rewards land in ``last_rewards``."""
@@ -80,6 +82,8 @@ class Episode:
             f.update(obs)
         fs = self.filters
         self.belief = fs.belief.belief() if fs.belief is not None else None
+        if self.belief is not None:
+            self.belief_ever = self.belief.copy() if self.belief_ever is None else self.belief_ever | self.belief
         self._reward_belief = self.belief if fs.reward is fs.belief else (
             fs.reward.belief() if fs.reward is not None else None)
 

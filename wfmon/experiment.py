@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import subprocess
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +20,7 @@ from wfmon.controllers import Controller, World, make_controller
 from wfmon.controllers.dqn import save_policy
 from wfmon.environment import WildfireEnv
 from wfmon.episode import Episode, Trace, run_episode
-from wfmon.filters import FilterChoice, FilterSet, make_filters
+from wfmon.filters import FilterChoice, FilterSet, PFParams, make_filters
 from wfmon.files import atomic_write, write_csv
 from wfmon.metrics import EpisodeMetrics
 from wfmon.render import Frame, write_gif
@@ -36,9 +36,17 @@ def make_world(cfg: Config) -> World:
     return World(cfg.fire, cfg.aircraft, cfg.camera)
 
 
-def make_filters_for(cfg: Config) -> FilterSet:
-    """The belief, passive and reward filters a config asks for."""
-    return make_filters(cfg.filter, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf)
+def pf_params_for(cfg: Config) -> PFParams:
+    """The particle filter's params; with ``pf.cap_accuracy`` its model is never surer than the camera."""
+    pf = cfg.pf
+    if pf.cap_accuracy and pf.obs_accuracy > 1.0 - cfg.camera.error_rate:
+        pf = replace(pf, obs_accuracy=max(0.5, 1.0 - cfg.camera.error_rate))
+    return pf
+
+
+def make_filters_for(cfg: Config, choice: FilterChoice | None = None) -> FilterSet:
+    """The belief, passive and reward filters a config asks for (``choice``: instead of ``cfg.filter``)."""
+    return make_filters(choice or cfg.filter, cfg.ekf, pf_params_for(cfg), cfg.fire, cfg.reward_ekf)
 
 
 def make_controller_for(cfg: Config) -> Controller:
@@ -144,7 +152,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
     world = make_world(cfg)
     # No passive particle filter while training: it only measures the wind.
     choice = FilterChoice(cfg.filter.kind, passive_pf=False)
-    factory = make_training_episode(world, lambda: make_filters(choice, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf),
+    factory = make_training_episode(world, lambda: make_filters_for(cfg, choice),
                                     cfg.reward, cfg.penalty, cfg.time_limit_s)
     bar = tqdm(total=cfg.train.samples, desc=f"train {name}", unit="sample", disable=not show_progress,
                smoothing=0.05, mininterval=0.5)
@@ -154,7 +162,8 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
         bar.set_postfix(episodes=status["episodes"], eps=f"{status['eps']:.3f}", ret=f"{status['return']:.1f}",
                         loss=f"{status['loss']:.3f}", refresh=False)
 
-    trainer = Trainer(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress)
+    run_meta = {"config": config_yaml, "version": code_version(), "name": name}
+    trainer = Trainer(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress, run_meta)
     if trainer.load_checkpoint():
         bar.update(trainer.samples)
         bar.write(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
@@ -163,8 +172,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
     result = trainer.run() if trainer.samples < cfg.train.samples else None
     bar.close()
     curve_csv, _ = write_training_curve(trainer.curve, run_dir)
-    meta = {"config": config_yaml, "samples": trainer.samples, "updates": trainer.updates,
-            "episodes": trainer.episodes, "version": code_version(), "name": name}
+    meta = {**run_meta, "samples": trainer.samples, "updates": trainer.updates, "episodes": trainer.episodes}
     policy = save_policy(Path(cfg.train.policy_dir) / f"{name}.pt", trainer.q, cfg.dqn, meta)
     if result is None:
         result = TrainResult(trainer.samples, trainer.updates, trainer.episodes, policy, trainer.curve, [], [],

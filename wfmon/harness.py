@@ -48,6 +48,8 @@ REQUIRED_COLUMNS = ["controller", "filter", "penalty", "error_rate", "seed", "fi
                     "wall_time_s", "config_hash"]
 RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
 """Config keys that say how or where to run, not what is evaluated: left out of the config hash."""
+TRAIN_KEYS = ("dqn",)
+"""Config keys only training reads (a dqn job flies its policy file's network, hashed by content): left out too."""
 
 
 class HarnessError(ValueError):
@@ -57,7 +59,7 @@ class HarnessError(ValueError):
 def config_hash(raw: DictConfig) -> str:
     """A short hash of what a job evaluates (not how or where it runs)."""
     resolved = OmegaConf.to_container(raw, resolve=True)
-    what = {k: v for k, v in resolved.items() if k not in RUN_KEYS}
+    what = {k: v for k, v in resolved.items() if k not in RUN_KEYS + TRAIN_KEYS}
     policy = Path(str(resolved.get("controller", {}).get("policy", "")))
     if resolved.get("controller", {}).get("kind") == "dqn" and policy.is_file():
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 from pathlib import Path
 
@@ -171,6 +172,40 @@ def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> l
     return _save(fig, path)
 
 
+def plot_belief_maps(jobs: dict[tuple[str, float], Path], path: Path, title: str) -> list[Path]:
+    """One seed's final belief map per DQN controller (rows) and observation error (columns), with the outline
+    of what truly burned and the flights: where a controller thought the fire was."""
+    import pandas as pd
+
+    from wfmon.render import AIRCRAFT_COLOURS
+
+    labels = sorted({label for label, _ in jobs})
+    rates = sorted({rate for _, rate in jobs})
+    fig, axes = plt.subplots(len(labels), len(rates), figsize=(2.9 * len(rates), 3.0 * len(labels)),
+                             constrained_layout=True, squeeze=False)
+    for (r, label), (c, rate) in itertools.product(enumerate(labels), enumerate(rates)):
+        ax = axes[r, c]
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"{label}, {rate:.0%} error", fontsize=9)
+        folder = jobs.get((label, rate))
+        if folder is None:
+            continue
+        trace_path = sorted(folder.glob("trace_seed*.csv"))[0]
+        maps = np.load(folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz"))
+        extent = (0, 1000, 0, 1000)
+        ax.imshow(maps["belief"], cmap="Oranges", vmin=0, vmax=1.4, origin="lower", extent=extent,
+                  interpolation="nearest")
+        ax.contour(maps["ever_burned"].astype(float), levels=[0.5], colors="k", linewidths=0.8, origin="lower",
+                   extent=extent)
+        for i, rows in pd.read_csv(trace_path).groupby("aircraft"):
+            ax.plot(rows.x_m, rows.y_m, color=AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)], lw=0.9)
+        ax.set_xlim(0, 1000)
+        ax.set_ylim(0, 1000)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
 def _save(fig, path: Path) -> list[Path]:
     written = []
     for suffix in (".png", ".pdf"):
@@ -226,16 +261,22 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
             handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile), paper)}\n")
     written.append(out / "claims.md")
     by_penalty: dict[tuple[str, str], list[tuple[str, Path]]] = {}
+    by_error: dict[tuple[str, str], dict[tuple[str, float], Path]] = {}
     for episodes in sorted(folder.rglob(EPISODE_FILE)):
         job = episodes.parent
         if not any(job.glob("trace_seed*.csv")):
             continue
         first = pd.read_csv(episodes, nrows=1)
-        if first.empty or not np.isclose(first.error_rate.iloc[0], DEFAULT_ERROR_RATE):
+        if first.empty:
             continue
         row = first.iloc[0]
         label = row.controller if row.controller != "dqn" else f"dqn + {row['filter']}"
-        jobs = by_penalty.setdefault((str(row.get("profile", profiles[0])), str(row.penalty)), [])
+        key = (str(row.get("profile", profiles[0])), str(row.penalty))
+        if row.controller == "dqn":
+            by_error.setdefault(key, {}).setdefault((label, round(float(row.error_rate), 4)), job)
+        if not np.isclose(row.error_rate, DEFAULT_ERROR_RATE):
+            continue
+        jobs = by_penalty.setdefault(key, [])
         if label not in [j[0] for j in jobs]:  # one job per method (a config swept twice is drawn once)
             jobs.append((label, job))
     order = [m[0] for m in METHODS]
@@ -245,4 +286,10 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         written += plot_trajectories(jobs, out / f"trajectories_{penalty}{suffix}",
                                      f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed"
                                      + (f" (profile {profile})" if suffix else ""))
+    for (profile, penalty), grid in sorted(by_error.items()):
+        if len({rate for _, rate in grid}) > 1:
+            suffix = "" if len(profiles) == 1 else f"_{profile}"
+            written += plot_belief_maps(grid, out / f"beliefs_{penalty}{suffix}",
+                                        f"Final belief maps (orange) and what truly burned (black outline), "
+                                        f"penalty {penalty!r}, one seed" + (f" (profile {profile})" if suffix else ""))
     return written

@@ -24,7 +24,7 @@ import hashlib
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -151,8 +151,9 @@ class Trainer:
 
     def __init__(self, params: TrainParams, dqn: DQNParams, world: World,
                  make_episode: Callable[[], Episode], run_dir: Path, fingerprint: str,
-                 progress: Callable[[int, dict], None] | None = None):
+                 progress: Callable[[int, dict], None] | None = None, meta: dict | None = None):
         self.params, self.dqn, self.world = params, dqn, world
+        self.meta = meta or {}  # what every snapshot's policy file says of the run (config, version, name)
         self.make_episode, self.run_dir, self.fingerprint = make_episode, Path(run_dir), fingerprint
         self.progress = progress
         torch.manual_seed(params.seed)
@@ -179,7 +180,7 @@ class Trainer:
         from wfmon.controllers.dqn import load_policy
 
         network, params, _ = load_policy(path)
-        if params != self.dqn:
+        if replace(params, ever_source=self.dqn.ever_source) != self.dqn:  # the same network; its input may differ
             raise PolicyError(f"train.init_policy {path} has another network (dqn config) than this run")
         self.q.load_state_dict(network.state_dict())
 
@@ -207,7 +208,7 @@ class Trainer:
         # Training returns swing (epsilon, the penalty): keep each checkpoint's network as a policy file, so
         # that a snapshot can be chosen on validation seeds rather than taking whichever came last.
         save_policy(self.snapshot_path(self.samples), self.q, self.dqn,
-                    {"samples": self.samples, "updates": self.updates, "episodes": self.episodes})
+                    {**self.meta, "samples": self.samples, "updates": self.updates, "episodes": self.episodes})
 
     def snapshot_path(self, samples: int) -> Path:
         return self.run_dir / "snapshots" / f"{samples}.pt"

@@ -13,3 +13,5 @@ conv_layers: 3          # conv 3x3 + max-pool 2, each
 image_dense: 128
 scalar_dense: 64        # two layers on the five scalars
 head_dense: 128         # two layers after the concatenation
+ever_source: reward     # third channel, ever believed burning: the reward EKF's map (the cells the
+                        # penalty counts; the reference's), or belief: the controller's own filter's

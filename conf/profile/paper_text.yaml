@@ -9,6 +9,7 @@ ekf:
   innovation: indicator
   threshold: 0.5
 pf:
+  cap_accuracy: false   # the literal 0.8 at every error rate
   ignition: product
   kernel_norm: 22.0
 reward_ekf:             # the reward counts the paper's EKF map

@@ -10,6 +10,7 @@ ekf:
   clip: true
   threshold: 0.6
 pf:
+  cap_accuracy: false   # the literal 0.8 at every error rate
   ignition: additive
   kernel_norm: 25.0
   resample_min_seen: 180

@@ -29,8 +29,9 @@ class DecisionContext:
         pos_m: ``(N, 2)``; heading_rad, bank_rad: ``(N,)``.
         time_s: flight time so far.
         belief: ``(H, W)`` bool, the controller's belief map (None without a filter).
-        ever: ``(H, W)`` cells ever believed burning.
+        ever: ``(H, W)`` cells ever believed burning in the reward's map (the cells the penalty counts).
         last_seen_s: ``(H, W)`` time each cell was last in an image (-inf: never).
+        belief_ever: ``(H, W)`` cells ever believed burning in the controller's own map (None without one).
     """
 
     pos_m: np.ndarray
@@ -40,6 +41,7 @@ class DecisionContext:
     belief: np.ndarray | None
     ever: np.ndarray
     last_seen_s: np.ndarray
+    belief_ever: np.ndarray | None = None
 
 
 class Controller(Protocol):

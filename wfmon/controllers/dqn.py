@@ -4,7 +4,8 @@ State of each aircraft: five scalars (distance to the nearest other aircraft,
 its bearing and heading relative to ours, our bank, its bank; normalised) and
 the belief map relative to the aircraft: a ``view_m`` square centred on it,
 rotated to its heading, in three channels (believed burning, time since last
-seen, ever believed burning), max-pooled from the 10 m grid to
+seen, ever believed burning: in the reward's map or the controller's own, by
+``ever_source``), max-pooled from the 10 m grid to
 ``view_m / image_size`` per pixel; outside the grid every channel is 0.
 
 Network: convolutions with max-pooling on the image, fully connected layers on
@@ -28,6 +29,7 @@ from wfmon.params import check_bounds
 
 N_SCALARS = 3 + 2
 N_CHANNELS = 3
+EVER_SOURCES = ("reward", "belief")
 
 
 @dataclass
@@ -40,6 +42,11 @@ class DQNParams:
     default keeps the same 1 km view at 20 m per pixel (3 x 50 x 50) with 16
     filters and 128 units: about 15 ms per update and 0.18 ms per sample, so a
     million samples train in about half an hour on two cores.
+
+    ``ever_source`` picks the map of the third channel: ``reward``, the reward
+    EKF's (the cells the penalty counts; the reference's choice), or ``belief``,
+    the controller's own filter's. The two differ when the filters do: at 35 %
+    observation error the reward EKF's map fills with speckle that never burned.
     """
 
     image_size: int = field(default=50, metadata={"min": 8})
@@ -50,9 +57,12 @@ class DQNParams:
     image_dense: int = field(default=128, metadata={"min": 1})
     scalar_dense: int = field(default=64, metadata={"min": 1})
     head_dense: int = field(default=128, metadata={"min": 1})
+    ever_source: str = "reward"
 
     def __post_init__(self) -> None:
         check_bounds(self)
+        if self.ever_source not in EVER_SOURCES:
+            raise ValueError(f"ever_source={self.ever_source} must be one of {', '.join(EVER_SOURCES)}")
         if self.image_size // 2**self.conv_layers < 1:
             raise ValueError(f"image_size={self.image_size} is too small for conv_layers={self.conv_layers}")
 
@@ -139,8 +149,9 @@ def relative_pose_scalars(ctx: DecisionContext, bank_limit_rad: float, range_m: 
 def encode_states(ctx: DecisionContext, world: World, params: DQNParams) -> tuple[np.ndarray, np.ndarray]:
     """Each aircraft's state: images ``(N, 3, S, S)`` uint8 and scalars ``(N, 5)`` float32."""
     belief = ctx.belief if ctx.belief is not None else ctx.ever
+    ever = ctx.belief_ever if params.ever_source == "belief" and ctx.belief_ever is not None else ctx.ever
     stale = np.clip((ctx.time_s - ctx.last_seen_s) / params.stale_scale_s, 0.0, 1.0)
-    maps = np.stack([belief, stale, ctx.ever]).astype(np.float32)
+    maps = np.stack([belief, stale, ever]).astype(np.float32)
     images = np.empty((len(ctx.pos_m), N_CHANNELS, params.image_size, params.image_size), dtype=np.uint8)
     _relative_images(maps, np.ascontiguousarray(ctx.pos_m), np.ascontiguousarray(ctx.heading_rad),
                      world.fire.cell_m, params.view_m, images)

@@ -15,8 +15,8 @@ from gymnasium import spaces
 from wfmon.config import Config, ConfigError, load_config
 from wfmon.controllers.dqn import N_CHANNELS, N_SCALARS, encode_states
 from wfmon.episode import Episode
-from wfmon.experiment import make_env, make_world
-from wfmon.filters import FilterChoice, FilterKind, make_filters
+from wfmon.experiment import make_env, make_filters_for, make_world
+from wfmon.filters import FilterChoice, FilterKind
 from wfmon.render import FIRE_CMAP, fire_state_image
 
 BELIEF_FILTERS = (FilterKind.ekf.value, FilterKind.pf.value)
@@ -70,7 +70,7 @@ class SurveillanceCore:
 
     def reset(self, seed: int) -> None:
         cfg = self.cfg
-        filters = make_filters(self.filter_choice, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf)
+        filters = make_filters_for(cfg, self.filter_choice)
         self.episode = Episode(make_env(cfg), filters, cfg.reward, cfg.penalty)
         self.episode.reset(seed)
         self.seed = seed

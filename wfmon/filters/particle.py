@@ -45,6 +45,7 @@ class PFParams:
     ignition: Ignition = Ignition.product
     kernel_norm: float = field(default=22.0, metadata={"gt": 0})
     obs_accuracy: float = field(default=0.8, metadata={"min": 0.5, "max": 1})
+    cap_accuracy: bool = True  # at most the camera's 1 - error_rate (applied by the experiment, which knows it)
     likelihood_floor: float = field(default=2e-4, metadata={"gt": 0, "max": 1})
     resample_every: int = field(default=20, metadata={"min": 1})
     resample_min_seen: int = field(default=0, metadata={"min": 0})

@@ -5,3 +5,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=high
+- evaluate.quiet=True

@@ -5,3 +5,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=off
+- evaluate.quiet=True

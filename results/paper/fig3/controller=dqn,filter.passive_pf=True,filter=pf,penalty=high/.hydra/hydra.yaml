@@ -132,6 +132,7 @@ hydra:
     - controller=dqn
     - filter=pf
     - penalty=high
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

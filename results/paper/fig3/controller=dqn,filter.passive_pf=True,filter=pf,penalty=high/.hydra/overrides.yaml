@@ -5,3 +5,4 @@
 - controller=dqn
 - filter=pf
 - penalty=high
+- evaluate.quiet=True

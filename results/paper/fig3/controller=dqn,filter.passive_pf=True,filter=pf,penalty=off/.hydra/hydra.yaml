@@ -132,6 +132,7 @@ hydra:
     - controller=dqn
     - filter=pf
     - penalty=off
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -4,3 +4,4 @@
 - filter.passive_pf=True
 - controller=heuristic
 - penalty=high
+- evaluate.quiet=True

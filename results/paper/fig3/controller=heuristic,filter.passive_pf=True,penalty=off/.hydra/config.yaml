@@ -65,6 +65,7 @@ pf:
   ignition: product
   kernel_norm: 22.0
   obs_accuracy: 0.8
+  cap_accuracy: true
   likelihood_floor: 0.0002
   resample_every: 20
   resample_min_seen: 0
@@ -100,6 +101,7 @@ dqn:
   image_dense: 128
   scalar_dense: 64
   head_dense: 128
+  ever_source: reward
 train:
   name: ''
   samples: 1000000
@@ -130,7 +132,7 @@ evaluate:
   n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
-  quiet: false
+  quiet: true
 profile_name: default
 seed: 0
 seeds: 20

@@ -4,3 +4,4 @@
 - filter.passive_pf=True
 - controller=heuristic
 - penalty=off
+- evaluate.quiet=True

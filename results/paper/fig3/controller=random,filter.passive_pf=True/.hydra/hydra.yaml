@@ -117,6 +117,7 @@ hydra:
     - seeds=20
     - filter.passive_pf=True
     - controller=random
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -3,3 +3,4 @@
 - seeds=20
 - filter.passive_pf=True
 - controller=random
+- evaluate.quiet=True

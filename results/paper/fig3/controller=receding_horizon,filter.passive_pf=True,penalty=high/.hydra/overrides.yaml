@@ -4,3 +4,4 @@
 - filter.passive_pf=True
 - controller=receding_horizon
 - penalty=high
+- evaluate.quiet=True

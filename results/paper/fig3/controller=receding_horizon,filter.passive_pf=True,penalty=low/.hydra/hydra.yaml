@@ -131,6 +131,7 @@ hydra:
     - filter.passive_pf=True
     - controller=receding_horizon
     - penalty=low
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

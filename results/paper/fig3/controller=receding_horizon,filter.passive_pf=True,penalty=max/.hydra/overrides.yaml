@@ -4,3 +4,4 @@
 - filter.passive_pf=True
 - controller=receding_horizon
 - penalty=max
+- evaluate.quiet=True

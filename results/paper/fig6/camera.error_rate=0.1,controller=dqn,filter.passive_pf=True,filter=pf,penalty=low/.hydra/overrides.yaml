@@ -6,3 +6,4 @@
 - filter=pf
 - penalty=low
 - camera.error_rate=0.1
+- evaluate.quiet=True

@@ -6,3 +6,4 @@
 - filter=ekf
 - penalty=high
 - camera.error_rate=0.15
+- evaluate.quiet=True

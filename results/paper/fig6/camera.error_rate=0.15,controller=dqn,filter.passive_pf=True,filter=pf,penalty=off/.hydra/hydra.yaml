@@ -133,6 +133,7 @@ hydra:
     - filter=pf
     - penalty=off
     - camera.error_rate=0.15
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -6,3 +6,4 @@
 - filter=ekf
 - penalty=low
 - camera.error_rate=0.25
+- evaluate.quiet=True

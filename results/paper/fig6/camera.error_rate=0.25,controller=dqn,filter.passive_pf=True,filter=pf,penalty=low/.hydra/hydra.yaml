@@ -133,6 +133,7 @@ hydra:
     - filter=pf
     - penalty=low
     - camera.error_rate=0.25
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

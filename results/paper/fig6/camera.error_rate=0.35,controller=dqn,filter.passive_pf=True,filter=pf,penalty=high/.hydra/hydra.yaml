@@ -133,6 +133,7 @@ hydra:
     - filter=pf
     - penalty=high
     - camera.error_rate=0.35
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -6,3 +6,4 @@
 - filter=pf
 - penalty=off
 - camera.error_rate=0.35
+- evaluate.quiet=True

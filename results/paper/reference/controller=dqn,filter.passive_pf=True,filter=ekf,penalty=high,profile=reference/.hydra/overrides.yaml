@@ -6,3 +6,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=high
+- evaluate.quiet=True

@@ -133,6 +133,7 @@ hydra:
     - controller=dqn
     - filter=ekf
     - penalty=low
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

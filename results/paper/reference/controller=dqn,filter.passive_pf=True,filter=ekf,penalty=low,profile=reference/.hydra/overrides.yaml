@@ -6,3 +6,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=low
+- evaluate.quiet=True

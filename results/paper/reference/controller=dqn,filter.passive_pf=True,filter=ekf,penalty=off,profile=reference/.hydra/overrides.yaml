@@ -6,3 +6,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=off
+- evaluate.quiet=True

@@ -6,3 +6,4 @@
 - controller=dqn
 - filter=pf
 - penalty=high
+- evaluate.quiet=True

@@ -133,6 +133,7 @@ hydra:
     - controller=dqn
     - filter=pf
     - penalty=off
+    - evaluate.quiet=True
   job:
     name: harness
     chdir: null

@@ -6,3 +6,4 @@
 - controller=dqn
 - filter=pf
 - penalty=off
+- evaluate.quiet=True

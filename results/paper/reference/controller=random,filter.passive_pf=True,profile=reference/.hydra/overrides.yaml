@@ -4,3 +4,4 @@
 - filter.passive_pf=True
 - profile=reference
 - controller=random
+- evaluate.quiet=True
