@@ -83,7 +83,10 @@ class Episode:
         fs = self.filters
         self.belief = fs.belief.belief() if fs.belief is not None else None
         if self.belief is not None:
-            self.belief_ever = self.belief.copy() if self.belief_ever is None else self.belief_ever | self.belief
+            if self.belief_ever is None:
+                self.belief_ever = self.belief.copy()
+            else:
+                self.belief_ever |= self.belief
         self._reward_belief = self.belief if fs.reward is fs.belief else (
             fs.reward.belief() if fs.reward is not None else None)
 

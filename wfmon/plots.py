@@ -146,28 +146,41 @@ def plot_fig6(summary, path: Path, paper: bool = True) -> list[Path]:
     return _save(fig, path)
 
 
-def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> list[Path]:
-    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller."""
+def _seed_run(folder: Path):
+    """A job's kept seed: its trace CSV's path, the trace and the final maps (``maps_seed<N>.npz``)."""
     import pandas as pd
 
-    from wfmon.render import AIRCRAFT_COLOURS, FIRE_CMAP
+    trace_path = sorted(folder.glob("trace_seed*.csv"))[0]
+    maps = np.load(folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz"))
+    return trace_path, pd.read_csv(trace_path), maps
+
+
+def _draw_flights(ax, trace) -> None:
+    """Each aircraft's path, a dot where it ended, on a 1 km square panel without ticks."""
+    from wfmon.render import AIRCRAFT_COLOURS
+
+    for i, rows in trace.groupby("aircraft"):
+        colour = AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)]
+        ax.plot(rows.x_m, rows.y_m, color=colour, lw=1.0)
+        ax.plot(rows.x_m.iloc[-1], rows.y_m.iloc[-1], "o", color=colour)
+    ax.set_xlim(0, 1000)
+    ax.set_ylim(0, 1000)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> list[Path]:
+    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller."""
+    from wfmon.render import FIRE_CMAP
 
     fig, axes = plt.subplots(1, len(jobs), figsize=(3.6 * len(jobs), 3.9), constrained_layout=True, squeeze=False)
     for ax, (label, folder) in zip(axes[0], jobs):
-        trace_path = sorted(folder.glob("trace_seed*.csv"))[0]
-        maps = np.load(folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz"))
+        trace_path, trace, maps = _seed_run(folder)
         state = np.where(maps["burning"], 1, np.where(maps["ever_burned"], 2, 0))
         ax.imshow(state, cmap=FIRE_CMAP, vmin=0, vmax=2, origin="lower", extent=(0, 1000, 0, 1000),
                   interpolation="nearest")
-        trace = pd.read_csv(trace_path)
-        for i, rows in trace.groupby("aircraft"):
-            ax.plot(rows.x_m, rows.y_m, color=AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)], lw=1.0)
-            ax.plot(rows.x_m.iloc[-1], rows.y_m.iloc[-1], "o", color=AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)])
+        _draw_flights(ax, trace)
         ax.set_title(f"{label} ({trace_path.stem.split('_')[-1]})", fontsize=9)
-        ax.set_xlim(0, 1000)
-        ax.set_ylim(0, 1000)
-        ax.set_xticks([])
-        ax.set_yticks([])
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
@@ -175,33 +188,23 @@ def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> l
 def plot_belief_maps(jobs: dict[tuple[str, float], Path], path: Path, title: str) -> list[Path]:
     """One seed's final belief map per DQN controller (rows) and observation error (columns), with the outline
     of what truly burned and the flights: where a controller thought the fire was."""
-    import pandas as pd
-
-    from wfmon.render import AIRCRAFT_COLOURS
-
     labels = sorted({label for label, _ in jobs})
     rates = sorted({rate for _, rate in jobs})
     fig, axes = plt.subplots(len(labels), len(rates), figsize=(2.9 * len(rates), 3.0 * len(labels)),
                              constrained_layout=True, squeeze=False)
     for (r, label), (c, rate) in itertools.product(enumerate(labels), enumerate(rates)):
         ax = axes[r, c]
-        ax.set_xticks([])
-        ax.set_yticks([])
         ax.set_title(f"{label}, {rate:.0%} error", fontsize=9)
-        folder = jobs.get((label, rate))
-        if folder is None:
+        if (label, rate) not in jobs:
+            ax.set_axis_off()
             continue
-        trace_path = sorted(folder.glob("trace_seed*.csv"))[0]
-        maps = np.load(folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz"))
+        _, trace, maps = _seed_run(jobs[label, rate])
         extent = (0, 1000, 0, 1000)
         ax.imshow(maps["belief"], cmap="Oranges", vmin=0, vmax=1.4, origin="lower", extent=extent,
                   interpolation="nearest")
         ax.contour(maps["ever_burned"].astype(float), levels=[0.5], colors="k", linewidths=0.8, origin="lower",
                    extent=extent)
-        for i, rows in pd.read_csv(trace_path).groupby("aircraft"):
-            ax.plot(rows.x_m, rows.y_m, color=AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)], lw=0.9)
-        ax.set_xlim(0, 1000)
-        ax.set_ylim(0, 1000)
+        _draw_flights(ax, trace)
     fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
