@@ -24,7 +24,7 @@ import hashlib
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -180,7 +180,7 @@ class Trainer:
         from wfmon.controllers.dqn import load_policy
 
         network, params, _ = load_policy(path)
-        if replace(params, ever_source=self.dqn.ever_source) != self.dqn:  # the same network; its input may differ
+        if not self.dqn.same_network(params):
             raise PolicyError(f"train.init_policy {path} has another network (dqn config) than this run")
         self.q.load_state_dict(network.state_dict())
 

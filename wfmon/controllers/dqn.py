@@ -16,7 +16,7 @@ values of bank -5 deg and +5 deg).
 from __future__ import annotations
 
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numba
@@ -65,6 +65,10 @@ class DQNParams:
             raise ValueError(f"ever_source={self.ever_source} must be one of {', '.join(EVER_SOURCES)}")
         if self.image_size // 2**self.conv_layers < 1:
             raise ValueError(f"image_size={self.image_size} is too small for conv_layers={self.conv_layers}")
+
+    def same_network(self, other: DQNParams) -> bool:
+        """Whether ``other``'s network is this one's: the same in every field but which map feeds a channel."""
+        return replace(other, ever_source=self.ever_source) == self
 
 
 class QNetwork(nn.Module):
