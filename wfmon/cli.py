@@ -6,11 +6,17 @@ A bad config, count or file ends with a one-line ``error:`` and exit code 2.
 
 from __future__ import annotations
 
+import contextlib
+import logging
+import math
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
 import typer
+
+from wfmon.errors import JobFailed, UserError, os_error_message
 
 app = typer.Typer(
     add_completion=False,
@@ -24,8 +30,25 @@ OVERRIDES = {"allow_extra_args": True, "ignore_unknown_options": True}
 
 def fail(message: str) -> None:
     """Print one line to stderr and exit with status 2."""
-    typer.echo(f"error: {message}", err=True)
+    typer.echo(f"error: {' '.join(str(message).split())}", err=True)
     raise typer.Exit(2)
+
+
+@contextlib.contextmanager
+def reported(path: object, verb: str = "write") -> Iterator[None]:
+    """Turn a user error raised inside into its one line and exit status 2 (``path``: the file an OSError meant)."""
+    try:
+        yield
+    except UserError as exc:
+        fail(str(exc))
+    except JobFailed as exc:
+        fail(exc.message)
+    except OSError as exc:
+        fail(os_error_message(exc, path, verb))
+
+
+_RESUME = {"hint": ""}
+"""What the running command keeps if interrupted, and how to go on (printed on Ctrl-C)."""
 
 
 def _overrides(ctx: typer.Context) -> list[str]:
@@ -44,16 +67,12 @@ def simulate(
 
     Example: wfmon simulate controller=heuristic filter=pf seed=3 out_dir=outputs/demo
     """
-    from wfmon.controllers.dqn import PolicyError
     from wfmon.experiment import simulate as run
 
     raw, cfg = _load(ctx)
-    try:
+    _RESUME["hint"] = "nothing was kept; an episode is rerun from its seed"
+    with reported(cfg.out_dir):
         result = run(raw, cfg, show_progress=not quiet)
-    except PolicyError as exc:
-        fail(str(exc))
-    except OSError as exc:
-        fail(f"cannot write {exc.filename or cfg.out_dir}: {exc.strerror or exc}")
     m = result.metrics
     typer.echo(
         f"{result.decisions} decisions, {m.sim_time_s:.1f} s of flight, {m.fire_steps} fire steps, "
@@ -77,16 +96,13 @@ def train(
 
     Example: wfmon train filter=pf penalty=low train.samples=1000000
     """
-    from wfmon.controllers.dqn import PolicyError
-    from wfmon.experiment import train as run
+    from wfmon.experiment import run_name, train as run
 
     raw, cfg = _load(ctx)
-    try:
+    _RESUME["hint"] = (f"the last checkpoint in {Path(cfg.train.run_dir) / run_name(cfg)} is kept; "
+                       f"rerun the same command to resume from it")
+    with reported(cfg.train.run_dir):
         result, run_dir, policy = run(raw, cfg, show_progress=not quiet)
-    except PolicyError as exc:
-        fail(str(exc))
-    except OSError as exc:
-        fail(f"cannot write {exc.filename or cfg.train.run_dir}: {exc.strerror or exc}")
     if result.resumed_from:
         typer.echo(f"resumed at {result.resumed_from} samples")
     typer.echo(f"{result.samples} samples, {result.updates} updates, {result.episodes} episodes")
@@ -110,40 +126,52 @@ def evaluate(
     wfmon evaluate --multirun controller=random,heuristic penalty=off,high evaluate.dir=results/s;
     wfmon evaluate --sweep sweeps/quick.yaml
     """
-    from wfmon.config import ConfigError, register_schemas
-    from wfmon.harness import HarnessError, evaluate_task, load_sweep, validate_jobs
+    from wfmon.config import register_schemas
+    from wfmon.harness import check_results_dir, evaluate_task, load_sweep, validate_jobs
 
     overrides = _overrides(ctx) + (["evaluate.quiet=true"] if quiet else [])
     if sweep is not None:
-        try:
+        with reported(sweep, "read"):
             spec = load_sweep(sweep)
-        except HarnessError as exc:
-            fail(str(exc))
         base = [f"evaluate.dir={spec.dir}", "evaluate.skip_missing_policy=true", *spec.overrides]
         launches = [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
     else:
         launches = [overrides]
     plans = []
-    for launch in launches:
+    for i, launch in enumerate(launches):
+        where = f"sweep file {sweep}, sweeps[{i}]: " if sweep is not None else ""
         try:
             jobs = validate_jobs(launch)
-        except (ConfigError, ValueError) as exc:
-            fail(str(exc))
+        except UserError as exc:
+            fail(f"{where}{exc}")
         if len(jobs) > 1 and sweep is None and not multirun:
             fail("comma-separated overrides sweep several configs: add --multirun")
-        for _, cfg in jobs:
-            policy = Path(cfg.controller.policy)
-            if str(cfg.controller.kind) == "dqn" and not cfg.evaluate.skip_missing_policy and not policy.is_file():
-                fail(f"policy file not found: {policy} (train it with `wfmon train filter={cfg.filter.kind} "
-                     f"penalty={cfg.penalty.name}`)")
         plans.append((launch, jobs))
+    # Everything a job would fail on is checked before the first job starts, and before anything is written.
+    dirs = {Path(cfg.evaluate.dir) for _, jobs in plans for _, cfg in jobs}
+    with reported(next(iter(dirs)), "read"):
+        for folder in sorted(dirs):
+            check_results_dir(folder)
+    for i, (_, jobs) in enumerate(plans):
+        for _, cfg in jobs:
+            with reported(cfg.controller.policy, "read"):
+                try:
+                    from wfmon.harness import check_policy
+
+                    check_policy(cfg)
+                except UserError as exc:
+                    where = f"sweep file {sweep}, sweeps[{i}]: " if sweep is not None else ""
+                    raise type(exc)(f"{where}{exc}") from None
     register_schemas()
+    _RESUME["hint"] = (f"every finished episode is kept in {' '.join(map(str, sorted(dirs)))}; "
+                       f"rerun the same command to fly only the missing ones")
     for launch, jobs in plans:
         args = list(launch)
         many = sweep is not None or multirun
         if many and len(jobs) > 1 and not any(a.startswith("hydra/launcher=") for a in args):
             args += ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={jobs[0][1].evaluate.n_jobs}"]
-        _run_hydra(evaluate_task, args, many)
+        with reported(plans[0][1][0][1].evaluate.dir):
+            _run_hydra(evaluate_task, args, many)
     if sweep is not None:
         typer.echo(f"results: {plans[0][1][0][1].evaluate.dir}")
 
@@ -154,14 +182,10 @@ def export(
     out: Annotated[Path, typer.Option("--out", "-o", help="The gathered CSV; the summary goes beside it.")],
 ) -> None:
     """Gather the episodes CSVs under FOLDER into one CSV, and a summary (mean, std, 95 % CI per configuration)."""
-    from wfmon.harness import HarnessError, export as run
+    from wfmon.harness import export as run
 
-    try:
+    with reported(out):
         episodes, summary, n = run(folder, out)
-    except HarnessError as exc:
-        fail(str(exc))
-    except OSError as exc:
-        fail(f"cannot write {exc.filename or out}: {exc.strerror or exc}")
     typer.echo(f"{n} episodes: {episodes}")
     typer.echo(f"summary: {summary}")
 
@@ -171,15 +195,10 @@ def plot(
     folder: Annotated[Path, typer.Argument(help="A results folder (as written by wfmon evaluate).")],
 ) -> None:
     """Draw the paper's figures from FOLDER's episodes (PNG and PDF into FOLDER/figures/)."""
-    from wfmon.harness import HarnessError
     from wfmon.plots import plot_results
 
-    try:
+    with reported(folder / "figures"):
         written = plot_results(folder)
-    except HarnessError as exc:
-        fail(str(exc))
-    except OSError as exc:
-        fail(f"cannot write {exc.filename or folder}: {exc.strerror or exc}")
     for path in written:
         typer.echo(f"figure: {path}")
 
@@ -198,12 +217,10 @@ def _run_hydra(task, args: list[str], multirun: bool) -> None:
 
 
 def _load(ctx: typer.Context):
-    from wfmon.config import ConfigError, load_config
+    from wfmon.config import load_config
 
-    try:
+    with reported("the config", "read"):
         return load_config(_overrides(ctx))
-    except ConfigError as exc:
-        fail(str(exc))
 
 
 @app.command()
@@ -217,14 +234,16 @@ def bench(
     import pandas as pd
 
     from wfmon.bench import BENCHMARKS, run_benchmarks
-    from wfmon.files import write_csv
+    from wfmon.files import check_writable, write_csv
 
-    if scale <= 0:
-        fail(f"--scale={scale} must be > 0")
+    if not (scale > 0 and math.isfinite(scale)):
+        fail(f"--scale={scale} must be a finite number > 0")
     names = [b.name for b in BENCHMARKS]
     unknown = [n for n in (only or []) if n not in names]
     if unknown:
         fail(f"unknown benchmark {unknown[0]!r}; choose from {', '.join(names)}")
+    with reported(out):
+        check_writable(out)
     if only:
         chosen = [b for b in BENCHMARKS if b.name in only]
     else:
@@ -240,10 +259,8 @@ def bench(
                      "p10_us": round(t.p10_us, 2), "p90_us": round(t.p90_us, 2), "repeats": t.repeats,
                      "per_second": round(1e6 / t.median_us, 2), "target_us": t.target_us,
                      "within_target": t.within_target})
-    try:
+    with reported(out):
         write_csv(pd.DataFrame(rows), out)
-    except OSError as exc:
-        fail(f"cannot write {exc.filename or out}: {exc.strerror or exc}")
     typer.echo(f"wrote {out}")
 
 
@@ -255,13 +272,53 @@ def _fmt(us: float) -> str:
     return f"{us:8.1f} us"
 
 
+class _WarningLine(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        return f"{record.levelname.lower()}: {' '.join(record.getMessage().split())}"
+
+
+def _log_to_stderr() -> None:
+    """wfmon's warnings (a superseded config hash, a figure skipped) as one ``warning:`` line each."""
+    logger = logging.getLogger("wfmon")
+    for old in [h for h in logger.handlers if isinstance(h.formatter, _WarningLine)]:
+        logger.removeHandler(old)  # main() called again in one process (tests): one handler, on today's stderr
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_WarningLine())
+    logger.addHandler(handler)
+    logger.setLevel(logging.WARNING)
+    logger.propagate = False
+
+
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point: one line and exit status 2 for a user error, 130 after Ctrl-C."""
+    from wfmon.workers import mark_parent
+
+    mark_parent()
+    _log_to_stderr()
     try:
-        app()
-    except KeyboardInterrupt:
-        typer.echo("interrupted", err=True)
-        sys.exit(130)
+        code = app(standalone_mode=False)
+    except KeyboardInterrupt:  # Ctrl-C outside Typer's own handling
+        _interrupted()
+    except JobFailed as exc:  # raised where no command's guard was
+        typer.echo(f"error: {exc.message}", err=True)
+        sys.exit(2)
+    except Exception as exc:
+        if not (hasattr(exc, "format_message") and hasattr(exc, "exit_code")):  # not a usage error: a bug
+            raise
+        if not exc.format_message().strip():  # no arguments: the help was shown
+            sys.exit(exc.exit_code)
+        ctx = getattr(exc, "ctx", None)
+        where = f" (see `{ctx.command_path} --help`)" if ctx is not None else ""
+        typer.echo(f"error: {' '.join(exc.format_message().split())}{where}", err=True)
+        sys.exit(2)
+    if code == 130:  # Typer turns Ctrl-C into a silent exit 130
+        _interrupted()
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+def _interrupted() -> None:
+    typer.echo(f"interrupted: {_RESUME['hint'] or 'nothing was written'}", err=True)
+    sys.exit(130)
 
 
 if __name__ == "__main__":

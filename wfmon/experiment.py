@@ -147,7 +147,6 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
     """
     name = run_name(cfg)
     run_dir = Path(cfg.train.run_dir) / name
-    run_dir.mkdir(parents=True, exist_ok=True)
     config_yaml = _training_config(raw)
     world = make_world(cfg)
     # No passive particle filter while training: it only measures the wind.
@@ -164,9 +163,10 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
 
     run_meta = {"config": config_yaml, "version": code_version(), "name": name}
     trainer = Trainer(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress, run_meta)
-    if trainer.load_checkpoint():
+    if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
         bar.update(trainer.samples)
         bar.write(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
+    run_dir.mkdir(parents=True, exist_ok=True)
     with atomic_write(run_dir / "config.yaml") as handle:
         handle.write(config_yaml)
     result = trainer.run() if trainer.samples < cfg.train.samples else None

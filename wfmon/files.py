@@ -40,3 +40,21 @@ def write_csv(frame, path: str | os.PathLike) -> Path:
     with atomic_write(path, newline="") as handle:
         frame.to_csv(handle, index=False)
     return Path(path)
+
+
+def check_writable(path: str | os.PathLike) -> None:
+    """Fail now, not after an hour of work, if ``path`` cannot be written (its folder is made if missing).
+
+    Raises:
+        OSError: naming ``path`` (a folder in its place, a file where a parent folder should be, no permission).
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(21, "is a folder", str(path))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".probe")
+    except OSError as exc:
+        raise type(exc)(exc.errno, exc.strerror, str(path)) from None
+    os.close(fd)
+    os.unlink(probe)

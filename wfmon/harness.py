@@ -3,9 +3,11 @@
 A *job* is one configuration (controller, filter, penalty, observation error,
 ...) flown over the seeds ``first_seed .. first_seed + seeds - 1``, the same
 for every controller, so all meet the same fires and start poses. Each job
-keeps one ``episodes.csv`` (a row per episode), rewritten atomically after each
-episode; a rerun skips the (config hash, seed) pairs it already holds, so a
-killed sweep resumes and never duplicates a row. Episodes of a job run on
+keeps one ``episodes.csv`` (a row per episode), stored as each episode ends by
+:class:`wfmon.store.EpisodeStore` (append-only, locked, atomic); a rerun skips
+the (config hash, seed) pairs it already holds, so a killed sweep resumes and
+never duplicates a row, and two processes never fly one episode twice. The
+job's swept keys (``fire.wind_max=0.2``) are columns of its rows. Episodes of a job run on
 ``evaluate.n_jobs`` processes with joblib, unless the job is one of a
 multirun's, whose launcher already runs jobs side by side (one level of
 parallelism, never both). Rows are sorted by seed, so the CSV is the same
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import logging
 import os
 import time
 from dataclasses import dataclass
@@ -34,36 +37,73 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from wfmon.config import Config, ConfigError, compose_config, to_params
+from wfmon.errors import HarnessError, JobFailed, first_line
 from wfmon.files import atomic_write, write_csv
+from wfmon.store import (COLUMNS, CONFIG_COLUMNS, EPISODE_FILE, METRIC_COLUMNS, EpisodeStore, is_missing, lookup,
+                         read_episodes, read_registry)
 
-EPISODE_FILE = "episodes.csv"
-CONFIG_COLUMNS = ["controller", "filter", "penalty", "over_fire", "error_rate", "profile"]
-METRIC_COLUMNS = ["fire_cells_flown_over", "fire_cells_observed", "belief_map_error", "belief_map_error_mean",
-                  "wind_error", "wind_error_mean", "passive_map_error", "passive_map_error_mean", "fire_steps",
-                  "sim_time_s", "cells_burned_total", "wind_x", "wind_y", "return_mean", "rewarded_false_cells"]
-COLUMNS = [*CONFIG_COLUMNS, "seed", *METRIC_COLUMNS, "wall_time_s", "config_hash", "policy"]
-REQUIRED_COLUMNS = ["controller", "filter", "penalty", "error_rate", "seed", "fire_cells_flown_over",
-                    "fire_cells_observed", "belief_map_error", "belief_map_error_mean", "wind_error",
-                    "wind_error_mean", "fire_steps", "sim_time_s", "cells_burned_total", "wind_x", "wind_y",
-                    "wall_time_s", "config_hash"]
+log = logging.getLogger("wfmon")
+
 RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
 """Config keys that say how or where to run, not what is evaluated: left out of the config hash."""
 TRAIN_KEYS = ("dqn",)
 """Config keys only training reads (a dqn job flies its policy file's network, hashed by content): left out too."""
-
-
-class HarnessError(ValueError):
-    """Bad harness input (sweep file, results folder, CSV); the message is one line naming the file."""
+CORE_KEYS = {"controller": "controller", "controller.kind": "controller", "filter": "filter", "filter.kind": "filter",
+             "penalty": "penalty", "penalty.name": "penalty", "penalty.over_fire": "over_fire",
+             "camera.error_rate": "error_rate", "profile": "profile", "profile_name": "profile",
+             "controller.policy": "policy"}
+"""Overrides that the fixed columns already show (an override of one of these is not a column of its own)."""
 
 
 def config_hash(raw: DictConfig) -> str:
     """A short hash of what a job evaluates (not how or where it runs)."""
-    resolved = OmegaConf.to_container(raw, resolve=True)
-    what = {k: v for k, v in resolved.items() if k not in RUN_KEYS + TRAIN_KEYS}
-    policy = Path(str(resolved.get("controller", {}).get("policy", "")))
-    if resolved.get("controller", {}).get("kind") == "dqn" and policy.is_file():
+    what = evaluated_config(raw)
+    policy = Path(str(what.get("controller", {}).get("policy", "")))
+    if what.get("controller", {}).get("kind") == "dqn" and policy.is_file():
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
     return hashlib.sha256(OmegaConf.to_yaml(OmegaConf.create(what)).encode()).hexdigest()[:12]
+
+
+def evaluated_config(raw: DictConfig, enum_to_str: bool = False) -> dict:
+    """The resolved config without the keys that say how or where to run (``enum_to_str``: plain values only)."""
+    resolved = OmegaConf.to_container(raw, resolve=True, enum_to_str=enum_to_str)
+    return {k: v for k, v in resolved.items() if k not in RUN_KEYS + TRAIN_KEYS}
+
+
+def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = None) -> dict:
+    """The job's overrides of what it evaluates, as ``{column: value}`` (``fire.wind_max: 0.2``).
+
+    A dotted key takes its resolved value; a config group (``fire=default``, ``ekf@reward_ekf=default``) the
+    option chosen. Keys that only say how or where to run, and those the fixed columns show, are left out.
+    """
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    out = {}
+    for o in OverridesParser.create().parse_overrides([str(x) for x in overrides]):
+        key = o.get_key_element().lstrip("+~")
+        root = key.split("@")[0].split(".")[0]
+        if root in RUN_KEYS + TRAIN_KEYS or key in CORE_KEYS or o.is_delete():
+            continue
+        if choices is not None and key in choices:
+            out[key] = choices[key]
+            continue
+        value = OmegaConf.select(raw, key, default=None)
+        if isinstance(value, DictConfig) or value is None:  # a group given without its choices
+            out[key] = o.get_value_element_as_str()
+        else:
+            out[key] = OmegaConf.to_container(value, resolve=True) if OmegaConf.is_config(value) else value
+    return {k: (str(v) if isinstance(v, (list, dict)) else v) for k, v in out.items()}
+
+
+@dataclass(frozen=True)
+class Job:
+    """What a worker needs to fly a job's episodes and store them."""
+
+    cfg: Config
+    job_dir: Path
+    digest: str
+    columns: dict
+    parent_pid: int
 
 
 def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.DataFrame | None, dict | None]:
@@ -96,21 +136,82 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
     return row, trace.to_frame(), maps
 
 
-def read_episodes(path: Path) -> pd.DataFrame:
-    """One episodes CSV, checked for the harness's columns."""
-    try:
-        frame = pd.read_csv(path)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise HarnessError(f"cannot read {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from exc
-    missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
-    if missing:
-        raise HarnessError(f"{path} lacks the columns {', '.join(missing)}")
-    return frame
+def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
+    """Fly one seed of a job unless it is stored or being flown elsewhere; store its row at once.
+
+    Returns:
+        ``("flown", seed)``, ``("stored", seed)`` (already there) or ``("busy", seed)`` (another process holds it).
+    """
+    from wfmon.workers import watch_parent
+
+    watch_parent(job.parent_pid)
+    store = EpisodeStore(job.job_dir)
+    with store.claim(job.digest, seed, wait=wait) as mine:
+        if not mine:
+            return "busy", seed
+        if seed in store.seeds(job.digest):
+            return "stored", seed
+        row, trace, maps = episode_row(job.cfg, seed, seed == job.cfg.evaluate.trace_seed)
+        if trace is not None:
+            write_csv(trace, job.job_dir / f"trace_seed{seed}.csv")
+            with atomic_write(job.job_dir / f"maps_seed{seed}.npz", "wb") as handle:
+                np.savez_compressed(handle, config_hash=np.array(job.digest), **maps)
+        store.append([{**row, **job.columns, "config_hash": job.digest}])
+    return "flown", seed
+
+
+def check_results_dir(folder: Path) -> None:
+    """Before a run writes anything: ``folder`` can hold results and every episodes CSV already in it reads.
+
+    Raises:
+        HarnessError: ``folder`` is a file, lies below a file, cannot be written, or holds a bad episodes CSV.
+    """
+    if folder.exists() and not folder.is_dir():
+        raise HarnessError(f"evaluate.dir={folder} is a file, not a folder")
+    existing = next((p for p in [folder, *folder.parents] if p.exists()), Path("."))
+    if not existing.is_dir():
+        raise HarnessError(f"evaluate.dir={folder}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise HarnessError(f"evaluate.dir={folder}: cannot write {existing}: permission denied")
+    if folder.is_dir():
+        try:
+            paths = sorted(folder.rglob(EPISODE_FILE))
+        except OSError as exc:
+            raise HarnessError(f"cannot read {folder}: {exc.strerror or first_line(exc)}") from exc
+        for path in paths:
+            read_episodes(path)
+
+
+def check_policy(cfg: Config) -> bool:
+    """Whether a job can run: a dqn job needs its policy file (skipped in sweeps, else an error).
+
+    Raises:
+        PolicyError: the policy file is missing (outside sweeps), unreadable, or not a policy.
+    """
+    from wfmon.controllers.dqn import PolicyError, load_policy
+
+    if str(cfg.controller.kind) != "dqn":
+        return True
+    if not Path(cfg.controller.policy).is_file():
+        if cfg.evaluate.skip_missing_policy:
+            return False
+        raise PolicyError(f"policy file not found: {cfg.controller.policy} (train it with `wfmon train "
+                          f"filter={cfg.filter.kind} penalty={cfg.penalty.name}`)")
+    load_policy(cfg.controller.policy)
+    return True
 
 
 def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label: str = "evaluate",
-                 show_progress: bool = True) -> pd.DataFrame | None:
-    """Fly every seed of one config that ``job_dir/episodes.csv`` does not hold yet.
+                 show_progress: bool = True, overrides: list[str] | None = None,
+                 choices: dict | None = None) -> pd.DataFrame | None:
+    """Fly every seed of one config that ``job_dir/episodes.csv`` does not hold yet (see :mod:`wfmon.store`).
+
+    Args:
+        raw, cfg: the job's config, raw and typed.
+        job_dir: the job's folder.
+        n_jobs: processes for the episodes.
+        label: the progress bar's name.
+        overrides, choices: the job's Hydra overrides and group choices (its swept keys become columns).
 
     Returns:
         The job's rows, or None when a dqn job is skipped for want of its policy.
@@ -118,51 +219,55 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     from joblib import Parallel, delayed
     from tqdm import tqdm
 
-    if str(cfg.controller.kind) == "dqn" and not Path(cfg.controller.policy).is_file():
-        message = (f"no policy {cfg.controller.policy}; train it with "
-                   f"`wfmon train filter={cfg.filter.kind} penalty={cfg.penalty.name}`")
-        if cfg.evaluate.skip_missing_policy:
-            print(f"skipping {label}: {message}", flush=True)
-            return None
-        from wfmon.controllers.dqn import PolicyError
+    from wfmon.experiment import code_version
 
-        raise PolicyError(message)
-    job_dir.mkdir(parents=True, exist_ok=True)
-    path = job_dir / EPISODE_FILE
+    if not check_policy(cfg):
+        print(f"skipping {label}: no policy {cfg.controller.policy}; train it with `wfmon train "
+              f"filter={cfg.filter.kind} penalty={cfg.penalty.name}`", flush=True)
+        return None
+    store = EpisodeStore(job_dir)
     digest = config_hash(raw)
-    rows = read_episodes(path) if path.exists() else pd.DataFrame(columns=COLUMNS)
-    rows = rows[rows.config_hash.astype(str) == digest] if len(rows) else rows
-    have = set(rows.seed.astype(int)) if len(rows) else set()
-    seeds = [s for s in range(cfg.first_seed, cfg.first_seed + cfg.seeds) if s not in have]
-    records = rows.to_dict("records")
+    columns = swept_columns(raw, overrides or [], choices)
+    with store.locked():
+        have = store.seeds(digest)
+        store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides or []],
+                                "choices": dict(choices or {}), "config": evaluated_config(raw, enum_to_str=True)})
+    store.ensure_file()
+    job = Job(cfg, job_dir, digest, columns, os.getpid())
+    wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
+    seeds = [s for s in wanted if s not in have]
     bar = tqdm(total=cfg.seeds, initial=cfg.seeds - len(seeds), desc=label, unit="episode", disable=not show_progress)
-    keep = cfg.evaluate.trace_seed
-    tasks = (delayed(episode_row)(cfg, s, s == keep) for s in seeds)
-    results = Parallel(n_jobs=min(n_jobs, max(len(seeds), 1)), return_as="generator_unordered", batch_size=1)(tasks)
-    for row, trace, maps in results:
-        records.append({**row, "config_hash": digest})
-        if trace is not None:
-            write_csv(trace, job_dir / f"trace_seed{row['seed']}.csv")
-            with atomic_write(job_dir / f"maps_seed{row['seed']}.npz", "wb") as handle:
-                np.savez_compressed(handle, **maps)
-        _write_rows(records, path)
+    counts = {"flown": 0, "stored": 0, "busy": 0}
+    busy = []
+    tasks = (delayed(fly_and_store)(job, s) for s in seeds)
+    for status, seed in Parallel(n_jobs=min(n_jobs, max(len(seeds), 1)), return_as="generator_unordered",
+                                 batch_size=1)(tasks):
+        if status == "busy":
+            busy.append(seed)
+            continue
+        counts[status] += 1
+        bar.update(1)
+    for seed in sorted(busy):  # another process flies these: wait for it, and fly the seed if it died
+        status, _ = fly_and_store(job, seed, wait=True)
+        counts[status] += 1
         bar.update(1)
     bar.close()
-    if not seeds and not path.exists():
-        _write_rows(records, path)
-    return pd.read_csv(path)
-
-
-def _write_rows(records: list[dict], path: Path) -> None:
-    frame = pd.DataFrame(records).reindex(columns=COLUMNS).sort_values("seed", kind="stable")
-    write_csv(frame, path)
+    rows = store.read()
+    rows = rows[rows.config_hash == digest]
+    print(f"{label}: {len(rows)} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
+          f"{cfg.seeds - counts['flown']} already there or flown by another process)", flush=True)
+    return rows
 
 
 def gather(folder: str | os.PathLike) -> pd.DataFrame:
-    """Every episodes CSV under ``folder``, concatenated, each (configuration, seed) once.
+    """Every episodes CSV under ``folder``, concatenated, each (config hash, seed) once, tidy.
+
+    Every swept key of any job is a column; a row without it (a job that did not override it) takes the value
+    its config hash evaluated (``configs/<hash>.yaml``). The column ``superseded`` marks the rows of a config
+    hash that a newer hash of the same configuration replaced (a retrained policy, a changed default).
 
     Raises:
-        HarnessError: the folder is missing or unreadable, holds no episodes, or a CSV lacks columns.
+        HarnessError: the folder is missing or unreadable, holds no episodes, or a CSV has a bad row.
     """
     folder = Path(folder)
     if not folder.is_dir():
@@ -170,14 +275,72 @@ def gather(folder: str | os.PathLike) -> pd.DataFrame:
     try:
         paths = sorted(folder.rglob(EPISODE_FILE))
     except OSError as exc:
-        raise HarnessError(f"cannot read {folder}: {exc.strerror}") from exc
-    frames = [read_episodes(p) for p in paths]
-    frames = [f for f in frames if len(f)]
+        raise HarnessError(f"cannot read {folder}: {exc.strerror or first_line(exc)}") from exc
+    frames = []
+    for path in paths:
+        frame = read_episodes(path)
+        if len(frame):
+            frames.append(frame.assign(_dir=str(path.parent)))
     if not frames:
         raise HarnessError(f"no episodes under {folder} (no non-empty {EPISODE_FILE})")
     episodes = pd.concat(frames, ignore_index=True)
+    if "policy" in episodes:
+        episodes["policy"] = [("" if is_missing(p) else str(p)) for p in episodes["policy"]]
+    _fill_swept(episodes)
     # the same configuration and seed flown in two sweeps (Fig. 3's DQN rows are Fig. 6's 10 % rows) count once
-    return episodes.drop_duplicates(["config_hash", "seed"], ignore_index=True)
+    episodes = episodes.drop_duplicates(["config_hash", "seed"], ignore_index=True)
+    episodes["superseded"] = _superseded(episodes)
+    return episodes
+
+
+def swept_keys(episodes: pd.DataFrame) -> list[str]:
+    """The override columns of a gathered frame (not the fixed ones)."""
+    fixed = set(COLUMNS) | {"superseded", "_dir", "n"}
+    return [c for c in episodes.columns if c not in fixed and not c.endswith(("_mean", "_std", "_ci95"))]
+
+
+def identity_keys(episodes: pd.DataFrame) -> list[str]:
+    """The columns that tell one configuration from another."""
+    return [*CONFIG_COLUMNS, *swept_keys(episodes), "policy"]
+
+
+def _fill_swept(episodes: pd.DataFrame) -> None:
+    """Fill the swept columns a row lacks from its config hash's record."""
+    for key in swept_keys(episodes):
+        missing = episodes[key].map(is_missing)
+        for (folder, digest), idx in episodes[missing].groupby(["_dir", "config_hash"]).groups.items():
+            record = read_registry(Path(folder), digest)
+            value = lookup(record, key) if record else None
+            if value is not None:
+                episodes.loc[idx, key] = value
+
+
+def _created(episodes: pd.DataFrame) -> dict[str, str]:
+    """When each config hash first wrote (its record), for telling the newest."""
+    out = {}
+    for (folder, digest), _ in episodes.groupby(["_dir", "config_hash"]):
+        record = read_registry(Path(folder), digest)
+        out[digest] = min(out.get(digest, "~"), str(record.get("created", ""))) if record else out.get(digest, "")
+    return out
+
+
+def _superseded(episodes: pd.DataFrame) -> pd.Series:
+    """Rows of a config hash whose configuration has a newer hash (by first-written time, then file order)."""
+    keys = identity_keys(episodes)
+    created = _created(episodes)
+    order = {h: i for i, h in enumerate(dict.fromkeys(episodes.config_hash))}
+    out = pd.Series(False, index=episodes.index)
+    for _, rows in episodes.groupby(keys, dropna=False, sort=False):
+        hashes = list(dict.fromkeys(rows.config_hash))
+        if len(hashes) < 2:
+            continue
+        current = max(hashes, key=lambda h: (created.get(h, ""), order[h]))
+        out[rows.index[rows.config_hash != current]] = True
+        left = ", ".join(f"{h} ({(rows.config_hash == h).sum()} episodes)" for h in hashes if h != current)
+        label = "/".join(str(v) for v in rows.iloc[0][keys[:3]])
+        log.warning(f"{label}: rows of {len(hashes)} config hashes; using the newest, {current} "
+                    f"({(rows.config_hash == current).sum()} episodes), not the superseded {left}")
+    return out
 
 
 def t_critical(n: np.ndarray) -> np.ndarray:
@@ -192,8 +355,14 @@ def t_critical(n: np.ndarray) -> np.ndarray:
 
 
 def summarise(episodes: pd.DataFrame) -> pd.DataFrame:
-    """Mean, standard deviation and 95 % confidence half-width of each metric, per configuration (and policy file)."""
-    keys = [c for c in [*CONFIG_COLUMNS, "policy", "config_hash"] if c in episodes.columns]
+    """Mean, standard deviation and 95 % confidence half-width of each metric, per configuration and config hash.
+
+    Groups by every configuration column (swept keys included) and the config hash, so two configurations, or
+    two hashes of one, are never merged; ``superseded`` (when the frame has it) is kept per group.
+    """
+    keys = [c for c in [*identity_keys(episodes), "config_hash"] if c in episodes.columns]
+    if "superseded" in episodes.columns:
+        keys.append("superseded")
     metrics = [c for c in METRIC_COLUMNS if c in episodes.columns]
     grouped = episodes.groupby(keys, dropna=False, sort=True)
     out = grouped.size().rename("n").reset_index()
@@ -208,7 +377,7 @@ def summarise(episodes: pd.DataFrame) -> pd.DataFrame:
 
 def export(folder: str | os.PathLike, out: str | os.PathLike) -> tuple[Path, Path, int]:
     """Write every episode under ``folder`` to ``out`` and the per-configuration summary beside it."""
-    episodes = gather(folder)
+    episodes = gather(folder).drop(columns="_dir")
     out = Path(out)
     summary_path = out.with_name(f"{out.stem}_summary{out.suffix or '.csv'}")
     write_csv(episodes, out)
@@ -278,14 +447,31 @@ def validate_jobs(overrides: list[str]) -> list[tuple[list[str], Config]]:
 
 
 def evaluate_task(raw: DictConfig) -> None:
-    """The Hydra job of ``wfmon evaluate``: one config, its seeds, into the job's output folder."""
+    """The Hydra job of ``wfmon evaluate``: one config, its seeds, into the job's output folder.
+
+    A user error ends the job as :class:`~wfmon.errors.JobFailed` (one line, exit status 2 from the CLI)
+    instead of a traceback from Hydra.
+    """
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from wfmon.controllers.dqn import PolicyError
+    from wfmon.workers import watch_cli
+
+    watch_cli()
     hc = HydraConfig.get()
-    cfg = to_params(raw)
-    # One level of parallelism: under the joblib launcher the jobs run side by side, so episodes do not.
-    side_by_side = hc.mode == RunMode.MULTIRUN and "joblib" in str(hc.launcher.get("_target_", ""))
-    label = hc.job.override_dirname or "evaluate"
-    evaluate_job(raw, cfg, Path(hc.runtime.output_dir), 1 if side_by_side else cfg.evaluate.n_jobs, label,
-                 show_progress=not cfg.evaluate.quiet)
+    out = Path(hc.runtime.output_dir)
+    try:
+        cfg = to_params(raw)
+        # One level of parallelism: under the joblib launcher the jobs run side by side, so episodes do not.
+        side_by_side = hc.mode == RunMode.MULTIRUN and "joblib" in str(hc.launcher.get("_target_", ""))
+        label = hc.job.override_dirname or "evaluate"
+        choices = {k: v for k, v in hc.runtime.choices.items() if not str(k).startswith("hydra")}
+        evaluate_job(raw, cfg, out, 1 if side_by_side else cfg.evaluate.n_jobs, label,
+                     show_progress=not cfg.evaluate.quiet, overrides=list(hc.overrides.task), choices=choices)
+    except (ConfigError, HarnessError, PolicyError) as exc:
+        raise JobFailed(str(exc)) from None
+    except OSError as exc:
+        from wfmon.errors import os_error_message
+
+        raise JobFailed(os_error_message(exc, out)) from None

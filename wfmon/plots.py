@@ -146,13 +146,41 @@ def plot_fig6(summary, path: Path, paper: bool = True) -> list[Path]:
     return _save(fig, path)
 
 
+class TraceMissing(Exception):
+    """A job's kept seed (trace CSV or final maps) is missing or unreadable; its figure is skipped."""
+
+
 def _seed_run(folder: Path):
-    """A job's kept seed: its trace CSV's path, the trace and the final maps (``maps_seed<N>.npz``)."""
+    """A job's kept seed: its trace CSV's path, the trace and the final maps (``maps_seed<N>.npz``).
+
+    Raises:
+        TraceMissing: naming the file that is missing or cannot be read.
+    """
     import pandas as pd
 
-    trace_path = sorted(folder.glob("trace_seed*.csv"))[0]
-    maps = np.load(folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz"))
-    return trace_path, pd.read_csv(trace_path), maps
+    traces = sorted(folder.glob("trace_seed*.csv"))
+    if not traces:
+        raise TraceMissing(f"no trace_seed*.csv in {folder}")
+    trace_path = traces[0]
+    maps_path = folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz")
+    from wfmon.errors import first_line
+
+    try:
+        trace = pd.read_csv(trace_path)
+        if trace.empty or not {"aircraft", "x_m", "y_m"} <= set(trace.columns):
+            raise ValueError("lacks the columns aircraft, x_m, y_m")
+    except Exception as exc:  # pandas raises many types for a corrupt file
+        raise TraceMissing(f"cannot read {trace_path}: {first_line(exc)}") from None
+    if not maps_path.is_file():
+        raise TraceMissing(f"cannot read {maps_path}: no such file")
+    try:
+        with np.load(maps_path) as archive:
+            maps = {k: archive[k] for k in archive.files}
+        if "burning" not in maps or "ever_burned" not in maps:
+            raise ValueError("lacks the maps burning, ever_burned")
+    except Exception as exc:  # numpy and zipfile raise many types for a corrupt file
+        raise TraceMissing(f"cannot read {maps_path}: {first_line(exc)}") from None
+    return trace_path, trace, maps
 
 
 def _draw_flights(ax, trace) -> None:
@@ -169,13 +197,13 @@ def _draw_flights(ax, trace) -> None:
     ax.set_yticks([])
 
 
-def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> list[Path]:
-    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller."""
+def plot_trajectories(jobs: list[tuple[str, tuple]], path: Path, title: str) -> list[Path]:
+    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller (``jobs``: label, seed run)."""
     from wfmon.render import FIRE_CMAP
 
     fig, axes = plt.subplots(1, len(jobs), figsize=(3.6 * len(jobs), 3.9), constrained_layout=True, squeeze=False)
-    for ax, (label, folder) in zip(axes[0], jobs):
-        trace_path, trace, maps = _seed_run(folder)
+    for ax, (label, run) in zip(axes[0], jobs):
+        trace_path, trace, maps = run
         state = np.where(maps["burning"], 1, np.where(maps["ever_burned"], 2, 0))
         ax.imshow(state, cmap=FIRE_CMAP, vmin=0, vmax=2, origin="lower", extent=(0, 1000, 0, 1000),
                   interpolation="nearest")
@@ -185,7 +213,7 @@ def plot_trajectories(jobs: list[tuple[str, Path]], path: Path, title: str) -> l
     return _save(fig, path)
 
 
-def plot_belief_maps(jobs: dict[tuple[str, float], Path], path: Path, title: str) -> list[Path]:
+def plot_belief_maps(jobs: dict[tuple[str, float], tuple], path: Path, title: str) -> list[Path]:
     """One seed's final belief map per DQN controller (rows) and observation error (columns), with the outline
     of what truly burned and the flights: where a controller thought the fire was."""
     labels = sorted({label for label, _ in jobs})
@@ -198,7 +226,10 @@ def plot_belief_maps(jobs: dict[tuple[str, float], Path], path: Path, title: str
         if (label, rate) not in jobs:
             ax.set_axis_off()
             continue
-        _, trace, maps = _seed_run(jobs[label, rate])
+        _, trace, maps = jobs[label, rate]
+        if "belief" not in maps:
+            ax.set_axis_off()
+            continue
         extent = (0, 1000, 0, 1000)
         ax.imshow(maps["belief"], cmap="Oranges", vmin=0, vmax=1.4, origin="lower", extent=extent,
                   interpolation="nearest")
@@ -212,7 +243,7 @@ def plot_belief_maps(jobs: dict[tuple[str, float], Path], path: Path, title: str
 def _save(fig, path: Path) -> list[Path]:
     written = []
     for suffix in (".png", ".pdf"):
-        out = path.with_suffix(suffix)
+        out = path.parent / f"{path.name}{suffix}"  # not with_suffix: "fire.wind_max=0.2" has a dot of its own
         with atomic_write(out, "wb") as handle:
             fig.savefig(handle, format=suffix[1:], dpi=110)
         written.append(out)
@@ -220,79 +251,146 @@ def _save(fig, path: Path) -> list[Path]:
     return written
 
 
+FIGURE_KEYS = ("controller", "filter", "penalty", "over_fire", "error_rate")
+"""What the paper's figures show within one figure: a curve per method, a point per penalty, Fig. 6's error rates."""
+
+
+def figure_groups(summary) -> tuple[list[str], list]:
+    """Split the current configurations into the sets one set of figures can show.
+
+    Every column beside :data:`FIGURE_KEYS` that varies (the profile, a swept key such as ``fire.wind_max``, a
+    policy file given by hand) gets one set of figures per value, so no configuration is merged into
+    another's point or left out.
+
+    Returns:
+        The columns split on, and ``(values, rows)`` per set.
+    """
+    from wfmon.harness import identity_keys
+
+    candidates = [c for c in identity_keys(summary) if c not in FIGURE_KEYS]
+    keys = [c for c in candidates if c != "policy" and summary[c].astype(str).nunique(dropna=False) > 1]
+    if "profile" not in keys:
+        keys.insert(0, "profile")
+    groups = [(values, rows) for values, rows in summary.groupby(keys, dropna=False, sort=True)]
+    if any(rows.duplicated(list(FIGURE_KEYS)).any() for _, rows in groups):  # the same point with two policies
+        keys.append("policy")
+        groups = [(values, rows) for values, rows in summary.groupby(keys, dropna=False, sort=True)]
+    return keys, groups
+
+
+def _group_names(keys: list[str], values: tuple, single: bool) -> tuple[str, str]:
+    """A set of figures' file suffix and its heading (``_reference``, ``profile `reference`, fire.wind_max=0.2``)."""
+    values = values if isinstance(values, tuple) else (values,)
+    if single:
+        return "", f"Profile `{values[0]}`"
+    parts = [str(values[0])] + [f"{k}={_short(v)}" for k, v in zip(keys[1:], values[1:])]
+    suffix = "_" + "_".join("".join(ch if ch.isalnum() or ch in "=._-" else "-" for ch in p) for p in parts)
+    heading = f"Profile `{values[0]}`" + "".join(f", {k}={_short(v)}" for k, v in zip(keys[1:], values[1:]))
+    return suffix, heading
+
+
+def _short(value) -> str:
+    return Path(value).stem if isinstance(value, str) and value.endswith(".pt") else str(value)
+
+
 def plot_results(folder: str | os.PathLike) -> list[Path]:
     """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, with ``comparison.md``
-    (our Fig. 3 points beside the paper's), ``claims.md`` (the paper's claims checked, per profile) and, when the
-    folder holds both, ``profiles.md`` (each configuration under the default and the reference profile).
+    (our Fig. 3 points beside the paper's), ``claims.md`` (the paper's claims checked, per set of figures) and,
+    when the folder holds both, ``profiles.md`` (each configuration under the default and the reference profile).
+
+    Superseded config hashes (:func:`wfmon.harness.gather`) are left out, with a warning naming them. A set of
+    figures is drawn per value of every varied key the figures cannot show (:func:`figure_groups`). A missing or
+    unreadable trace or map file skips the figure that needs it, with a warning.
 
     Raises:
-        HarnessError: no episodes, or a CSV without the harness's columns.
+        HarnessError: no episodes, or a CSV with a bad row.
     """
-    import pandas as pd
-
-    from wfmon.harness import EPISODE_FILE, gather, summarise
+    import logging
 
     from wfmon.claims import check_claims, claims_markdown
+    from wfmon.harness import gather, summarise
     from wfmon.paper import comparison_table, fig6_table, paper_summary, profile_table
 
+    log = logging.getLogger("wfmon")
     folder = Path(folder)
-    summary = summarise(gather(folder))
+    episodes = gather(folder)
+    episodes = episodes[~episodes.superseded]
+    summary = summarise(episodes.drop(columns="_dir"))
     out = folder / "figures"
-    profiles = sorted(summary.profile.unique())
+    keys, groups = figure_groups(summary)
+    single = len(groups) == 1
+    if len(keys) > 1:
+        log.warning(f"{folder}: the figures cannot show {', '.join(keys[1:])} in one plot: a set of figures per value "
+                    f"({len(groups)} sets)")
     written: list[Path] = []
-    tables = []
-    for profile in profiles:  # one profile's points per figure: never mix the two models in one curve
-        data = summary[summary.profile == profile]
-        suffix = "" if len(profiles) == 1 else f"_{profile}"
+    tables, claims = [], []
+    paper = check_claims(paper_summary(), "paper")  # the same tests on the paper's own points, beside ours
+    for values, data in groups:
+        suffix, heading = _group_names(keys, values, single and keys == ["profile"])
+        suffix = suffix if not (single and keys == ["profile"]) else ""
         written += plot_fig3(data, out / f"fig3{suffix}")
         table = comparison_table(data)
         if data[data.controller == "dqn"].error_rate.nunique() > 1:
             written += plot_fig6(data, out / f"fig6{suffix}")
             table += f"\nFig. 6:\n\n{fig6_table(data)}"
-        tables.append((profile, table))
+        tables.append((heading, table))
+        profile = data.profile.iloc[0]
+        claims.append(f"{heading}:\n\n{claims_markdown(check_claims(data, profile), paper)}\n")
     with atomic_write(out / "comparison.md") as handle:
-        handle.write(tables[0][1] if len(tables) == 1 else
-                     "\n".join(f"Profile `{profile}`:\n\n{table}" for profile, table in tables))
+        handle.write(tables[0][1] if len(tables) == 1 else "\n".join(f"{h}:\n\n{t}" for h, t in tables))
     written.append(out / "comparison.md")
-    if {"default", "reference"} <= set(profiles):
+    if {"default", "reference"} <= set(summary.profile) and keys == ["profile"]:
         with atomic_write(out / "profiles.md") as handle:
             handle.write(profile_table(summary))
         written.append(out / "profiles.md")
     with atomic_write(out / "claims.md") as handle:
-        paper = check_claims(paper_summary(), "paper")  # the same tests on the paper's own points, beside ours
-        for profile in profiles:
-            handle.write(f"Profile `{profile}`:\n\n{claims_markdown(check_claims(summary, profile), paper)}\n")
+        handle.write("".join(claims))
     written.append(out / "claims.md")
-    by_penalty: dict[tuple[str, str], list[tuple[str, Path]]] = {}
-    by_error: dict[tuple[str, str], dict[tuple[str, float], Path]] = {}
-    for episodes in sorted(folder.rglob(EPISODE_FILE)):
-        job = episodes.parent
+    written += _plot_seed_runs(episodes, keys, single and keys == ["profile"], out, log)
+    return written
+
+
+def _plot_seed_runs(episodes, keys: list[str], single: bool, out: Path, log) -> list[Path]:
+    """The trajectory figures (per penalty) and belief-map figures (per penalty, DQN at each error rate)."""
+    by_penalty: dict[tuple, list[tuple[str, tuple]]] = {}
+    by_error: dict[tuple, dict[tuple[str, float], tuple]] = {}
+    heads = episodes.drop_duplicates("config_hash")
+    for _, row in heads.iterrows():
+        job = Path(row["_dir"])
         if not any(job.glob("trace_seed*.csv")):
             continue
-        first = pd.read_csv(episodes, nrows=1)
-        if first.empty:
+        try:
+            run = _seed_run(job)
+        except TraceMissing as exc:
+            log.warning(f"{exc}; its trajectory figure leaves it out")
             continue
-        row = first.iloc[0]
+        stored = run[2].get("config_hash")
+        if stored is not None and str(stored) != row.config_hash:  # the folder's trace is another config's
+            continue
+        values = tuple(row[k] for k in keys)
         label = row.controller if row.controller != "dqn" else f"dqn + {row['filter']}"
-        key = (str(row.get("profile", profiles[0])), str(row.penalty))
+        key = (values, str(row.penalty))
         if row.controller == "dqn":
-            by_error.setdefault(key, {}).setdefault((label, round(float(row.error_rate), 4)), job)
+            by_error.setdefault(key, {}).setdefault((label, round(float(row.error_rate), 4)), run)
         if not np.isclose(row.error_rate, DEFAULT_ERROR_RATE):
             continue
         jobs = by_penalty.setdefault(key, [])
         if label not in [j[0] for j in jobs]:  # one job per method (a config swept twice is drawn once)
-            jobs.append((label, job))
+            jobs.append((label, run))
     order = [m[0] for m in METHODS]
-    for (profile, penalty), jobs in sorted(by_penalty.items()):
+    written = []
+    for (values, penalty), jobs in sorted(by_penalty.items(), key=lambda kv: str(kv[0])):
         jobs.sort(key=lambda j: order.index(j[0].split(" ")[0]) if j[0].split(" ")[0] in order else 99)
-        suffix = "" if len(profiles) == 1 else f"_{profile}"
+        suffix, heading = _group_names(keys, values, single)
+        heading = heading.replace("Profile `", "profile ").replace("`", "")
         written += plot_trajectories(jobs, out / f"trajectories_{penalty}{suffix}",
                                      f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed"
-                                     + (f" (profile {profile})" if suffix else ""))
-    for (profile, penalty), grid in sorted(by_error.items()):
+                                     + (f" ({heading})" if suffix else ""))
+    for (values, penalty), grid in sorted(by_error.items(), key=lambda kv: str(kv[0])):
         if len({rate for _, rate in grid}) > 1:
-            suffix = "" if len(profiles) == 1 else f"_{profile}"
+            suffix, heading = _group_names(keys, values, single)
+            heading = heading.replace("Profile `", "profile ").replace("`", "")
             written += plot_belief_maps(grid, out / f"beliefs_{penalty}{suffix}",
                                         f"Final belief maps (orange) and what truly burned (black outline), "
-                                        f"penalty {penalty!r}, one seed" + (f" (profile {profile})" if suffix else ""))
+                                        f"penalty {penalty!r}, one seed" + (f" ({heading})" if suffix else ""))
     return written

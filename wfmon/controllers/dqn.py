@@ -25,6 +25,7 @@ import torch
 from torch import nn
 
 from wfmon.controllers.base import DecisionContext, World
+from wfmon.errors import UserError, first_line
 from wfmon.params import check_bounds
 
 N_SCALARS = 3 + 2
@@ -163,7 +164,7 @@ def encode_states(ctx: DecisionContext, world: World, params: DQNParams) -> tupl
     return images, scalars
 
 
-class PolicyError(ValueError):
+class PolicyError(UserError):
     """A missing, corrupt or mismatched policy or checkpoint file; the message is one line naming it."""
 
 
@@ -190,7 +191,7 @@ def load_policy(path: str | os.PathLike) -> tuple[QNetwork, DQNParams, dict]:
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many types for a corrupt file
-        raise PolicyError(f"cannot read policy {path}: {type(exc).__name__}: {str(exc).splitlines()[0][:200]}") from exc
+        raise PolicyError(f"cannot read policy {path}: {type(exc).__name__}: {first_line(exc)}") from exc
     if not isinstance(blob, dict) or blob.get("format") != "wfmon-dqn-policy/1":
         raise PolicyError(f"{path} is not a wfmon DQN policy")
     try:
@@ -198,7 +199,7 @@ def load_policy(path: str | os.PathLike) -> tuple[QNetwork, DQNParams, dict]:
         network = QNetwork(params)
         network.load_state_dict(blob["state_dict"])
     except (TypeError, ValueError, RuntimeError, KeyError) as exc:
-        raise PolicyError(f"policy {path} does not match its network: {str(exc).splitlines()[0][:200]}") from exc
+        raise PolicyError(f"policy {path} does not match its network: {first_line(exc)}") from exc
     network.eval()
     return network, params, blob.get("meta", {})
 

@@ -1,0 +1,271 @@
+"""The results store: append-only, locked, claimed, resumable after SIGKILL, tidy; what export and plot read."""
+
+import multiprocessing
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from wfmon.errors import HarnessError
+from wfmon.store import COLUMNS, EpisodeStore, read_episodes
+
+FAST = ["time_limit_s=10", "filter.passive_pf=false", "evaluate.quiet=true"]
+
+
+def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def start(*args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "wfmon.cli", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def row(seed: int, digest: str = "h1", **kw) -> dict:
+    out = {c: 1.0 for c in COLUMNS}
+    out.update(controller="random", filter="ekf", penalty="off", over_fire=0.0, error_rate=0.1, profile="default",
+               seed=seed, config_hash=digest, policy="")
+    out.update(kw)
+    return out
+
+
+def flown_now(output: str) -> int:
+    """The episodes a process says it flew itself."""
+    return sum(int(line.split("(")[1].split(" flown now")[0]) for line in output.splitlines() if " flown now" in line)
+
+
+# -- the store itself ---------------------------------------------------------------------------------------------
+def test_appending_never_removes_another_hashs_rows(tmp_path):
+    store = EpisodeStore(tmp_path)
+    store.append([row(0, "old"), row(1, "old")])
+    assert store.append([row(1, "new"), row(0, "new"), row(0, "old", fire_cells_observed=99.0)]) == 2
+    rows = store.read()
+    assert list(zip(rows.config_hash, rows.seed)) == [("old", 0), ("old", 1), ("new", 0), ("new", 1)]
+    assert rows.fire_cells_observed.tolist() == [1.0] * 4  # the row already there is kept
+
+
+def _append_many(folder: str, first: int) -> None:
+    store = EpisodeStore(Path(folder))
+    for seed in range(first, first + 15):
+        store.append([row(seed)])
+
+
+def test_concurrent_appends_lose_no_row(tmp_path):
+    ctx = multiprocessing.get_context("spawn")
+    procs = [ctx.Process(target=_append_many, args=(str(tmp_path), first)) for first in (0, 100, 200)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(60)
+    assert [p.exitcode for p in procs] == [0, 0, 0]
+    assert sorted(EpisodeStore(tmp_path).read().seed) == [*range(15), *range(100, 115), *range(200, 215)]
+
+
+def _hold_claim(folder: str, ready, release) -> None:
+    with EpisodeStore(Path(folder)).claim("h1", 3) as mine:
+        assert mine
+        ready.set()
+        release.wait(30)
+
+
+def test_an_episode_claimed_by_another_process_is_left_to_it(tmp_path):
+    ctx = multiprocessing.get_context("spawn")
+    ready, release = ctx.Event(), ctx.Event()
+    holder = ctx.Process(target=_hold_claim, args=(str(tmp_path), ready, release))
+    holder.start()
+    assert ready.wait(60)
+    store = EpisodeStore(tmp_path)
+    with store.claim("h1", 3) as mine:
+        assert not mine
+    with store.claim("h1", 4) as mine:
+        assert mine
+    release.set()
+    holder.join(30)
+    with store.claim("h1", 3) as mine:  # the kernel released the holder's lock when it ended
+        assert mine
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda text: text[:-12], "line 3: 22 fields where the header has 25"),  # a truncated last row
+    (lambda text: text.replace("\nrandom", "\nrandom,extra", 1), "line 2: 26 fields where the header has 25"),  # a field too many
+    (lambda text: text.replace(",default,", ",,", 1), "line 2: empty field profile"),
+])
+def test_a_bad_row_is_named_by_file_and_line(tmp_path, edit, message):
+    store = EpisodeStore(tmp_path)
+    store.append([row(0), row(1)])
+    store.path.write_text(edit(store.path.read_text()))
+    with pytest.raises(HarnessError) as err:
+        read_episodes(store.path)
+    assert str(store.path) in str(err.value) and message in str(err.value)
+
+
+# -- through the CLI ----------------------------------------------------------------------------------------------
+def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(tmp_path):
+    """Finding 2: re-evaluating after a retrain used to drop every earlier row of the folder."""
+    from wfmon.controllers.dqn import DQNParams, QNetwork, save_policy
+
+    policy = tmp_path / "p.pt"
+    args = ["evaluate", "controller=dqn", f"controller.policy={policy}", "seeds=2", f"evaluate.dir={tmp_path / 'r'}",
+            *FAST]
+    for weights in (0.0, 1.0):  # train, evaluate, "retrain", evaluate again
+        net = QNetwork(DQNParams())
+        for p in net.parameters():
+            p.data.fill_(weights)
+        save_policy(policy, net, DQNParams(), {})
+        proc = wfmon(*args)
+        assert proc.returncode == 0, proc.stderr
+    rows = pd.read_csv(tmp_path / "r" / "episodes.csv")
+    assert len(rows) == 4 and rows.config_hash.nunique() == 2
+    assert len(list((tmp_path / "r" / "configs").glob("*.yaml"))) == 2
+    export = wfmon("export", str(tmp_path / "r"), "-o", str(tmp_path / "all.csv"))
+    assert export.returncode == 0, export.stderr
+    assert "superseded" in export.stderr and rows.config_hash.iloc[2] in export.stderr
+    summary = pd.read_csv(tmp_path / "all_summary.csv")
+    assert len(summary) == 2 and summary.set_index("config_hash").superseded.to_dict() == {
+        rows.config_hash.iloc[0]: True, rows.config_hash.iloc[2]: False}
+    assert pd.read_csv(tmp_path / "all.csv").superseded.tolist() == [True, True, False, False]
+    plot = wfmon("plot", str(tmp_path / "r"))
+    assert plot.returncode == 0 and "superseded" in plot.stderr, plot.stderr
+    assert "| dqn ekf | off | 2 |" in (tmp_path / "r" / "figures" / "comparison.md").read_text()
+
+
+def test_two_writers_with_different_seeds_keep_every_row(tmp_path):
+    """Finding 3: two evaluations of one config into one folder, seeds 0-5 and 6-11, used to lose 6 rows."""
+    common = ["evaluate", "controller=random", "seeds=6", "evaluate.n_jobs=1", f"evaluate.dir={tmp_path}", *FAST]
+    procs = [start(*common, "first_seed=0"), start(*common, "first_seed=6")]
+    outputs = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], outputs
+    rows = pd.read_csv(tmp_path / "episodes.csv")
+    assert rows.seed.tolist() == list(range(12)) and rows.config_hash.nunique() == 1
+
+
+@pytest.mark.slow
+def test_two_identical_commands_fly_each_episode_once(tmp_path):
+    common = ["evaluate", "controller=random", "seeds=8", "evaluate.n_jobs=2", f"evaluate.dir={tmp_path}", *FAST]
+    procs = [start(*common), start(*common)]
+    outputs = [p.communicate(timeout=300) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], outputs
+    assert sum(flown_now(out) for out, _ in outputs) == 8, outputs
+    assert pd.read_csv(tmp_path / "episodes.csv").seed.tolist() == list(range(8))
+
+
+@pytest.mark.slow
+def test_sigkill_at_random_points_loses_and_duplicates_nothing(tmp_path):
+    """Kill a two-worker evaluation (and a pair of concurrent ones) at random moments, rerun: the same rows."""
+    args = ["evaluate", "controller=random", "seeds=10", "evaluate.n_jobs=2", *FAST]
+    reference = wfmon(*args, f"evaluate.dir={tmp_path / 'ref'}")
+    assert reference.returncode == 0, reference.stderr
+    expected = pd.read_csv(tmp_path / "ref" / "episodes.csv").drop(columns="wall_time_s")
+    rng = random.Random(13)
+    for trial in range(3):
+        folder = tmp_path / f"killed{trial}"
+        for _ in range(2):  # killed twice, at random moments, before the rerun
+            procs = [start(*args, f"evaluate.dir={folder}") for _ in range(1 + trial % 2)]
+            time.sleep(rng.uniform(3.0, 12.0))
+            for p in procs:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+        again = wfmon(*args, f"evaluate.dir={folder}")
+        assert again.returncode == 0, again.stderr
+        got = pd.read_csv(folder / "episodes.csv").drop(columns="wall_time_s")
+        pd.testing.assert_frame_equal(got, expected)
+
+
+@pytest.mark.slow
+def test_workers_do_not_outlive_a_killed_parent(tmp_path):
+    proc = start("evaluate", "controller=receding_horizon", "seeds=4", "evaluate.n_jobs=2", "time_limit_s=200",
+                 "filter.passive_pf=false", "evaluate.quiet=true", f"evaluate.dir={tmp_path}")
+    deadline = time.monotonic() + 120
+    children: set[int] = set()
+    while time.monotonic() < deadline and len(children) < 2:
+        children = {int(p) for p in _children(proc.pid)}
+        time.sleep(0.2)
+    assert children, "the evaluation started no worker"
+    time.sleep(2.0)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and any(_alive(p) for p in children):
+        time.sleep(0.2)
+    assert not [p for p in children if _alive(p)]
+    for p in children:  # tidy up if the test failed
+        try:
+            os.kill(p, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def _children(pid: int) -> list[str]:
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout.split()
+    return [c for c in out if "loky" in Path(f"/proc/{c}/cmdline").read_text(errors="replace")
+            or "joblib" in Path(f"/proc/{c}/cmdline").read_text(errors="replace")]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_swept_keys_are_columns_and_split_the_figures(tmp_path):
+    """Finding 8: fire.wind_max=0.2,0.8 used to export two rows told apart only by config_hash, one plot line."""
+    proc = wfmon("evaluate", "-m", "controller=heuristic", "fire.wind_max=0.2,0.8", "seeds=2",
+                 f"evaluate.dir={tmp_path}", *FAST)
+    assert proc.returncode == 0, proc.stderr
+    for f in tmp_path.rglob("episodes.csv"):
+        assert "fire.wind_max" in pd.read_csv(f).columns
+    export = wfmon("export", str(tmp_path), "-o", str(tmp_path / "all.csv"))
+    assert export.returncode == 0, export.stderr
+    summary = pd.read_csv(tmp_path / "all_summary.csv")
+    assert sorted(summary["fire.wind_max"]) == [0.2, 0.8]
+    plot = wfmon("plot", str(tmp_path))
+    assert plot.returncode == 0, plot.stderr
+    assert "cannot show fire.wind_max" in plot.stderr
+    names = {p.name for p in (tmp_path / "figures").iterdir()}
+    assert {"fig3_default_fire.wind_max=0.2.png", "fig3_default_fire.wind_max=0.8.png"} <= names
+    table = (tmp_path / "figures" / "comparison.md").read_text()
+    assert table.count("| heuristic | off | 2 |") == 2 and "fire.wind_max=0.2:" in table
+
+
+def test_a_job_without_a_swept_key_takes_its_evaluated_value(tmp_path):
+    from wfmon.fire import FireParams
+
+    for args in (["controller=random"], ["controller=heuristic", "fire.wind_max=0.2"]):
+        proc = wfmon("evaluate", *args, "seeds=1", f"evaluate.dir={tmp_path}", *FAST)
+        assert proc.returncode == 0, proc.stderr
+    export = wfmon("export", str(tmp_path), "-o", str(tmp_path / "all.csv"))
+    assert export.returncode == 0, export.stderr
+    rows = pd.read_csv(tmp_path / "all.csv").set_index("controller")
+    assert rows.loc["random", "fire.wind_max"] == FireParams().wind_max and rows.loc["heuristic", "fire.wind_max"] == 0.2
+
+
+def test_a_missing_or_corrupt_map_file_skips_its_figure_with_a_warning(tmp_path):
+    proc = wfmon("evaluate", "-m", "controller=random,heuristic", "seeds=1", f"evaluate.dir={tmp_path}", *FAST)
+    assert proc.returncode == 0, proc.stderr
+    jobs = sorted(p.parent for p in tmp_path.rglob("maps_seed0.npz"))
+    jobs[0].joinpath("maps_seed0.npz").write_bytes(b"PK\x03\x04 not a zip")
+    jobs[1].joinpath("maps_seed0.npz").unlink()
+    plot = wfmon("plot", str(tmp_path))
+    assert plot.returncode == 0, plot.stderr
+    warnings = [ln for ln in plot.stderr.splitlines() if ln.startswith("warning:")]
+    assert len(warnings) == 2 and all("cannot read" in w and "maps_seed0.npz" in w for w in warnings), plot.stderr
+    assert "no such file" in plot.stderr and (tmp_path / "figures" / "fig3.png").exists()
+    assert not list((tmp_path / "figures").glob("trajectories_*"))
+
+
+def test_env_infos_export_cleanly(tmp_path):
+    """The metrics an env leaves out of its infos are empty fields in the CSV, never the text 'nan'."""
+    proc = wfmon("evaluate", "controller=random", "filter=pf", "seeds=1", f"evaluate.dir={tmp_path}", *FAST)
+    assert proc.returncode == 0, proc.stderr
+    rows = pd.read_csv(tmp_path / "episodes.csv", keep_default_na=False)
+    assert rows.passive_map_error.tolist() == [""]
+    assert np.isfinite(read_episodes(tmp_path / "episodes.csv").belief_map_error).all()
