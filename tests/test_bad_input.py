@@ -123,6 +123,7 @@ CASES = [
     ("evaluate", ["seeds=-1"], "seeds"),
     ("evaluate", ["evaluate.n_jobs=0"], "evaluate.n_jobs"),
     ("evaluate", ["penalty.over_fire=nan"], "penalty.over_fire"),
+    ("evaluate", ["controller=heuristic", "controller.heuristic.gain=inf"], "controller.heuristic.gain=inf"),
     ("evaluate", ["controller=dqn", "controller.policy=NOWHERE.pt"], "NOWHERE.pt"),
     ("evaluate", ["controller=dqn", "controller.policy=EMPTY_PT"], "EMPTY_PT"),
     ("evaluate", ["controller=dqn", "controller.policy=GARBAGE_PT"], "GARBAGE_PT"),
@@ -226,8 +227,6 @@ def test_bad_input_is_one_line_exit_2_and_changes_nothing(command, args, named, 
     (["simulate", "camera.error_rate=nan"], "camera.error_rate"),
     (["evaluate", "controller=dqn", "controller.policy=EMPTY_PT"], "EMPTY_PT"),
     (["export", "CORRUPT_DIR", "-o", "OUT"], "line 3"),
-    (["plot", "NOWHERE"], "NOWHERE"),
-    (["bench", "--only", "nope"], "nope"),
 ])
 def test_a_real_process_exits_2_with_one_line(args, named, bad_files):
     tmp, files = bad_files

@@ -1,6 +1,7 @@
 """Configs: the yaml files match the schemas, profiles switch, bad input is one line."""
 
 import dataclasses
+import math
 import subprocess
 import sys
 
@@ -8,7 +9,7 @@ import pytest
 
 from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
-from wfmon.config import ConfigError, load_config
+from wfmon.config import Config, ConfigError, RenderParams, load_config
 from wfmon.controllers import ControllerKind
 from wfmon.controllers.dqn import DQNParams
 from wfmon.controllers.heuristic import HeuristicParams
@@ -81,6 +82,20 @@ def test_overrides_reach_the_params():
     ("controller.kind=nope", "controller.kind"),
     ("penalty.over_fire=-1", "penalty.over_fire"),
     ("train.samples=-5", "train.samples"),
+    # Not finite: NaN passes every bound's comparison and inf overflows the counts derived from it.
+    ("camera.error_rate=nan", "camera.error_rate"),
+    ("fire.wind_max=nan", "fire.wind_max"),
+    ("fire.wind_max=-inf", "fire.wind_max"),
+    ("time_limit_s=inf", "time_limit_s"),
+    ("time_limit_s=nan", "time_limit_s"),
+    ("pf.obs_accuracy=nan", "pf.obs_accuracy"),
+    ("penalty.over_fire=inf", "penalty.over_fire"),
+    ("aircraft.decision_dt_s=inf", "aircraft.decision_dt_s"),
+    ("aircraft.integration_dt_s=nan", "aircraft.integration_dt_s"),
+    ("camera.roll_deg=[-40,nan]", "camera.roll_deg"),
+    ("ekf.q=nan", "ekf.q"),
+    ("train.lr=inf", "train.lr"),
+    ("render.frame_every_s=nan", "render.frame_every_s"),
     ("controller=receding_horizon", None),
 ])
 def test_bad_config_raises_a_one_line_error_naming_the_key(override, names):
@@ -90,6 +105,28 @@ def test_bad_config_raises_a_one_line_error_naming_the_key(override, names):
     with pytest.raises(ConfigError) as err:
         load_config([override])
     assert names in str(err.value) and "\n" not in str(err.value)
+
+
+NON_FINITE_SCHEMAS = [FireParams, AircraftParams, CameraParams, EKFParams, PFParams, RewardParams, PenaltyParams,
+                      DQNParams, TrainParams, HeuristicParams, RecedingHorizonParams, RenderParams, Config]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+@pytest.mark.parametrize("schema", NON_FINITE_SCHEMAS, ids=lambda s: s.__name__)
+def test_every_float_field_rejects_non_finite_values_by_name(schema, bad):
+    """Built directly (as code and tests do), each float field, bounded or not, refuses NaN and +-inf."""
+    default, checked = schema(), 0
+    for f in dataclasses.fields(schema):
+        if f.type == "float":
+            value = bad
+        elif f.type == "list[float]":
+            value = [*getattr(default, f.name)[:-1], bad]
+        else:
+            continue
+        with pytest.raises(ValueError, match=f"^{f.name}=.* finite"):
+            dataclasses.replace(default, **{f.name: value})
+        checked += 1
+    assert checked
 
 
 def test_controller_and_penalty_groups():

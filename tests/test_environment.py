@@ -79,6 +79,27 @@ def test_episode_ends_when_fire_nears_the_edge():
         assert env.fire.steps * env.fire_params.step_s <= env.time_s + 1e-9
 
 
+BURNS_OUT = FireParams(fuel_min=1, fuel_max=1, pre_steps=0)
+"""A cell burns for one fire step and lights fewer than one neighbour on average: the fire dies out."""
+
+
+def test_episode_ends_when_the_fire_burns_out():
+    for seed in range(3):
+        env = WildfireEnv(fire=BURNS_OUT)
+        trace, _ = trajectory(seed, env)
+        assert env.terminated and not env.truncated and not env.burning.any()
+        assert 0 < env.time_s < 60 and env.fire.steps >= 1  # far below the 300 s limit
+        assert min(trace.burning_cells[:-1]) > 0 and trace.burning_cells[-1] == 0  # at the first fire step with none
+
+
+def test_a_fire_burnt_out_before_the_start_ends_at_reset():
+    env = WildfireEnv(fire=FireParams(fuel_min=1, fuel_max=1))  # 30 pre-steps: out before the aircraft start
+    env.reset(0)
+    assert not env.burning.any() and env.terminated and env.done and not env.truncated
+    with pytest.raises(RuntimeError):
+        env.step(np.array([0, 1]))
+
+
 def test_step_after_done_raises():
     env = WildfireEnv(time_limit_s=0.5)
     env.reset(0)

@@ -41,6 +41,37 @@ def test_parallel_env_passes_seed_test():
     parallel_seed_test(lambda: WildfireParallelEnv(filter="pf", overrides=SHORT))
 
 
+def nan_paths(value, path: str = "") -> list[str]:
+    """Where NaN sits in a nest of dicts, lists and arrays (an empty list: nowhere)."""
+    if isinstance(value, dict):
+        return [p for k, v in value.items() for p in nan_paths(v, f"{path}.{k}")]
+    if isinstance(value, (list, tuple)):
+        return [p for i, v in enumerate(value) for p in nan_paths(v, f"{path}[{i}]")]
+    return [path] if np.isnan(np.asarray(value, dtype=float)).any() else []
+
+
+@pytest.mark.parametrize("env_filter", ["ekf", "pf"])
+def test_infos_hold_no_nan_and_leave_out_unmeasured_metrics(env_filter):
+    """A metric the episode cannot measure is absent from the infos: NaN would make equal infos unequal."""
+    env = WildfireParallelEnv(filter=env_filter, overrides=SHORT)
+    _, infos = env.reset(seed=3)
+    all_infos = [infos]
+    while env.agents:
+        *_, infos = env.step({a: 0 for a in env.agents})
+        all_infos.append(infos)
+    assert nan_paths(all_infos) == []
+    metrics = infos["aircraft_0"]["metrics"]
+    assert "passive_map_error" not in metrics and "belief_map_error" in metrics  # no passive PF in the env
+    assert ("wind_error" in metrics) == (env_filter == "pf")  # only a particle filter estimates the wind
+    single = WildfireSurveillanceEnv(filter=env_filter, overrides=SHORT)
+    single.reset(seed=3)
+    done = False
+    while not done:
+        *_, terminated, truncated, info = single.step(0)
+        done = terminated or truncated
+    assert nan_paths(info) == [] and "metrics" in info
+
+
 def test_agents_follow_the_aircraft_count_and_end_together():
     env = WildfireParallelEnv(overrides=[*SHORT, "aircraft.count=3"])
     obs, infos = env.reset(seed=0)
@@ -54,10 +85,11 @@ def test_agents_follow_the_aircraft_count_and_end_together():
 
 
 def heuristic_metrics(seed: int, env_filter: str):
-    """The CLI's episode of the heuristic (both aircraft), with the envs' filters."""
+    """The CLI's episode of the heuristic (both aircraft), with the envs' filters; its measured metrics only."""
     _, cfg = load_config([f"filter={env_filter}", "controller=heuristic", "penalty=low", *SHORT])
     filters = make_filters(FilterChoice(cfg.filter.kind, passive_pf=False), cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf)
-    return run_episode(make_env(cfg), make_controller_for(cfg), seed, filters, cfg.reward, cfg.penalty).as_dict()
+    metrics = run_episode(make_env(cfg), make_controller_for(cfg), seed, filters, cfg.reward, cfg.penalty).as_dict()
+    return {k: v for k, v in metrics.items() if not np.isnan(v)}  # the envs leave the unmeasured ones out
 
 
 @pytest.mark.parametrize("env_filter", ["ekf", "pf"])
@@ -72,7 +104,7 @@ def test_envs_step_the_clis_episode(env_filter):
     while not done:
         _, reward, terminated, truncated, info = single.step(pilot.act(single.core.episode.context())[0])
         ret, done = ret + reward, terminated or truncated
-    assert info["metrics"] == pytest.approx(expected, nan_ok=True)
+    assert info["metrics"] == pytest.approx(expected)
     assert ret == pytest.approx(single.core.episode.returns[0])
 
     multi = WildfireParallelEnv(filter=env_filter, penalty="low", overrides=SHORT)
@@ -81,7 +113,7 @@ def test_envs_step_the_clis_episode(env_filter):
     while multi.agents:
         actions = pilot.act(multi.core.episode.context())
         _, _, _, _, infos = multi.step(dict(zip(multi.agents, actions)))
-    assert infos["aircraft_1"]["metrics"] == pytest.approx(expected, nan_ok=True)
+    assert infos["aircraft_1"]["metrics"] == pytest.approx(expected)
 
 
 def test_reset_seeds_episodes_and_unseeded_resets_differ():

@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 from wfmon.harness import COLUMNS, summarise
+from wfmon.store import order_columns
 
 FAST = ["time_limit_s=15", "filter.passive_pf=false", "evaluate.quiet=true"]
 
@@ -27,7 +28,7 @@ def test_multirun_writes_one_row_per_seed_per_job(tmp_path):
     assert len(files) == 4
     for f in files:
         rows = pd.read_csv(f)
-        assert list(rows.columns) == COLUMNS
+        assert list(rows.columns) == order_columns([*COLUMNS, "filter.passive_pf", "time_limit_s"])  # FAST's keys
         assert rows.seed.tolist() == [0, 1, 2] and rows.config_hash.nunique() == 1
     both = pd.concat(pd.read_csv(f) for f in files)
     # The same seeds meet the same fires whatever the controller.
@@ -117,36 +118,7 @@ def test_summarise_groups_by_configuration():
     assert list(summary.policy) == ["a.pt", "b.pt"] and list(summary.fire_cells_observed_mean) == [1.0, 3.0]
 
 
-@pytest.mark.parametrize("args, message", [
-    (["evaluate", "controller=kalman"], "controller/kalman"),
-    (["evaluate", "filter=kalman"], "filter/kalman"),
-    (["evaluate", "controller=random,heuristic"], "--multirun"),
-    (["evaluate", "controller=dqn", "controller.policy=nowhere.pt"], "nowhere.pt"),
-    (["export", "NOWHERE", "-o", "x.csv"], "no results folder"),
-    (["plot", "NOWHERE"], "no results folder"),
-])
-def test_bad_input_is_one_line(tmp_path, args, message):
-    args = [a.replace("NOWHERE", str(tmp_path / "none")) for a in args]
-    if args[0] == "evaluate":
-        args.append(f"evaluate.dir={tmp_path / 'e'}")
-    proc = wfmon(*args)
-    assert proc.returncode == 2, proc.stdout + proc.stderr
-    assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
-
-
-def test_bad_sweep_files_and_results_folders(tmp_path):
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("sweeps: [controller: random\n")
-    proc = wfmon("evaluate", "--sweep", str(bad))
-    assert proc.returncode == 2 and "cannot parse sweep file" in proc.stderr and len(proc.stderr.splitlines()) == 1
-    empty = tmp_path / "empty"
-    empty.mkdir()
-    proc = wfmon("plot", str(empty))
-    assert proc.returncode == 2 and "no episodes" in proc.stderr
-    (empty / "x").mkdir()
-    pd.DataFrame({"controller": ["random"], "seed": [0]}).to_csv(empty / "x" / "episodes.csv", index=False)
-    proc = wfmon("export", str(empty), "-o", str(tmp_path / "o.csv"))
-    assert proc.returncode == 2 and "lacks the columns" in proc.stderr and len(proc.stderr.splitlines()) == 1
+# Bad input of every command, sweep files and results folders included: tests/test_bad_input.py.
 
 
 def test_a_two_job_sweep_through_the_submitit_local_launcher(tmp_path):
@@ -168,7 +140,7 @@ def test_plot_draws_fig6_when_the_observation_error_varies(tmp_path):
                 job.mkdir()
                 rows = []
                 for seed in range(3):
-                    row = {c: float(rng.random() * 100) for c in COLUMNS}
+                    row = {c: float(rng.integers(0, 100)) for c in COLUMNS}
                     row.update(controller="dqn", filter=filt, penalty=penalty, over_fire=lam, error_rate=rate,
                                profile="default", seed=seed, config_hash=f"{filt}{rate}{penalty}", policy="p.pt")
                     rows.append(row)

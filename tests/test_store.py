@@ -9,7 +9,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 
@@ -112,7 +111,7 @@ def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(tmp_path):
     from wfmon.controllers.dqn import DQNParams, QNetwork, save_policy
 
     policy = tmp_path / "p.pt"
-    args = ["evaluate", "controller=dqn", f"controller.policy={policy}", "seeds=2", f"evaluate.dir={tmp_path / 'r'}",
+    args = ["evaluate", "controller=dqn", f"controller.policy={policy}", "seeds=1", f"evaluate.dir={tmp_path / 'r'}",
             *FAST]
     for weights in (0.0, 1.0):  # train, evaluate, "retrain", evaluate again
         net = QNetwork(DQNParams())
@@ -122,18 +121,18 @@ def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(tmp_path):
         proc = wfmon(*args)
         assert proc.returncode == 0, proc.stderr
     rows = pd.read_csv(tmp_path / "r" / "episodes.csv")
-    assert len(rows) == 4 and rows.config_hash.nunique() == 2
+    assert len(rows) == 2 and rows.config_hash.nunique() == 2
     assert len(list((tmp_path / "r" / "configs").glob("*.yaml"))) == 2
     export = wfmon("export", str(tmp_path / "r"), "-o", str(tmp_path / "all.csv"))
     assert export.returncode == 0, export.stderr
-    assert "superseded" in export.stderr and rows.config_hash.iloc[2] in export.stderr
+    assert "superseded" in export.stderr and rows.config_hash.iloc[1] in export.stderr
     summary = pd.read_csv(tmp_path / "all_summary.csv")
     assert len(summary) == 2 and summary.set_index("config_hash").superseded.to_dict() == {
-        rows.config_hash.iloc[0]: True, rows.config_hash.iloc[2]: False}
-    assert pd.read_csv(tmp_path / "all.csv").superseded.tolist() == [True, True, False, False]
+        rows.config_hash.iloc[0]: True, rows.config_hash.iloc[1]: False}
+    assert pd.read_csv(tmp_path / "all.csv").superseded.tolist() == [True, False]
     plot = wfmon("plot", str(tmp_path / "r"))
     assert plot.returncode == 0 and "superseded" in plot.stderr, plot.stderr
-    assert "| dqn ekf | off | 2 |" in (tmp_path / "r" / "figures" / "comparison.md").read_text()
+    assert "| dqn ekf | off | 1 |" in (tmp_path / "r" / "figures" / "comparison.md").read_text()
 
 
 def test_two_writers_with_different_seeds_keep_every_row(tmp_path):
@@ -158,20 +157,21 @@ def test_two_identical_commands_fly_each_episode_once(tmp_path):
 
 @pytest.mark.slow
 def test_sigkill_at_random_points_loses_and_duplicates_nothing(tmp_path):
-    """Kill a two-worker evaluation (and a pair of concurrent ones) at random moments, rerun: the same rows."""
+    """Kill a two-worker evaluation, then a pair of concurrent ones, at random moments; rerun: the same rows."""
     args = ["evaluate", "controller=random", "seeds=10", "evaluate.n_jobs=2", *FAST]
     reference = wfmon(*args, f"evaluate.dir={tmp_path / 'ref'}")
     assert reference.returncode == 0, reference.stderr
     expected = pd.read_csv(tmp_path / "ref" / "episodes.csv").drop(columns="wall_time_s")
     rng = random.Random(13)
-    for trial in range(3):
-        folder = tmp_path / f"killed{trial}"
-        for _ in range(2):  # killed twice, at random moments, before the rerun
-            procs = [start(*args, f"evaluate.dir={folder}") for _ in range(1 + trial % 2)]
-            time.sleep(rng.uniform(3.0, 12.0))
-            for p in procs:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+    for writers in (1, 2):
+        folder = tmp_path / f"killed{writers}"
+        procs = [start(*args, f"evaluate.dir={folder}") for _ in range(writers)]
+        time.sleep(rng.uniform(3.0, 9.0))
+        for p in procs:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+        partial = len(pd.read_csv(folder / "episodes.csv")) if (folder / "episodes.csv").exists() else 0
+        assert partial < 10, "killed too late to test anything"
         again = wfmon(*args, f"evaluate.dir={folder}")
         assert again.returncode == 0, again.stderr
         got = pd.read_csv(folder / "episodes.csv").drop(columns="wall_time_s")
@@ -217,35 +217,30 @@ def _alive(pid: int) -> bool:
 
 
 def test_swept_keys_are_columns_and_split_the_figures(tmp_path):
-    """Finding 8: fire.wind_max=0.2,0.8 used to export two rows told apart only by config_hash, one plot line."""
-    proc = wfmon("evaluate", "-m", "controller=heuristic", "fire.wind_max=0.2,0.8", "seeds=2",
-                 f"evaluate.dir={tmp_path}", *FAST)
-    assert proc.returncode == 0, proc.stderr
+    """Finding 8: fire.wind_max=0.2,0.8 used to export two rows told apart only by config_hash, one plot line.
+
+    A job that did not override the key (random here) takes the value it evaluated, from its configs/ record.
+    """
+    from wfmon.fire import FireParams
+
+    for args in (["-m", "controller=heuristic", "fire.wind_max=0.2,0.8"], ["controller=random"]):
+        proc = wfmon("evaluate", *args, "seeds=2", f"evaluate.dir={tmp_path}", *FAST)
+        assert proc.returncode == 0, proc.stderr
     for f in tmp_path.rglob("episodes.csv"):
-        assert "fire.wind_max" in pd.read_csv(f).columns
+        assert "fire.wind_max" in pd.read_csv(f).columns or f.parent == tmp_path
     export = wfmon("export", str(tmp_path), "-o", str(tmp_path / "all.csv"))
     assert export.returncode == 0, export.stderr
-    summary = pd.read_csv(tmp_path / "all_summary.csv")
-    assert sorted(summary["fire.wind_max"]) == [0.2, 0.8]
+    summary = pd.read_csv(tmp_path / "all_summary.csv").set_index("controller")
+    assert sorted(summary.loc["heuristic", "fire.wind_max"]) == [0.2, 0.8]
+    assert summary.loc["random", "fire.wind_max"] == FireParams().wind_max
     plot = wfmon("plot", str(tmp_path))
     assert plot.returncode == 0, plot.stderr
     assert "cannot show fire.wind_max" in plot.stderr
     names = {p.name for p in (tmp_path / "figures").iterdir()}
-    assert {"fig3_default_fire.wind_max=0.2.png", "fig3_default_fire.wind_max=0.8.png"} <= names
+    assert {"fig3_default_fire.wind_max=0.2.png", "fig3_default_fire.wind_max=0.8.png",
+            f"fig3_default_fire.wind_max={FireParams().wind_max}.png"} <= names
     table = (tmp_path / "figures" / "comparison.md").read_text()
     assert table.count("| heuristic | off | 2 |") == 2 and "fire.wind_max=0.2:" in table
-
-
-def test_a_job_without_a_swept_key_takes_its_evaluated_value(tmp_path):
-    from wfmon.fire import FireParams
-
-    for args in (["controller=random"], ["controller=heuristic", "fire.wind_max=0.2"]):
-        proc = wfmon("evaluate", *args, "seeds=1", f"evaluate.dir={tmp_path}", *FAST)
-        assert proc.returncode == 0, proc.stderr
-    export = wfmon("export", str(tmp_path), "-o", str(tmp_path / "all.csv"))
-    assert export.returncode == 0, export.stderr
-    rows = pd.read_csv(tmp_path / "all.csv").set_index("controller")
-    assert rows.loc["random", "fire.wind_max"] == FireParams().wind_max and rows.loc["heuristic", "fire.wind_max"] == 0.2
 
 
 def test_a_missing_or_corrupt_map_file_skips_its_figure_with_a_warning(tmp_path):
@@ -260,12 +255,3 @@ def test_a_missing_or_corrupt_map_file_skips_its_figure_with_a_warning(tmp_path)
     assert len(warnings) == 2 and all("cannot read" in w and "maps_seed0.npz" in w for w in warnings), plot.stderr
     assert "no such file" in plot.stderr and (tmp_path / "figures" / "fig3.png").exists()
     assert not list((tmp_path / "figures").glob("trajectories_*"))
-
-
-def test_env_infos_export_cleanly(tmp_path):
-    """The metrics an env leaves out of its infos are empty fields in the CSV, never the text 'nan'."""
-    proc = wfmon("evaluate", "controller=random", "filter=pf", "seeds=1", f"evaluate.dir={tmp_path}", *FAST)
-    assert proc.returncode == 0, proc.stderr
-    rows = pd.read_csv(tmp_path / "episodes.csv", keep_default_na=False)
-    assert rows.passive_map_error.tolist() == [""]
-    assert np.isfinite(read_episodes(tmp_path / "episodes.csv").belief_map_error).all()

@@ -8,11 +8,11 @@ import time
 import pytest
 import torch
 
-from wfmon.config import load_config
+from wfmon.config import ConfigError, load_config
 from wfmon.controllers.dqn import PolicyError, load_policy, save_policy
 from wfmon.experiment import make_world
 from wfmon.filters import FilterChoice, make_filters
-from wfmon.training import Trainer, make_training_episode
+from wfmon.training import Trainer, TrainParams, make_training_episode
 
 TINY = ["train.learning_starts=64", "train.envs=2", "train.replay_size=2000", "train.batch_size=8",
         "train.train_every=4", "train.target_sync=20", "dqn.image_size=16", "dqn.conv_filters=4",
@@ -127,3 +127,25 @@ def test_simulate_with_a_missing_or_corrupt_policy_fails_in_one_line(tmp_path):
     mismatched = wfmon("simulate", "controller=dqn", f"controller.policy={bad}", f"out_dir={tmp_path / 'o'}")
     assert mismatched.returncode == 2 and "does not match" in mismatched.stderr
     assert len(mismatched.stderr.splitlines()) == 1
+
+
+@pytest.mark.parametrize("name", ["../../x", "a/b", "..", ".hidden", "a..b", "'a b'", "'a\\\\b'", "'~x'", "'  '",
+                                  "'x\\ny'"])
+def test_train_name_outside_the_policy_folder_is_refused_in_one_line(name):
+    with pytest.raises(ConfigError) as err:
+        load_config([f"train.name={name}"])
+    assert str(err.value).startswith("train.name=") and "\n" not in str(err.value)
+
+
+def test_train_name_with_a_newline_is_refused_in_one_line():
+    with pytest.raises(ValueError) as err:
+        TrainParams(name="x\n/y")
+    assert str(err.value).startswith("name=") and "\n" not in str(err.value)
+
+
+def test_train_name_may_be_empty_or_plain_but_not_a_path():
+    for name in ["", "dqn_pf_high", "run-2.v1", "A9"]:  # empty: the default dqn_<filter>_<penalty>
+        _, cfg = load_config([f"train.name={name}" if name else "train.name=''"])
+        assert cfg.train.name == name
+    with pytest.raises(ValueError, match="^name='a/b'"):
+        TrainParams(name="a/b")

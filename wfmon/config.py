@@ -19,6 +19,7 @@ from wfmon.aircraft import AircraftParams
 from wfmon.camera import CameraParams
 from wfmon.controllers import ControllerParams
 from wfmon.controllers.dqn import DQNParams
+from wfmon.errors import UserError
 from wfmon.filters import EKFParams, FilterChoice, PFParams
 from wfmon.fire import FireParams
 from wfmon.params import check_bounds
@@ -28,7 +29,7 @@ from wfmon.training import TrainParams
 CONFIG_MODULE = "wfmon.conf"
 
 
-class ConfigError(ValueError):
+class ConfigError(UserError):
     """A bad config: the message is one line that names the key."""
 
 
@@ -124,10 +125,11 @@ def compose_config(overrides: list[str] | None = None, config_name: str = "confi
 
 
 def to_params(cfg: DictConfig) -> Config:
-    """Build the typed config, checking every value's bounds.
+    """Build the typed config, checking every value's bounds, then that it fits in memory.
 
     Raises:
-        ConfigError: naming the first bad key, as ``camera.error_rate=1.5 must be <= 1``.
+        ConfigError: naming the first bad key, as ``camera.error_rate=1.5 must be <= 1``,
+            or the keys of a config too big for the machine (:func:`wfmon.resources.check_memory`).
     """
     values: dict[str, Any] = {}
     for f in dataclasses.fields(Config):
@@ -135,13 +137,34 @@ def to_params(cfg: DictConfig) -> Config:
         try:
             values[f.name] = OmegaConf.to_object(node) if isinstance(node, DictConfig) else node
         except ValueError as exc:
-            raise ConfigError(f"{f.name}.{exc}") from exc
+            raise ConfigError(f"{_key_path(node, f.name, str(exc))}{str(exc).partition('=')[1]}"
+                              f"{str(exc).partition('=')[2]}") from exc
         except Exception as exc:
             raise ConfigError(_one_line(exc)) from exc
     try:
-        return Config(**values)
+        params = Config(**values)
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
+    from wfmon.resources import check_memory  # here: wfmon.resources needs this module's ConfigError
+
+    check_memory(params)  # a config too big for the machine fails here, not in numpy or in swap
+    return params
+
+
+def _key_path(node: Any, prefix: str, message: str) -> str:
+    """The full key of the field a nested schema's error names (``controller.heuristic.gain``, not
+    ``controller.gain``): the first key below ``node`` whose last part is the message's field name."""
+    name = message.partition("=")[0]
+    return _find_key(node, prefix, name) or f"{prefix}.{name}"
+
+
+def _find_key(node: Any, prefix: str, name: str) -> str | None:
+    if not isinstance(node, DictConfig):
+        return None
+    if name in node:
+        return f"{prefix}.{name}"
+    children = (_find_key(node._get_node(k), f"{prefix}.{k}", name) for k in node)
+    return next((found for found in children if found), None)
 
 
 def load_config(overrides: list[str] | None = None, config_name: str = "config") -> tuple[DictConfig, Config]:

@@ -37,8 +37,11 @@ class WildfireEnv:
     None here: the reward belongs to the controllers' training loop.
 
     ## Episode End
-    When any burning cell is within ``fire.edge_margin`` (6) cells of the grid
-    edge, or when ``time_limit_s`` (300 s) of flight have passed.
+    ``terminated`` when the fire is over: any burning cell is within
+    ``fire.edge_margin`` (6) cells of the grid edge, or no cell burns (the fire
+    burnt out; nothing is left to watch). ``truncated`` when ``time_limit_s``
+    (300 s) of flight have passed first. The fire's end is checked at ``reset``
+    and after each fire step, the time limit after each decision.
 
     Randomness: ``reset(seed)`` derives independent streams for the fire, the
     start poses and the image noise, so the fire and the start poses of a seed
@@ -86,10 +89,14 @@ class WildfireEnv:
         self._ticks = 0
         self.decisions = 0
         self.fire_steps_last = 0
-        self.terminated = bool(self.fire.near_edge()[0])  # the fire reached the edge
+        self.terminated = self._fire_over()
         self.truncated = False  # the time limit passed
         self.done = self.terminated
         return self.observe()
+
+    def _fire_over(self) -> bool:
+        """Whether the fire has reached the edge or burnt out (no cell burns)."""
+        return bool(self.fire.near_edge()[0]) or not self.burning.any()
 
     @property
     def burning(self) -> np.ndarray:
@@ -122,8 +129,8 @@ class WildfireEnv:
         self.fire_steps_last = fire_steps
         for _ in range(fire_steps):
             self.fire.step(self._fire_rng)
-        if fire_steps:
-            self.terminated = bool(self.fire.near_edge()[0])
+        if fire_steps:  # the fire changes only when it steps
+            self.terminated = self._fire_over()
         self.truncated = not self.terminated and self._ticks >= self._limit_ticks
         self.done = self.terminated or self.truncated
         return self.observe(), self.done

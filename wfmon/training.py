@@ -8,8 +8,8 @@ are epsilon-greedy on it) and no update happens before them; one gradient
 step (Huber loss on the one-step target of a target network) per
 ``train_every`` samples; the target network is synced
 every ``target_sync`` updates. An episode that ends at the time limit is
-truncated (its last target bootstraps); one that ends with the fire at the edge
-terminates.
+truncated (its last target bootstraps); one that ends with the fire at the edge,
+or burnt out, terminates.
 
 Checkpoints (networks, optimiser, replay buffer, counters, random states) are
 written atomically every ``checkpoint_every`` samples and load with
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ from torch import nn
 from wfmon.controllers.base import DecisionContext, World
 from wfmon.controllers.dqn import DQNParams, PolicyError, QNetwork, encode_states, save_policy
 from wfmon.environment import WildfireEnv
+from wfmon.errors import first_line
 from wfmon.episode import Episode
 from wfmon.filters import FilterSet
 from wfmon.files import atomic_write
@@ -42,6 +44,27 @@ from wfmon.params import check_bounds
 CHECKPOINT_FORMAT = "wfmon-dqn-checkpoint/1"
 TRAIN_SEED_OFFSET = 1_000_000
 """Training episodes use seeds from here on, apart from the evaluation seeds 0, 1, 2, ..."""
+
+
+PLAIN_NAME = re.compile(r"[A-Za-z0-9_.-]+")
+
+
+def check_plain_name(name: str) -> None:
+    """Raise ``ValueError`` unless ``name`` is empty or a plain file name.
+
+    The run folder is ``<run_dir>/<name>`` and the policy ``<policy_dir>/<name>.pt``,
+    so a separator or ``..`` would write outside them, and a leading dot would hide
+    the files; a fixed character set also keeps the name portable and the message one line.
+
+    Raises:
+        ValueError: naming the field, as ``name='../x' must be a plain name ...``.
+    """
+    if name == "":  # the default: dqn_<filter>_<penalty>
+        return
+    if not PLAIN_NAME.fullmatch(name) or name.startswith(".") or ".." in name:
+        # repr: a name with a newline or a space still reads as one line and shows its edges.
+        raise ValueError(f"name={name!r} must be a plain name of letters, digits, '_', '-' and '.' "
+                         "(no leading '.', no '..', no path separator)")
 
 
 @dataclass
@@ -70,6 +93,7 @@ class TrainParams:
 
     def __post_init__(self) -> None:
         check_bounds(self)
+        check_plain_name(self.name)
 
     def epsilon(self, samples: int) -> float:
         frac = min(samples / self.eps_decay_samples, 1.0)
@@ -222,23 +246,26 @@ class Trainer:
             blob = torch.load(path, map_location="cpu", weights_only=True)
         except Exception as exc:
             raise PolicyError(f"cannot read checkpoint {path}: {type(exc).__name__}: "
-                              f"{str(exc).splitlines()[0][:200]}") from exc
+                              f"{first_line(exc)}") from exc
         if not isinstance(blob, dict) or blob.get("format") != CHECKPOINT_FORMAT:
             raise PolicyError(f"{path} is not a wfmon training checkpoint")
-        if blob["fingerprint"] != self.fingerprint:
+        if blob.get("fingerprint") != self.fingerprint:
             raise PolicyError(f"checkpoint {path} was written under another config; "
                               f"delete it or set train.name to start a new run")
         try:
             self.q.load_state_dict(blob["q"])
             self.target.load_state_dict(blob["target"])
             self.optimizer.load_state_dict(blob["optimizer"])
-        except (RuntimeError, ValueError, KeyError) as exc:
-            raise PolicyError(f"checkpoint {path} does not match the network: {str(exc).splitlines()[0][:200]}") from exc
-        self.replay.load(blob["replay"])
-        self.samples, self.updates, self.episodes = blob["samples"], blob["updates"], blob["episodes"]
-        self.next_seed, self.curve, self.losses = blob["next_seed"], list(blob["curve"]), list(blob["losses"])
-        _set_rng_state(self.rng, blob["rng"])
-        torch.set_rng_state(blob["torch_rng"])
+            self.replay.load(blob["replay"])
+            self.samples, self.updates, self.episodes = blob["samples"], blob["updates"], blob["episodes"]
+            self.next_seed, self.curve, self.losses = blob["next_seed"], list(blob["curve"]), list(blob["losses"])
+            _set_rng_state(self.rng, blob["rng"])
+            torch.set_rng_state(blob["torch_rng"])
+        except PolicyError:
+            raise
+        except (RuntimeError, ValueError, KeyError, TypeError, IndexError) as exc:  # an incomplete or foreign blob
+            raise PolicyError(f"checkpoint {path} does not match this run: {type(exc).__name__}: "
+                              f"{first_line(exc)}") from exc
         self.resumed_from = self.samples
         return True
 

@@ -7,6 +7,7 @@ this module only turns its decision contexts into observation arrays.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -51,6 +52,21 @@ def observation_space(cfg: Config) -> spaces.Dict:
     })
 
 
+def metrics_info(metrics: dict[str, float]) -> dict[str, float]:
+    """The metrics that have a value: those the episode could not measure are left out.
+
+    The harness writes an unmeasured metric (``passive_map_error`` without a
+    passive particle filter, ``wind_error`` without any, ...) as NaN, an empty
+    CSV field. An info dict leaves it out instead: NaN is not equal to itself, so
+    infos holding it would differ from themselves, and PettingZoo's seed test and
+    any ``==`` on infos would fail on identical episodes.
+
+    Args:
+        metrics: :meth:`~wfmon.metrics.EpisodeMetrics.as_dict`.
+    """
+    return {k: v for k, v in metrics.items() if not (isinstance(v, float) and math.isnan(v))}
+
+
 class SurveillanceCore:
     """One episode of the configured world, filters, reward and penalty, stepped by decision.
 
@@ -80,7 +96,7 @@ class SurveillanceCore:
 
     @property
     def terminated(self) -> bool:
-        """The fire reached the grid's edge."""
+        """The fire is over: it reached the grid's edge or burnt out (no cell burns)."""
         return self.episode.env.terminated
 
     @property
@@ -100,10 +116,10 @@ class SurveillanceCore:
         return [{"image": images[i], "scalars": scalars[i]} for i in range(self.n_aircraft)]
 
     def info(self) -> dict:
-        """The episode seed and, once the episode has ended, the harness's metrics of it."""
+        """The episode seed and, once the episode has ended, the harness's metrics of it (see :func:`metrics_info`)."""
         out: dict = {"episode_seed": self.seed, "time_s": self.episode.env.time_s}
         if self.episode.env.done:
-            out["metrics"] = self.episode.result().as_dict()
+            out["metrics"] = metrics_info(self.episode.result().as_dict())
         return out
 
     def render(self, render_mode: str | None) -> np.ndarray | None:

@@ -32,9 +32,12 @@ class WildfireParallelEnv(ParallelEnv):
     cost, and the configured penalty per believed-burning cell flown over.
 
     ## Episode End
-    All agents terminate together when the fire reaches the grid's edge, and are
-    truncated together when the flight time limit (300 s) passes. The last
-    ``infos`` carry the harness's metrics of the episode (``infos[a]["metrics"]``).
+    All agents terminate together when the fire reaches the grid's edge or burns
+    out (no cell burns), and are truncated together when the flight time limit
+    (300 s) passes first. The last ``infos`` carry the harness's metrics of the
+    episode (``infos[a]["metrics"]``); a metric the episode cannot measure (the
+    wind error without a particle filter, the passive filter's map error) is
+    absent rather than NaN, so that equal episodes have equal infos.
 
     Args:
         filter: the belief filter, ``"ekf"`` or ``"pf"``.

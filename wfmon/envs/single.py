@@ -24,8 +24,9 @@ class WildfireSurveillanceEnv(gym.Env):
     ``"dqn"`` (``other_policy``, by default the committed policy of the same
     filter and penalty, ``results/policies/dqn_<filter>_<penalty>.pt``).
 
-    ``terminated``: the fire reached the grid's edge; ``truncated``: the flight
-    time limit passed. The final ``info["metrics"]`` holds the harness's metrics.
+    ``terminated``: the fire reached the grid's edge or burnt out; ``truncated``:
+    the flight time limit passed. The final ``info["metrics"]`` holds the
+    harness's metrics that have a value (the unmeasured ones are absent, not NaN).
     ``reset(seed=s)`` flies the episode of seed ``s`` (``wfmon simulate seed=s``'s
     fire and start poses); ``reset()`` draws the next seed from ``np_random``.
 
