@@ -1,6 +1,6 @@
 # wfmon's primary config. Each group sets one piece of the model; a profile
 # switches every choice where the paper and the authors' code disagree
-# (../shared/SPEC.md): profile=default | reference | paper_text.
+# (docs/model.md, "Profiles"): profile=default | reference | paper_text.
 defaults:
   - base_config
   - fire: default

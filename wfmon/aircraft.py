@@ -20,7 +20,7 @@ BANK_DOWN, BANK_UP = 0, 1
 
 @dataclass
 class AircraftParams:
-    """Constants of the aircraft model (SPEC "Aircraft")."""
+    """Constants of the aircraft model (docs/model.md "Aircraft")."""
 
     count: int = field(default=2, metadata={"min": 1})
     speed_m_s: float = field(default=20.0, metadata={"gt": 0})

@@ -30,7 +30,7 @@ from wfmon.params import check_bounds
 
 @dataclass
 class CameraParams:
-    """Constants of the camera model (SPEC "Cameras")."""
+    """Constants of the camera model (docs/model.md "Cameras")."""
 
     roll_deg: list[float] = field(default_factory=lambda: [-40.0, -13.0, 13.0, 40.0], metadata={"min": -90, "max": 90})
     tilt_deg: float = field(default=30.0, metadata={"min": -90, "max": 90})

@@ -36,7 +36,7 @@ class Ignition(enum.StrEnum):
 
 @dataclass
 class FireParams:
-    """Constants of the fire model (SPEC "Wildfire")."""
+    """Constants of the fire model (docs/model.md "Wildfire")."""
 
     size: int = field(default=100, metadata={"min": 2 * RADIUS + 1})
     cell_m: float = field(default=10.0, metadata={"gt": 0})
@@ -303,7 +303,7 @@ class Fire:
 
     @classmethod
     def sample(cls, params: FireParams, rng: np.random.Generator, batch: int = 1, wind: np.ndarray | None = None) -> Fire:
-        """Draw wind and fuel, light the start block and run the pre-steps (SPEC "Start").
+        """Draw wind and fuel, light the start block and run the pre-steps (docs/model.md "Wildfire").
 
         Args:
             params: the model constants.

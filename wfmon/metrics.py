@@ -1,4 +1,4 @@
-"""The paper's four metrics per episode (Sec. VII; SPEC "Metrics"), both aircraft together.
+"""The paper's four metrics per episode (Sec. VII; docs/model.md "Metrics"), both aircraft together.
 
 - ``fire_cells_flown_over``: at decision instants sampled every 0.5 s of
   simulated time, the truly burning cells whose centres lie within 40 m

@@ -1,4 +1,4 @@
-"""The controllers' reward (paper Sec. III; SPEC "Reward") and the belief bookkeeping it needs.
+"""The controllers' reward (paper Sec. III; docs/model.md "Reward") and the belief bookkeeping it needs.
 
 Per aircraft per decision,
 

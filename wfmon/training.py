@@ -1,4 +1,4 @@
-"""Deep Q-learning of the bank controller (paper Sec. III; SPEC "DQN controller").
+"""Deep Q-learning of the bank controller (paper Sec. III; docs/model.md "DQN controller").
 
 Both aircraft share one network and one replay buffer. ``envs`` episodes run
 side by side and step as one batch, so that each forward pass sees all their
@@ -69,7 +69,7 @@ def check_plain_name(name: str) -> None:
 
 @dataclass
 class TrainParams:
-    """The reference's training constants (SPEC "Reference training")."""
+    """The reference's training constants (docs/model.md "DQN controller")."""
 
     name: str = ""  # run and policy name; empty: dqn_<filter>_<penalty>
     samples: int = field(default=1_000_000, metadata={"min": 1})

@@ -1,4 +1,4 @@
-# Fixed-wing aircraft (paper Sec. II-B; SPEC "Aircraft").
+# Fixed-wing aircraft (paper Sec. II-B; docs/model.md "Aircraft").
 count: 2
 speed_m_s: 20.0
 gravity_m_s2: 9.81

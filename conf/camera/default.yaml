@@ -1,4 +1,4 @@
-# Four pinhole cameras per aircraft (paper Sec. II-C; SPEC "Cameras").
+# Four pinhole cameras per aircraft (paper Sec. II-C; docs/model.md "Cameras").
 roll_deg: [-40.0, -13.0, 13.0, 40.0]   # phi_c, positive to the right
 tilt_deg: 30.0                         # theta_c, positive forward
 focal_mm: 50.0

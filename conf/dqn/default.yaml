@@ -1,4 +1,4 @@
-# The Q-network and its input (SPEC "DQN controller"). The reference uses a
+# The Q-network and its input (docs/model.md "DQN controller"). The reference uses a
 # 3 x 100 x 100 image, 64-filter convolutions and a 500-unit dense layer
 # (443 ms per batch-32 update here, ~13 h per million samples). This keeps the
 # 1 km view at 20 m per pixel and narrows the layers: 19 ms per update and

@@ -1,4 +1,4 @@
-# Per-cell EKF (paper Sec. IV; SPEC "EKF belief"). Paper form by default.
+# Per-cell EKF (paper Sec. IV; docs/model.md "EKF belief"). Paper form by default.
 q: 0.01                 # process noise variance (reference; the paper gives none)
 r: 0.25                 # observation noise variance (reference)
 sigma0: 0.1             # initial variance (reference: 0.01)

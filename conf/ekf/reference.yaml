@@ -1,4 +1,4 @@
-# The reference implementation's EKF (SPEC "EKF belief"). It converges under
+# The reference implementation's EKF (docs/model.md "EKF belief"). It converges under
 # image noise, so the map it keeps is what the reward counts by default
 # (`ekf@reward_ekf=reference`); `ekf=reference` makes it the belief EKF too.
 q: 0.01

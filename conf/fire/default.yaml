@@ -1,4 +1,4 @@
-# Stochastic wildfire (paper Sec. II-A, Eqs. 1-2; SPEC "Wildfire").
+# Stochastic wildfire (paper Sec. II-A, Eqs. 1-2; docs/model.md "Wildfire").
 size: 100              # cells per side
 cell_m: 10.0           # cell edge (m)
 fuel_min: 15           # initial fuel ~ uniform integer in [fuel_min, fuel_max]

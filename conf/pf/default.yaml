@@ -1,4 +1,4 @@
-# Particle filter over probabilistic fire models (paper Sec. V; SPEC "Particle filter").
+# Particle filter over probabilistic fire models (paper Sec. V; docs/model.md "Particle filter").
 particles: 40
 wind_init_max: 1.0        # initial particle winds ~ U(-max, max)^2
 wind_walk_var: 0.001      # after each fire step, wind += N(0, var I)

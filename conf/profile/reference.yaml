@@ -1,5 +1,5 @@
 # @package _global_
-# Every choice of the authors' reference implementation (SPEC "reference").
+# Every choice of the authors' reference implementation (docs/model.md "Profiles").
 profile_name: reference
 fire:
   ignition: additive

@@ -1,4 +1,4 @@
-# Deep Q-learning (SPEC "Reference training").
+# Deep Q-learning (docs/model.md "DQN controller").
 name: ""                  # run and policy name; empty: dqn_<filter>_<penalty>
 samples: 1000000          # aircraft decisions (two per env step)
 envs: 8                   # episodes stepped side by side, one forward pass for all

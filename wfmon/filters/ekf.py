@@ -32,7 +32,7 @@ class Innovation(enum.StrEnum):
 
 @dataclass
 class EKFParams:
-    """Constants of the per-cell EKF (SPEC "EKF belief")."""
+    """Constants of the per-cell EKF (docs/model.md "EKF belief")."""
 
     q: float = field(default=0.01, metadata={"min": 0})
     r: float = field(default=0.25, metadata={"gt": 0})

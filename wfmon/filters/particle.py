@@ -36,7 +36,7 @@ from wfmon.params import check_bounds
 
 @dataclass
 class PFParams:
-    """Constants of the particle filter (SPEC "Particle filter")."""
+    """Constants of the particle filter (docs/model.md "Particle filter")."""
 
     particles: int = field(default=40, metadata={"min": 1})
     wind_init_max: float = field(default=1.0, metadata={"min": 0})
