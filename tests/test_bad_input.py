@@ -15,6 +15,7 @@ import pandas as pd
 import pytest
 import torch
 
+from cli_run import wfmon
 from wfmon import cli
 from wfmon.store import COLUMNS
 
@@ -232,8 +233,7 @@ def test_a_real_process_exits_2_with_one_line(args, named, bad_files):
     tmp, files = bad_files
     before = snapshot(tmp)
     args = resolve(args, files, tmp)
-    proc = subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=120,
-                          cwd=tmp)
+    proc = wfmon(*args, timeout=120, cwd=tmp)
     assert proc.returncode == 2 and proc.stdout == "", proc.stdout + proc.stderr
     assert proc.stderr.startswith("error: ") and len(proc.stderr.splitlines()) == 1 and "Traceback" not in proc.stderr
     assert resolve([named], files, tmp)[0] in proc.stderr
@@ -269,8 +269,9 @@ def test_ctrl_c_says_what_was_kept_and_how_to_resume(tmp_path):
                              "time_limit_s=15", "filter.passive_pf=false", "evaluate.n_jobs=1", "evaluate.quiet=true",
                              f"evaluate.dir={tmp_path}"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
-    while not (tmp_path / "episodes.csv").exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
+    episodes = tmp_path / "episodes.csv"
+    while time.monotonic() < deadline and not (episodes.exists() and len(episodes.read_text().splitlines()) > 1):
+        time.sleep(0.1)  # interrupted once an episode is kept, so that there is something to keep
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, out + err

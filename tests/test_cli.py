@@ -1,14 +1,9 @@
 """The real commands, run in subprocesses with tiny budgets."""
 
-import subprocess
-import sys
 
 import pandas as pd
 from PIL import Image
-
-
-def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
+from cli_run import wfmon
 
 
 def test_simulate_writes_a_gif_and_a_trace(tmp_path):

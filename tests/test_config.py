@@ -2,8 +2,6 @@
 
 import dataclasses
 import math
-import subprocess
-import sys
 
 import pytest
 
@@ -18,6 +16,7 @@ from wfmon.filters import EKFParams, FilterKind, PFParams
 from wfmon.reward import PenaltyParams, RewardParams
 from wfmon.training import TrainParams
 from wfmon.fire import FireParams, Ignition
+from cli_run import wfmon
 
 
 def test_yaml_defaults_are_the_schema_defaults():
@@ -139,8 +138,7 @@ def test_controller_and_penalty_groups():
 
 @pytest.mark.parametrize("override, names", [("fire.foo=1", "fire.foo"), ("camera.error_rate=2", "camera.error_rate")])
 def test_cli_bad_config_is_one_line_and_nonzero(tmp_path, override, names):
-    proc = subprocess.run([sys.executable, "-m", "wfmon.cli", "simulate", override, f"out_dir={tmp_path}"],
-                          capture_output=True, text=True, timeout=120)
+    proc = wfmon("simulate", override, f"out_dir={tmp_path}", timeout=120)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:") and names in lines[0]
@@ -167,7 +165,6 @@ def test_every_config_field_is_in_the_yaml():
 def test_cli_unwritable_out_dir_is_one_line(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
-    proc = subprocess.run([sys.executable, "-m", "wfmon.cli", "simulate", "-q", "time_limit_s=1", f"out_dir={blocker}/x"],
-                          capture_output=True, text=True, timeout=120)
+    proc = wfmon("simulate", "-q", "time_limit_s=1", f"out_dir={blocker}/x", timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: cannot write") and len(proc.stderr.splitlines()) == 1

@@ -12,12 +12,9 @@ import pytest
 
 from wfmon.harness import COLUMNS, summarise
 from wfmon.store import order_columns
+from cli_run import wfmon
 
 FAST = ["time_limit_s=15", "filter.passive_pf=false", "evaluate.quiet=true"]
-
-
-def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
 
 
 def test_multirun_writes_one_row_per_seed_per_job(tmp_path):

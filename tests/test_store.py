@@ -5,7 +5,6 @@ import os
 import random
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -14,17 +13,9 @@ import pytest
 
 from wfmon.errors import HarnessError
 from wfmon.store import COLUMNS, EpisodeStore, read_episodes
+from cli_run import start, wfmon
 
 FAST = ["time_limit_s=10", "filter.passive_pf=false", "evaluate.quiet=true"]
-
-
-def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
-
-
-def start(*args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "wfmon.cli", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
 
 
 def row(seed: int, digest: str = "h1", **kw) -> dict:

@@ -13,15 +13,12 @@ from wfmon.controllers.dqn import PolicyError, load_policy, save_policy
 from wfmon.experiment import make_world
 from wfmon.filters import FilterChoice, make_filters
 from wfmon.training import Trainer, TrainParams, make_training_episode
+from cli_run import wfmon
 
 TINY = ["train.learning_starts=64", "train.envs=2", "train.replay_size=2000", "train.batch_size=8",
         "train.train_every=4", "train.target_sync=20", "dqn.image_size=16", "dqn.conv_filters=4",
         "dqn.conv_layers=2", "dqn.image_dense=16", "dqn.scalar_dense=8", "dqn.head_dense=16", "time_limit_s=20",
         "train.eps_decay_samples=500"]
-
-
-def wfmon(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "wfmon.cli", *args], capture_output=True, text=True, timeout=timeout)
 
 
 def dirs(tmp_path, name="tiny"):

@@ -127,7 +127,7 @@ def evaluate(
     wfmon evaluate --sweep sweeps/quick.yaml
     """
     from wfmon.config import register_schemas
-    from wfmon.harness import check_results_dir, evaluate_task, load_sweep, validate_jobs
+    from wfmon.harness import check_policy, check_results_dir, evaluate_task, load_sweep, validate_jobs
 
     overrides = _overrides(ctx) + (["evaluate.quiet=true"] if quiet else [])
     if sweep is not None:
@@ -137,43 +137,35 @@ def evaluate(
         launches = [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
     else:
         launches = [overrides]
+    # Everything a job would fail on is checked before the first job starts, and before anything is written.
     plans = []
     for i, launch in enumerate(launches):
         where = f"sweep file {sweep}, sweeps[{i}]: " if sweep is not None else ""
         try:
             jobs = validate_jobs(launch)
+            if len(jobs) > 1 and sweep is None and not multirun:
+                fail("comma-separated overrides sweep several configs: add --multirun")
+            for _, cfg in jobs:
+                check_policy(cfg)
         except UserError as exc:
             fail(f"{where}{exc}")
-        if len(jobs) > 1 and sweep is None and not multirun:
-            fail("comma-separated overrides sweep several configs: add --multirun")
         plans.append((launch, jobs))
-    # Everything a job would fail on is checked before the first job starts, and before anything is written.
-    dirs = {Path(cfg.evaluate.dir) for _, jobs in plans for _, cfg in jobs}
-    with reported(next(iter(dirs)), "read"):
-        for folder in sorted(dirs):
+    dirs = sorted({Path(cfg.evaluate.dir) for _, jobs in plans for _, cfg in jobs})
+    for folder in dirs:
+        with reported(folder, "read"):
             check_results_dir(folder)
-    for i, (_, jobs) in enumerate(plans):
-        for _, cfg in jobs:
-            with reported(cfg.controller.policy, "read"):
-                try:
-                    from wfmon.harness import check_policy
-
-                    check_policy(cfg)
-                except UserError as exc:
-                    where = f"sweep file {sweep}, sweeps[{i}]: " if sweep is not None else ""
-                    raise type(exc)(f"{where}{exc}") from None
     register_schemas()
-    _RESUME["hint"] = (f"every finished episode is kept in {' '.join(map(str, sorted(dirs)))}; "
+    _RESUME["hint"] = (f"every finished episode is kept in {' '.join(map(str, dirs))}; "
                        f"rerun the same command to fly only the missing ones")
     for launch, jobs in plans:
         args = list(launch)
         many = sweep is not None or multirun
         if many and len(jobs) > 1 and not any(a.startswith("hydra/launcher=") for a in args):
             args += ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={jobs[0][1].evaluate.n_jobs}"]
-        with reported(plans[0][1][0][1].evaluate.dir):
+        with reported(jobs[0][1].evaluate.dir):
             _run_hydra(evaluate_task, args, many)
     if sweep is not None:
-        typer.echo(f"results: {plans[0][1][0][1].evaluate.dir}")
+        typer.echo(f"results: {dirs[0]}")
 
 
 @app.command()

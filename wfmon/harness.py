@@ -48,10 +48,8 @@ RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "tra
 """Config keys that say how or where to run, not what is evaluated: left out of the config hash."""
 TRAIN_KEYS = ("dqn",)
 """Config keys only training reads (a dqn job flies its policy file's network, hashed by content): left out too."""
-CORE_KEYS = {"controller": "controller", "controller.kind": "controller", "filter": "filter", "filter.kind": "filter",
-             "penalty": "penalty", "penalty.name": "penalty", "penalty.over_fire": "over_fire",
-             "camera.error_rate": "error_rate", "profile": "profile", "profile_name": "profile",
-             "controller.policy": "policy"}
+CORE_KEYS = frozenset({"controller", "controller.kind", "filter", "filter.kind", "penalty", "penalty.name",
+                       "penalty.over_fire", "camera.error_rate", "profile", "profile_name", "controller.policy"})
 """Overrides that the fixed columns already show (an override of one of these is not a column of its own)."""
 
 
@@ -228,10 +226,9 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     store = EpisodeStore(job_dir)
     digest = config_hash(raw)
     columns = swept_columns(raw, overrides or [], choices)
-    with store.locked():
-        have = store.seeds(digest)
-        store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides or []],
-                                "choices": dict(choices or {}), "config": evaluated_config(raw, enum_to_str=True)})
+    have = store.seeds(digest)  # no lock to read: every write is an atomic rename
+    store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides or []],
+                            "choices": dict(choices or {}), "config": evaluated_config(raw, enum_to_str=True)})
     store.ensure_file()
     job = Job(cfg, job_dir, digest, columns, os.getpid())
     wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
@@ -316,11 +313,11 @@ def _fill_swept(episodes: pd.DataFrame) -> None:
 
 
 def _created(episodes: pd.DataFrame) -> dict[str, str]:
-    """When each config hash first wrote (its record), for telling the newest."""
-    out = {}
+    """When each config hash first wrote (its earliest record; "" without one), for telling the newest."""
+    out: dict[str, str] = {}
     for (folder, digest), _ in episodes.groupby(["_dir", "config_hash"]):
-        record = read_registry(Path(folder), digest)
-        out[digest] = min(out.get(digest, "~"), str(record.get("created", ""))) if record else out.get(digest, "")
+        created = str((read_registry(Path(folder), digest) or {}).get("created", ""))
+        out[digest] = min(out[digest], created) if out.get(digest) else created
     return out
 
 

@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from wfmon.errors import first_line  # noqa: E402
 from wfmon.files import atomic_write  # noqa: E402
 
 
@@ -163,8 +164,6 @@ def _seed_run(folder: Path):
         raise TraceMissing(f"no trace_seed*.csv in {folder}")
     trace_path = traces[0]
     maps_path = folder / trace_path.name.replace("trace_", "maps_").replace(".csv", ".npz")
-    from wfmon.errors import first_line
-
     try:
         trace = pd.read_csv(trace_path)
         if trace.empty or not {"aircraft", "x_m", "y_m"} <= set(trace.columns):
@@ -278,15 +277,19 @@ def figure_groups(summary) -> tuple[list[str], list]:
     return keys, groups
 
 
-def _group_names(keys: list[str], values: tuple, single: bool) -> tuple[str, str]:
-    """A set of figures' file suffix and its heading (``_reference``, ``profile `reference`, fire.wind_max=0.2``)."""
+def _group_names(keys: list[str], values, plain: bool) -> tuple[str, str, str]:
+    """A set of figures' file suffix, markdown heading and figure-title note.
+
+    ``plain``: the folder holds one set of figures, named as before any split (``fig3.png``).
+    """
     values = values if isinstance(values, tuple) else (values,)
-    if single:
-        return "", f"Profile `{values[0]}`"
-    parts = [str(values[0])] + [f"{k}={_short(v)}" for k, v in zip(keys[1:], values[1:])]
-    suffix = "_" + "_".join("".join(ch if ch.isalnum() or ch in "=._-" else "-" for ch in p) for p in parts)
-    heading = f"Profile `{values[0]}`" + "".join(f", {k}={_short(v)}" for k, v in zip(keys[1:], values[1:]))
-    return suffix, heading
+    swept = [f"{k}={_short(v)}" for k, v in zip(keys[1:], values[1:])]
+    heading = ", ".join([f"Profile `{values[0]}`", *swept])
+    if plain:
+        return "", heading, ""
+    suffix = "_" + "_".join("".join(ch if ch.isalnum() or ch in "=._-" else "-" for ch in p)
+                            for p in [str(values[0]), *swept])
+    return suffix, heading, " (" + ", ".join([f"profile {values[0]}", *swept]) + ")"
 
 
 def _short(value) -> str:
@@ -318,7 +321,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     summary = summarise(episodes.drop(columns="_dir"))
     out = folder / "figures"
     keys, groups = figure_groups(summary)
-    single = len(groups) == 1
+    plain = len(groups) == 1 and keys == ["profile"]
     if len(keys) > 1:
         log.warning(f"{folder}: the figures cannot show {', '.join(keys[1:])} in one plot: a set of figures per value "
                     f"({len(groups)} sets)")
@@ -326,8 +329,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     tables, claims = [], []
     paper = check_claims(paper_summary(), "paper")  # the same tests on the paper's own points, beside ours
     for values, data in groups:
-        suffix, heading = _group_names(keys, values, single and keys == ["profile"])
-        suffix = suffix if not (single and keys == ["profile"]) else ""
+        suffix, heading, _ = _group_names(keys, values, plain)
         written += plot_fig3(data, out / f"fig3{suffix}")
         table = comparison_table(data)
         if data[data.controller == "dqn"].error_rate.nunique() > 1:
@@ -346,11 +348,11 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     with atomic_write(out / "claims.md") as handle:
         handle.write("".join(claims))
     written.append(out / "claims.md")
-    written += _plot_seed_runs(episodes, keys, single and keys == ["profile"], out, log)
+    written += _plot_seed_runs(episodes, keys, plain, out, log)
     return written
 
 
-def _plot_seed_runs(episodes, keys: list[str], single: bool, out: Path, log) -> list[Path]:
+def _plot_seed_runs(episodes, keys: list[str], plain: bool, out: Path, log) -> list[Path]:
     """The trajectory figures (per penalty) and belief-map figures (per penalty, DQN at each error rate)."""
     by_penalty: dict[tuple, list[tuple[str, tuple]]] = {}
     by_error: dict[tuple, dict[tuple[str, float], tuple]] = {}
@@ -381,16 +383,13 @@ def _plot_seed_runs(episodes, keys: list[str], single: bool, out: Path, log) -> 
     written = []
     for (values, penalty), jobs in sorted(by_penalty.items(), key=lambda kv: str(kv[0])):
         jobs.sort(key=lambda j: order.index(j[0].split(" ")[0]) if j[0].split(" ")[0] in order else 99)
-        suffix, heading = _group_names(keys, values, single)
-        heading = heading.replace("Profile `", "profile ").replace("`", "")
+        suffix, _, note = _group_names(keys, values, plain)
         written += plot_trajectories(jobs, out / f"trajectories_{penalty}{suffix}",
-                                     f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed"
-                                     + (f" ({heading})" if suffix else ""))
+                                     f"Trajectories, over-fire penalty {penalty!r}: final fire, one seed{note}")
     for (values, penalty), grid in sorted(by_error.items(), key=lambda kv: str(kv[0])):
         if len({rate for _, rate in grid}) > 1:
-            suffix, heading = _group_names(keys, values, single)
-            heading = heading.replace("Profile `", "profile ").replace("`", "")
+            suffix, _, note = _group_names(keys, values, plain)
             written += plot_belief_maps(grid, out / f"beliefs_{penalty}{suffix}",
                                         f"Final belief maps (orange) and what truly burned (black outline), "
-                                        f"penalty {penalty!r}, one seed" + (f" ({heading})" if suffix else ""))
+                                        f"penalty {penalty!r}, one seed{note}")
     return written

@@ -66,9 +66,19 @@ CONFIG_DIR = "configs"
 LOCK_TIMEOUT_S = 600.0
 
 
-def _line(index: int) -> int:
-    """The file line of a frame's row (line 1 is the header)."""
-    return int(index) + 2
+_RANGES = {
+    **{c: (lambda v: (v >= 0) & (np.floor(v) == v), "must be a whole number >= 0") for c in COUNT_COLUMNS},
+    **{c: (lambda v: v >= 0, "must be >= 0") for c in NONNEGATIVE_COLUMNS},
+    "error_rate": (lambda v: (v >= 0) & (v <= 1), "must be in [0, 1]"),
+}
+"""Per numeric column: what its values must satisfy, and how to say it."""
+
+
+def _check(path: Path, frame: pd.DataFrame, bad: pd.Series, say) -> None:
+    """Raise naming the file line of the first row where ``bad`` holds; ``say(i)`` tells what is wrong with it."""
+    if bad.any():
+        i = int(np.argmax(bad.to_numpy()))
+        raise HarnessError(f"{path}, line {int(frame.index[i]) + 2}: {say(i)}")  # line 1 is the header
 
 
 def validate_rows(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
@@ -82,55 +92,23 @@ def validate_rows(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
         raise HarnessError(f"{path} lacks the columns {', '.join(missing)}")
     frame = frame.copy()
     for column in TEXT_COLUMNS:
-        empty = frame[column].isna() | (frame[column].astype(str).str.strip() == "")
-        if empty.any():
-            raise HarnessError(f"{path}, line {_line(frame.index[empty.argmax()])}: empty field {column}")
+        _check(path, frame, frame[column].isna() | (frame[column].astype(str).str.strip() == ""),
+               lambda i: f"empty field {column}")
         frame[column] = frame[column].astype(str)
-    numeric = [c for c in frame.columns if c in METRIC_COLUMNS or c in ("seed", "over_fire", "error_rate",
-                                                                          "wall_time_s")]
-    for column in numeric:
-        values = pd.to_numeric(frame[column], errors="coerce")
-        bad_text = values.isna() & frame[column].notna()
-        if bad_text.any():
-            i = bad_text.argmax()
-            raise HarnessError(f"{path}, line {_line(frame.index[i])}: {column}={frame[column].iloc[i]!r} is not "
-                               f"a number")
-        if column not in OPTIONAL_VALUES and values.isna().any():
-            raise HarnessError(f"{path}, line {_line(frame.index[values.isna().argmax()])}: empty field {column}")
-        finite = values.dropna()
-        if not np.isfinite(finite).all():
-            i = (~np.isfinite(values.fillna(0.0))).argmax()
-            raise HarnessError(f"{path}, line {_line(frame.index[i])}: {column}={values.iloc[i]} is not finite")
-        wrong = _out_of_range(column, values)
-        if wrong is not None:
-            raise HarnessError(f"{path}, line {_line(frame.index[wrong])}: {column}={values.iloc[wrong]} {_RANGE[column]}")
+    for column in [c for c in frame.columns if c in METRIC_COLUMNS or c in ("seed", "over_fire", "error_rate",
+                                                                             "wall_time_s")]:
+        text, values = frame[column], pd.to_numeric(frame[column], errors="coerce")
+        _check(path, frame, values.isna() & text.notna(), lambda i: f"{column}={text.iloc[i]!r} is not a number")
+        if column not in OPTIONAL_VALUES:
+            _check(path, frame, values.isna(), lambda i: f"empty field {column}")
+        _check(path, frame, np.isinf(values), lambda i: f"{column}={values.iloc[i]} is not finite")
+        if column in _RANGES:
+            allowed, rule = _RANGES[column]
+            _check(path, frame, values.notna() & ~allowed(values), lambda i: f"{column}={values.iloc[i]} {rule}")
         frame[column] = values
-    duplicated = frame.duplicated(["config_hash", "seed"])
-    if duplicated.any():
-        i = duplicated.argmax()
-        raise HarnessError(f"{path}, line {_line(frame.index[i])}: seed {int(frame.seed.iloc[i])} of config "
-                           f"{frame.config_hash.iloc[i]} appears twice")
+    _check(path, frame, frame.duplicated(["config_hash", "seed"]),
+           lambda i: f"seed {int(frame.seed.iloc[i])} of config {frame.config_hash.iloc[i]} appears twice")
     return frame
-
-
-_RANGE = {c: "must be a whole number >= 0" for c in COUNT_COLUMNS}
-_RANGE.update({c: "must be >= 0" for c in NONNEGATIVE_COLUMNS})
-_RANGE["error_rate"] = "must be in [0, 1]"
-
-
-def _out_of_range(column: str, values: pd.Series) -> int | None:
-    """The position of the first value outside the column's range, or None."""
-    v = values.to_numpy(dtype=float)
-    ok = np.isnan(v)
-    if column in COUNT_COLUMNS:
-        ok |= (v >= 0) & (np.floor(v) == v)
-    elif column in NONNEGATIVE_COLUMNS:
-        ok |= v >= 0
-    elif column == "error_rate":
-        ok |= (v >= 0) & (v <= 1)
-    else:
-        return None
-    return None if ok.all() else int(np.argmin(ok))
 
 
 def read_episodes(path: str | os.PathLike) -> pd.DataFrame:

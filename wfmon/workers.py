@@ -58,8 +58,8 @@ def _alive(pid: int) -> bool:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
-    except PermissionError:  # exists, owned by someone else (a reused pid): treat as gone only if we were reparented
-        return os.getppid() != 1
+    except PermissionError:  # exists, owned by another user
+        return True
     return _not_zombie(pid)
 
 
