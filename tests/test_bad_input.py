@@ -117,6 +117,7 @@ CASES = [
     ("train", ["train.samples=-5"], "train.samples"),
     ("train", ["dqn.image_size=0"], "dqn.image_size"),
     ("train", ["train.run_dir=RUN_DIR", "train.samples=10"], "checkpoint.pt"),
+    ("train", ["train.device=tpu", "train.samples=10"], "train.device='tpu'"),
     ("train", ["train.init_policy=GARBAGE_PT", "train.run_dir=NOWHERE", "train.samples=10"], "GARBAGE_PT"),
     # evaluate: configs, policies, results folders, sweep files
     ("evaluate", ["controller=kalman"], "controller/kalman"),
@@ -164,6 +165,8 @@ CASES = [
     ("bench", ["--only", "nope"], "nope"),
     ("bench", ["--only", "fire_step", "-o", "A_FILE/b.csv"], "A_FILE"),
     ("bench", ["--only", "fire_step", "-o", "EMPTY_DIR"], "EMPTY_DIR"),
+    ("bench", ["--compare", "NOWHERE"], "NOWHERE"),
+    ("bench", ["--compare", "A_FILE"], "A_FILE"),
 ]
 
 
@@ -265,7 +268,7 @@ def test_ctrl_c_says_what_was_kept_and_how_to_resume(tmp_path):
     import signal
     import time
 
-    proc = subprocess.Popen([sys.executable, "-m", "wfmon.cli", "evaluate", "controller=heuristic", "seeds=40",
+    proc = subprocess.Popen([sys.executable, "-m", "wfmon.cli", "evaluate", "controller=heuristic", "seeds=4000",
                              "time_limit_s=15", "filter.passive_pf=false", "evaluate.n_jobs=1", "evaluate.quiet=true",
                              f"evaluate.dir={tmp_path}"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120

@@ -2,6 +2,7 @@
 
 
 import pandas as pd
+import pytest
 from PIL import Image
 from cli_run import wfmon
 
@@ -33,7 +34,16 @@ def test_bench_writes_its_table(tmp_path):
     assert proc.returncode == 0, proc.stderr
     table = pd.read_csv(out)
     assert list(table.benchmark) == ["fire_step", "camera_observe"]
-    assert (table.median_us > 0).all()
+    assert (table["median"] > 0).all() and set(table.unit) == {"us"}
+    fire = table.set_index("benchmark").loc["fire_step"]
+    assert fire.reference == "plain NumPy fire step" and fire.ratio == pytest.approx(
+        fire["median"] / fire.reference_median, rel=1e-2)
+    assert table.load_1m.notna().all()
+    old = tmp_path / "old.csv"
+    pd.DataFrame({"benchmark": ["fire_step"], "median_us": [2 * fire["median"]]}).to_csv(old, index=False)
+    proc = wfmon("bench", "--compare", str(old), "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[1].split()[-1] == "0.500"  # new/old
 
 
 def test_bench_rejects_bad_input(tmp_path):

@@ -1,5 +1,6 @@
 """Belief filters: the EKF's convergence, the particle filter's model, weights, wind and map estimates."""
 
+import numba
 import numpy as np
 import pytest
 
@@ -88,7 +89,10 @@ def test_particle_propagation_is_sec5_and_conserves_fuel_mass(ignition):
     additive = ignition == Ignition.additive
     box = np.array([[0, size - 1, 0, size - 1]] * 2)
     got_b, got_f = b.copy(), fuel.copy()
-    _propagate(got_b, got_f, spread_kernel(wind, 22.0), additive, 0.0, box, np.empty((size + 4, size + 4)))
+    slot = np.array([1, 0])  # particle p in row slot[p]: the kernels follow the particles, not the rows
+    kernel = spread_kernel(wind[slot], 22.0)
+    _propagate(got_b, got_f, slot, kernel, additive, 0.0, box, np.empty((numba.config.NUMBA_NUM_THREADS,
+                                                                          size + 4, size + 4)))
     for p in range(2):
         want_b, want_f = numpy_propagation(b[p], fuel[p].astype(float), wind[p], additive=additive)
         np.testing.assert_allclose(got_b[p], want_b, atol=1e-6)

@@ -62,8 +62,8 @@ def test_too_big_a_config_is_refused_in_one_line_naming_its_keys(limit, override
 
 
 def test_fire_size_5000_is_refused_on_this_machine_too():
-    """The issue's case, against the memory this machine reports: over 100 GiB per worker."""
-    with pytest.raises(ConfigError, match=r"^fire\.size=5000, pf\.particles=40: needs about 1\d\d\.\d GiB per worker"):
+    """The issue's case, against the memory this machine reports: about 100 GiB per worker."""
+    with pytest.raises(ConfigError, match=r"^fire\.size=5000, pf\.particles=40: needs about \d\d\d?\.\d GiB per worker"):
         load_config(["fire.size=5000"])
 
 
@@ -85,14 +85,16 @@ def test_an_absurd_grid_is_refused_not_overflowed(limit):
     limit(10**200)
     _, cfg = load_config(["fire.size=1000000"])  # allowed by the limit: the estimate is an exact integer
     per_cell = estimate(cfg).grid // 10**12
-    assert estimate(cfg).grid == per_cell * 10**12 and 7000 < per_cell < 8000
+    assert estimate(cfg).grid == per_cell * 10**12 and 4000 < per_cell < 5000
 
 
 @pytest.mark.parametrize("env_filter", ["pf", "ekf"])
 def test_the_estimate_covers_the_measured_arrays_of_an_episode(env_filter):
     """tracemalloc sees numpy's buffers: the grid and decision parts hold a real episode's peak, within 15 %."""
     _, cfg = load_config([f"filter={env_filter}", "fire.size=150", "time_limit_s=30"])
-    run_episode(make_env(cfg), make_controller_for(cfg), 1, make_filters_for(cfg))  # compile outside the count
+    trace = Trace()  # compile, and import what the trace's frame needs, outside the count
+    run_episode(make_env(cfg), make_controller_for(cfg), 1, make_filters_for(cfg), on_decision=trace.record)
+    trace.to_frame()
     tracemalloc.start()
     try:
         env, filters, trace = make_env(cfg), make_filters_for(cfg), Trace()

@@ -84,7 +84,7 @@ def apply_actions(bank_rad: np.ndarray, actions: np.ndarray, params: AircraftPar
     return np.where(np.abs(new) <= limit, new, bank_rad)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _euler(pos_m, heading_rad, bank_rad, steps, dt_s, speed_m_s, gravity_m_s2):  # pragma: no cover - compiled
     pos, heading = pos_m.copy(), heading_rad.copy()
     for a in range(heading.shape[0]):

@@ -1,64 +1,160 @@
-"""Benchmarks behind ``wfmon bench``: the median of many timed repeats after a warm-up.
+"""Benchmarks behind ``wfmon bench``: medians of interleaved repeats, each beside a reference from the same run.
 
-Each benchmark is a ``setup`` (untimed: restores the state) and a ``run``
-(timed). Targets are the budgets of the issue tracker, on a 2-core machine
-(None where the tracker sets none).
+A benchmark times a ``run`` (after an untimed ``setup`` that restores its
+state) and, where it has one, a reference measured in the same run, repeat for
+repeat alternating with it, so that a machine that slows down slows both: the
+``ratio`` column (median over reference median) is what compares across
+machines, where the medians do not. The references:
+
+- the fire step: :func:`numpy_fire_step`, a plain NumPy implementation of the
+  same rule (kept here, and checked against the fire's Eq. 2 in the tests);
+- the particle filter's propagation: one pass copying its own state (``b`` and
+  the fuel distributions), the least any propagation must move;
+- the DQN update: a bare forward and backward pass of the network at batch 32;
+  the row's note also gives the floor its FLOPs imply at the GFLOP/s that a
+  plain torch matmul reaches in the same run;
+- training per sample: the trainer as it was (:mod:`wfmon.baseline_trainer`),
+  each in a fresh process of its own, one after the other; trainings side by
+  side: two of today's against two of the old one's.
+
+Trainings and the particle filter's peak memory run in child processes
+(``python -m wfmon.bench_child JSON``), so that each starts clean and the memory
+is its own. Every row records the 1-minute load average when it started.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from wfmon.aircraft import AircraftParams
-from wfmon.camera import CameraParams
+from wfmon.camera import CameraParams, Observations
 from wfmon.controllers import ControllerKind, ControllerParams, World, make_controller
 from wfmon.controllers.dqn import DQNParams, QNetwork
-from wfmon.reward import PenaltyParams, RewardParams
-from wfmon.training import Trainer, TrainParams, make_training_episode
-
-from wfmon.camera import Observations
 from wfmon.environment import WildfireEnv
 from wfmon.episode import run_episode
 from wfmon.filters import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
-from wfmon.fire import Fire, FireParams
+from wfmon.fire import RADIUS, Fire, FireParams
+from wfmon.reward import PenaltyParams, RewardParams
+from wfmon.training import Trainer, TrainParams, make_training_episode
 
 FIRE_AGE_STEPS = 40
 """Benchmarked fires are this many steps past the start (100 s of flight): a grown fire front."""
+
+NETWORKS = {
+    "default": DQNParams(),
+    "mid_32": DQNParams(image_size=64, conv_filters=32, image_dense=256, head_dense=128),
+    "mid_48": DQNParams(image_size=80, conv_filters=48, image_dense=384, head_dense=100),
+    "reference": DQNParams(image_size=100, conv_filters=64, image_dense=500, head_dense=100),
+}
+"""The network sizes of the size table: today's, two between, and the authors' (3 x 100 x 100, 64 filters,
+dense 500/100; the view stays 1 km, so the pixels shrink from 20 m to 10 m)."""
+
+
+@dataclass(frozen=True)
+class Timing:
+    """One benchmark's result: its median (and spread) in ``unit``, and its reference's where it has one."""
+
+    name: str
+    description: str
+    median: float
+    p10: float
+    p90: float
+    repeats: int
+    unit: str = "us"
+    reference: str = ""
+    reference_median: float | None = None
+    target: float | None = None  # on the median (absolute) or, with target_ratio, unused
+    target_ratio: float | None = None  # on median / reference_median
+    load_1m: float = float("nan")
+    note: str = ""
+
+    @property
+    def ratio(self) -> float | None:
+        return None if not self.reference_median else self.median / self.reference_median
+
+    @property
+    def within_target(self) -> bool | None:
+        if self.target_ratio is not None and self.ratio is not None:
+            return self.ratio <= self.target_ratio
+        return None if self.target is None else self.median <= self.target
 
 
 @dataclass(frozen=True)
 class Benchmark:
     name: str
     description: str
-    target_us: float | None
-    make: Callable[[], tuple[Callable[[], None], Callable[[], None]]]
-    repeats: int = 500
-    warmup: int = 3
-    per: int = 1  # the timed run does this many units; the table shows time per unit
+    measure: Callable[[float], Timing]  # scale -> result (name and description filled in by the runner)
     slow: bool = False  # only with --all or --only
 
 
-@dataclass(frozen=True)
-class Timing:
-    name: str
-    description: str
-    median_us: float
-    p10_us: float
-    p90_us: float
-    repeats: int
-    target_us: float | None
+Case = tuple[Callable[[], None], Callable[[], None]]  # (setup, run)
 
-    @property
-    def within_target(self) -> bool | None:
-        return None if self.target_us is None else self.median_us <= self.target_us
+
+def timed(make: Callable[[], Case], repeats: int, warmup: int = 3, per: int = 1,
+          reference: tuple[str, Callable[[], Case]] | None = None, target: float | None = None,
+          target_ratio: float | None = None, note: Callable[[float, float | None], str] | None = None
+          ) -> Callable[[float], Timing]:
+    """A benchmark that times ``make()``'s run, alternating repeat for repeat with ``reference``'s."""
+
+    def measure(scale: float) -> Timing:
+        cases = [make()] + ([reference[1]()] if reference else [])
+        for setup, run in cases:
+            for _ in range(warmup):
+                setup()
+                run()
+        n = max(3, round(repeats * scale))
+        times = np.empty((len(cases), n))
+        for i in range(n):
+            for k, (setup, run) in enumerate(cases):
+                setup()
+                start = time.perf_counter()
+                run()
+                times[k, i] = time.perf_counter() - start
+        us = times * 1e6 / per
+        ref = float(np.median(us[1])) if reference else None
+        med = float(np.median(us[0]))
+        return Timing("", "", med, float(np.percentile(us[0], 10)), float(np.percentile(us[0], 90)), n,
+                      reference=reference[0] if reference else "", reference_median=ref, target=target,
+                      target_ratio=target_ratio, note=note(med, ref) if note else "")
+
+    return measure
+
+
+# -- references ------------------------------------------------------------------------------------------------
+def numpy_ignition_probability(burning: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """Eq. 2 in plain NumPy, ``1 - prod_s' (1 - P(s, s') B(s'))`` over the 5 x 5 box: ``(B, H, W)``."""
+    n_batch, n_rows, n_cols = burning.shape
+    src = np.pad(burning.astype(np.float64), ((0, 0), (RADIUS, RADIUS), (RADIUS, RADIUS)))
+    keep = np.ones(burning.shape)
+    width = 2 * RADIUS + 1
+    for i in range(width):  # target = source + (i - 2, j - 2)
+        for j in range(width):
+            shifted = src[:, width - 1 - i : width - 1 - i + n_rows, width - 1 - j : width - 1 - j + n_cols]
+            keep *= 1.0 - kernel[:, i, j, None, None] * shifted
+    return 1.0 - keep
+
+
+def numpy_fire_step(fire: Fire, rng: np.random.Generator) -> None:
+    """The fire's step (Eqs. 1 and 2) in plain NumPy over the whole grid, in place; a speed reference only."""
+    burning, fuel = fire.burning, fire.fuel
+    ignite = numpy_ignition_probability(burning, fire.kernel)
+    np.subtract(fuel, fire.params.burn_rate, out=fuel, where=burning)
+    np.maximum(fuel, 0, out=fuel)
+    lit = ~burning & (fuel > 0) & (rng.random(burning.shape, dtype=np.float32) < ignite)
+    burning &= fuel > 0
+    burning |= lit
 
 
 def _grown_fire(batch: int, seed: int = 0) -> Fire:
@@ -69,20 +165,20 @@ def _grown_fire(batch: int, seed: int = 0) -> Fire:
     return fire
 
 
-def _fire_step(batch: int) -> tuple[Callable[[], None], Callable[[], None]]:
+def _fire_step(batch: int) -> Case:
     fire = _grown_fire(batch)
     snapshot = fire.copy()
     rng = np.random.default_rng(1)
     return (lambda: fire.restore(snapshot)), (lambda: fire.step(rng))
 
 
-def _camera() -> tuple[Callable[[], None], Callable[[], None]]:
+def _camera() -> Case:
     env, _ = _first_images()
     return (lambda: None), env.observe
 
 
 def _episode(kind: FilterKind = FilterKind.none, controller_kind: str = "random"
-             ) -> tuple[Callable[[], None], Callable[[], None]]:
+             ) -> Case:
     env = WildfireEnv()
     filters = make_filters(FilterChoice(kind, passive_pf=False), EKFParams(), PFParams(), env.fire_params, ekf_reward=False)
     world = World(env.fire_params, env.aircraft_params, env.camera_params)
@@ -108,57 +204,34 @@ def _first_images() -> tuple[WildfireEnv, Observations]:
     return env, obs
 
 
-def _ekf_update() -> tuple[Callable[[], None], Callable[[], None]]:
+def _ekf_update() -> Case:
     env, obs = _first_images()
     ekf = EKFBelief(EKFParams(), env.fire_params)
     return ekf.reset, lambda: ekf.update(obs)
 
 
-TRAIN_BENCH_SAMPLES = 1600
-EVAL_SEEDS = 20
-
-
-def _dqn_act() -> tuple[Callable[[], None], Callable[[], None]]:
+def _dqn_act() -> Case:
     torch.set_num_threads(2)
     q = QNetwork(DQNParams())
     images = torch.zeros((16, 3, 50, 50), dtype=torch.uint8)
     scalars = torch.zeros((16, 5))
 
     def run() -> None:
-        with torch.no_grad():
+        with torch.inference_mode():
             q(images, scalars)
 
     return (lambda: None), run
 
 
-def _trainer(samples: int, learning_starts: int, kind: FilterKind = FilterKind.ekf) -> Trainer:
+def _trainer(samples: int, learning_starts: int, kind: FilterKind = FilterKind.ekf, dqn: DQNParams | None = None,
+             cls: type[Trainer] = Trainer, threads: int = 0) -> Trainer:
     """A trainer with the default config's filters (the belief filter and the reward's EKF)."""
     world = World(FireParams(), AircraftParams(), CameraParams())
-    params = TrainParams(samples=samples, learning_starts=learning_starts, checkpoint_every=10**9)
+    params = TrainParams(samples=samples, learning_starts=learning_starts, checkpoint_every=10**9, threads=threads)
     factory = make_training_episode(world, lambda: make_filters(FilterChoice(kind, False), EKFParams(), PFParams(),
                                                                 world.fire, EKFParams.reference()),
                                     RewardParams(), PenaltyParams(), 300.0)
-    return Trainer(params, DQNParams(), world, factory, Path(tempfile.mkdtemp(prefix="wfmon-bench-")), "bench")
-
-
-def _dqn_update() -> tuple[Callable[[], None], Callable[[], None]]:
-    trainer = _trainer(400, 10**9)
-    torch.set_num_threads(2)
-    trainer.run()  # fills the replay buffer with random-action samples
-    return (lambda: None), trainer._update
-
-
-def _train(kind: FilterKind = FilterKind.ekf) -> tuple[Callable[[], None], Callable[[], None]]:
-    state: dict[str, Trainer] = {}
-
-    def setup() -> None:
-        state["trainer"] = _trainer(TRAIN_BENCH_SAMPLES, 0, kind)
-
-    def run() -> None:
-        state["trainer"].run()
-        shutil.rmtree(state["trainer"].run_dir, ignore_errors=True)
-
-    return setup, run
+    return cls(params, dqn or DQNParams(), world, factory, Path(tempfile.mkdtemp(prefix="wfmon-bench-")), "bench")
 
 
 def _grown_particles() -> ParticleFilter:
@@ -169,59 +242,25 @@ def _grown_particles() -> ParticleFilter:
     return pf
 
 
-def _pf_predict() -> tuple[Callable[[], None], Callable[[], None]]:
+def _pf_predict() -> Case:
     pf = _grown_particles()
-    saved = pf.b.copy(), pf.fuel.copy(), pf.wind.copy(), pf._box.copy()
+    saved = pf.b.copy(), pf.fuel.copy(), pf.wind.copy(), pf._box.copy(), pf._slot.copy()
 
     def setup() -> None:
-        np.copyto(pf.b, saved[0])
-        np.copyto(pf.fuel, saved[1])
-        np.copyto(pf.wind, saved[2])
-        np.copyto(pf._box, saved[3])
+        for now, then in zip((pf.b, pf.fuel, pf.wind, pf._box, pf._slot), saved):
+            np.copyto(now, then)
 
     return setup, pf.predict
 
 
-def _pf_update() -> tuple[Callable[[], None], Callable[[], None]]:
+def _pf_update() -> Case:
     _, obs = _first_images()
     pf = _grown_particles()
     saved = pf.b.copy()
     return (lambda: np.copyto(pf.b, saved)), (lambda: pf.update(obs))
 
 
-BENCHMARKS = [
-    Benchmark("fire_step", "one fire step, 100 x 100", 40.0, lambda: _fire_step(1), 2000),
-    Benchmark("fire_step_batch40", "one batched fire step, 40 x 100 x 100", 1200.0, lambda: _fire_step(40), 300),
-    Benchmark("camera_observe", "camera observations, 2 aircraft, one decision", 300.0, _camera, 2000),
-    Benchmark("episode_random", "one whole random episode (fire + 2 aircraft + cameras)", 30_000.0, _episode, 40),
-    Benchmark("ekf_update", "EKF update for 2 aircraft's observations of one decision", None, _ekf_update, 2000),
-    Benchmark("pf_predict", "PF propagation, 40 particles, one fire step", 10_000.0, _pf_predict, 100),
-    Benchmark("pf_update", "PF observation update, 40 particles, one decision", None, _pf_update, 500),
-    Benchmark("episode_random_ekf", "one whole random episode with the EKF", 50_000.0,
-              lambda: _episode(FilterKind.ekf), 20),
-    Benchmark("episode_random_pf", "one whole random episode with the PF", 1_000_000.0,
-              lambda: _episode(FilterKind.pf), 10),
-    Benchmark("episode_receding_horizon", "one whole receding-horizon episode with the EKF", 15_000_000.0,
-              lambda: _episode(FilterKind.ekf, "receding_horizon"), 3, warmup=1),
-    Benchmark("dqn_act", "DQN forward pass for 16 states (8 envs x 2 aircraft), per state", None, _dqn_act, 200,
-              per=16),
-    Benchmark("dqn_update", "DQN batch-32 gradient step (Huber loss, target network)", None, _dqn_update, 100),
-    Benchmark("train_sample", f"training, per sample (learning throughout, {TRAIN_BENCH_SAMPLES} samples a run; "
-              "target: 1 M samples in 60 min)", 3_600.0, _train, 3, warmup=0, per=TRAIN_BENCH_SAMPLES),
-    Benchmark("train_sample_pf", "the same with the PF as belief (plus the reward's EKF), per sample", None,
-              lambda: _train(FilterKind.pf), 1, warmup=0, per=TRAIN_BENCH_SAMPLES, slow=True),
-    Benchmark("evaluate_1_worker", f"wfmon evaluate, {EVAL_SEEDS} random episodes with EKF + PF, 1 worker, "
-              "per episode", None, lambda: _evaluate(1), 3, warmup=1, per=EVAL_SEEDS, slow=True),
-    Benchmark("evaluate_2_workers", "the same on 2 workers (target: 1.7x faster), per episode", None,
-              lambda: _evaluate(2), 3, warmup=1, per=EVAL_SEEDS, slow=True),
-    Benchmark("sweep_quick", "wfmon evaluate --sweep sweeps/quick.yaml, whole sweep, fresh folder", 180e6,
-              lambda: _sweep("quick"), 3, warmup=0, slow=True),
-    Benchmark("sweep_fig3", "wfmon evaluate --sweep sweeps/fig3.yaml, whole sweep (DQN on the committed policies)",
-              900e6, lambda: _sweep("fig3"), 1, warmup=0, slow=True),
-]
-
-
-def _evaluate(n_jobs: int) -> tuple[Callable[[], None], Callable[[], None]]:
+def _evaluate(n_jobs: int) -> Case:
     from wfmon.config import load_config
     from wfmon.harness import evaluate_job
 
@@ -231,14 +270,14 @@ def _evaluate(n_jobs: int) -> tuple[Callable[[], None], Callable[[], None]]:
         state["dir"] = Path(tempfile.mkdtemp(prefix="wfmon-bench-"))
 
     def run() -> None:
-        raw, cfg = load_config([f"seeds={EVAL_SEEDS}", "filter.passive_pf=true", f"evaluate.dir={state['dir']}"])
+        raw, cfg = load_config(["seeds=20", "filter.passive_pf=true", f"evaluate.dir={state['dir']}"])
         evaluate_job(raw, cfg, state["dir"], n_jobs, show_progress=False)
         shutil.rmtree(state["dir"], ignore_errors=True)
 
     return setup, run
 
 
-def _sweep(name: str, *overrides: str) -> tuple[Callable[[], None], Callable[[], None]]:
+def _sweep(name: str, *overrides: str) -> Case:
     import subprocess
     import sys
 
@@ -256,28 +295,234 @@ def _sweep(name: str, *overrides: str) -> tuple[Callable[[], None], Callable[[],
     return setup, run
 
 
-def run_benchmarks(
-    benchmarks: list[Benchmark] | None = None, scale: float = 1.0, warmup: int | None = None
-) -> Iterator[Timing]:
-    """Time each benchmark; yields one :class:`Timing` per benchmark as it finishes.
+
+
+def _numpy_fire(batch: int) -> Case:
+    fire = _grown_fire(batch)
+    snapshot = (fire.burning.copy(), fire.fuel.copy())
+    rng = np.random.default_rng(1)
+
+    def setup() -> None:
+        np.copyto(fire.burning, snapshot[0])
+        np.copyto(fire.fuel, snapshot[1])
+
+    return setup, (lambda: numpy_fire_step(fire, rng))
+
+
+def _pf_state_copy() -> Case:
+    pf = _grown_particles()
+    dst = pf.b.copy(), pf.fuel.copy()
+
+    def run() -> None:
+        np.copyto(dst[0], pf.b)
+        np.copyto(dst[1], pf.fuel)
+
+    return (lambda: None), run
+
+
+def network_flops(params: DQNParams, batch: int = 32) -> float:
+    """FLOPs of one update: the Q-network's forward and backward (twice the forward) and the target's forward."""
+    side, channels, forward = params.image_size, 3, 0.0
+    for _ in range(params.conv_layers):
+        forward += 2 * side * side * params.conv_filters * channels * 9
+        side, channels = side // 2, params.conv_filters
+    dense = [(channels * side * side, params.image_dense), (5, params.scalar_dense),
+             (params.scalar_dense, params.scalar_dense),
+             (params.image_dense + params.scalar_dense, params.head_dense), (params.head_dense, params.head_dense),
+             (params.head_dense, 2)]
+    forward += sum(2 * a * b for a, b in dense)
+    return 4 * forward * batch
+
+
+def matmul_gflops(n: int = 1024, repeats: int = 20) -> float:
+    """GFLOP/s of a plain float32 ``n x n`` torch matmul on every usable core."""
+    from wfmon.runtime import usable_cores
+
+    torch.set_num_threads(usable_cores())
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    for _ in range(3):
+        a @ b
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        a @ b
+        times.append(time.perf_counter() - start)
+    return 2 * n**3 / float(np.median(times)) / 1e9
+
+
+def _update_case(params: DQNParams) -> Case:
+    from wfmon.runtime import configure
+
+    trainer = _trainer(400, 10**9, dqn=params)
+    trainer.run()  # fills the replay buffer with random-action samples
+    workers = configure()
+
+    def setup() -> None:  # the reference runs on torch's own threads
+        trainer._set_workers(workers)
+
+    return setup, lambda: trainer._learn(trainer.replay.sample(trainer.rng, 32), 1)
+
+
+def _forward_backward(params: DQNParams) -> Case:
+    torch.set_num_threads(2)
+    q = QNetwork(params)
+    images = torch.randint(0, 256, (32, 3, params.image_size, params.image_size), dtype=torch.uint8)
+    scalars = torch.rand(32, 5)
+
+    def run() -> None:
+        q.zero_grad()
+        q(images, scalars).sum().backward()
+
+    return (lambda: None), run
+
+
+def _update_note(params: DQNParams) -> Callable[[float, float | None], str]:
+    def note(median_us: float, _ref: float | None) -> str:
+        rate = matmul_gflops()
+        flops = network_flops(params)
+        floor_us = flops / (rate * 1e9) * 1e6
+        return (f"{flops / 1e9:.2f} GFLOP an update; a plain matmul reaches {rate:.0f} GFLOP/s here, a floor "
+                f"of {floor_us / 1e3:.1f} ms: the update is {median_us / floor_us:.1f}x above it")
+
+    return note
+
+
+def _update_bench(name: str) -> Callable[[float], Timing]:
+    params = NETWORKS[name]
+    return timed(lambda: _update_case(params), 60 if name == "default" else 10, warmup=2,
+                 reference=("bare forward+backward, batch 32", lambda: _forward_backward(params)),
+                 note=_update_note(params))
+
+
+# -- child processes: trainings and peak memory -----------------------------------------------------------------
+def _child(job: dict, start_at: float | None = None) -> subprocess.Popen:
+    job = {**job, "start_at": start_at}
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    return subprocess.Popen([sys.executable, "-m", "wfmon.bench_child", json.dumps(job)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+
+
+def _collect(proc: subprocess.Popen) -> dict:
+    out, err = proc.communicate()
+    if proc.returncode != 0:
+        raise RuntimeError(f"benchmark child failed: {err.strip().splitlines()[-1] if err.strip() else proc.returncode}")
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _side_by_side(jobs: list[dict]) -> list[dict]:
+    """Run the jobs at once (each waits after its setup until a common start time)."""
+    start_at = time.time() + 25.0
+    procs = [_child(job, start_at) for job in jobs]
+    return [_collect(p) for p in procs]
+
+
+def _train_job(baseline: bool, kind: str = "ekf", samples: int = 1600, threads: int = 0,
+               network: str = "default") -> dict:
+    return {"job": "train", "baseline": baseline, "filter": kind, "samples": samples, "threads": threads,
+            "network": network}
+
+
+def _train_bench(kind: str = "ekf", samples: int = 1600, repeats: int = 5) -> Callable[[float], Timing]:
+    """Today's trainer against the old one, each in its own fresh process, alternating (pairs)."""
+
+    def measure(scale: float) -> Timing:
+        n = max(1, round(repeats * scale))
+        new, old = [], []
+        for _ in range(n):
+            new.append(_collect(_child(_train_job(False, kind, samples)))["per_sample_us"])
+            old.append(_collect(_child(_train_job(True, kind, samples)))["per_sample_us"])
+        med, ref = float(np.median(new)), float(np.median(old))
+        pairs = np.array(new) / np.array(old)
+        return Timing("", "", med, float(np.percentile(new, 10)), float(np.percentile(new, 90)), n,
+                      reference="the old trainer", reference_median=ref, target_ratio=1 / 3,
+                      note=f"{med * 1e6 / 6e7:.1f} min per million samples (the old trainer: {ref * 1e6 / 6e7:.1f}); "
+                           f"new/old per pair: {', '.join(f'{r:.2f}' for r in pairs)}")
+
+    return measure
+
+
+def _beside_bench(samples: int = 1600) -> Callable[[float], Timing]:
+    """Two trainings side by side: two of today's (each takes one thread) against two of the old (two each)."""
+
+    def measure(scale: float) -> Timing:
+        new = [r["per_sample_us"] for r in _side_by_side([_train_job(False, samples=samples)] * 2)]
+        old = [r["per_sample_us"] for r in _side_by_side([_train_job(True, samples=samples, threads=2)] * 2)]
+        threads = [r["threads"] for r in _side_by_side([_train_job(False, samples=200)] * 2)]
+        med, ref = float(np.median(new)), float(np.median(old))
+        return Timing("", "", med, min(new), max(new), 2, reference="two old trainers side by side",
+                      reference_median=ref, note=f"threads taken by two trainings side by side: {threads}")
+
+    return measure
+
+
+def _size_bench(name: str) -> Callable[[float], Timing]:
+    def measure(scale: float) -> Timing:
+        r = _collect(_child(_train_job(False, samples=800, network=name)))
+        per = r["per_sample_us"]
+        return Timing("", "", per, per, per, 1, note=f"{per * 1e6 / 6e7:.1f} min per million samples")
+
+    return measure
+
+
+def _rss_bench(size: int, target_mb: float) -> Callable[[float], Timing]:
+    def measure(scale: float) -> Timing:
+        r = _collect(_child({"job": "pf_episode", "size": size}))
+        return Timing("", "", r["peak_mb"], r["peak_mb"], r["peak_mb"], 1, unit="MB", target=target_mb,
+                      note=f"the process at start: {r['start_mb']:.0f} MB, with the episode's modules and "
+                           f"arrays: {r['imported_mb']:.0f} MB; the PF's state: {r['state_mb']:.0f} MB")
+
+    return measure
+
+
+BENCHMARKS = [
+    Benchmark("fire_step", "one fire step, 100 x 100", timed(lambda: _fire_step(1), 2000,
+              reference=("plain NumPy fire step", lambda: _numpy_fire(1)))),
+    Benchmark("fire_step_batch40", "one batched fire step, 40 x 100 x 100", timed(lambda: _fire_step(40), 300,
+              reference=("plain NumPy fire step", lambda: _numpy_fire(40)))),
+    Benchmark("camera_observe", "camera observations, 2 aircraft, one decision", timed(_camera, 2000)),
+    Benchmark("ekf_update", "EKF update for 2 aircraft's observations of one decision", timed(_ekf_update, 2000)),
+    Benchmark("pf_predict", "PF propagation, 40 particles, one fire step", timed(_pf_predict, 100,
+              reference=("one pass copying the PF's state", _pf_state_copy), target_ratio=1.5)),
+    Benchmark("pf_update", "PF observation update, 40 particles, one decision", timed(_pf_update, 500)),
+    Benchmark("episode_random", "one whole random episode (fire + 2 aircraft + cameras)", timed(_episode, 40)),
+    Benchmark("episode_random_ekf", "one whole random episode with the EKF",
+              timed(lambda: _episode(FilterKind.ekf), 20)),
+    Benchmark("episode_random_pf", "one whole random episode with the PF", timed(lambda: _episode(FilterKind.pf), 10)),
+    Benchmark("episode_receding_horizon", "one whole receding-horizon episode with the EKF",
+              timed(lambda: _episode(FilterKind.ekf, "receding_horizon"), 3, warmup=1)),
+    Benchmark("dqn_act", "DQN forward pass for 16 states (8 envs x 2 aircraft), per state",
+              timed(_dqn_act, 200, per=16)),
+    Benchmark("dqn_update", "DQN batch-32 gradient step (Huber loss, target network)", _update_bench("default")),
+    Benchmark("train_sample", "training, per sample (learning throughout, 1600 samples a run, EKF)", _train_bench()),
+    Benchmark("train_beside", "training per sample, two trainings side by side", _beside_bench()),
+    Benchmark("pf_episode_rss_100", "peak memory of a process flying one PF episode, grid 100",
+              _rss_bench(100, 250.0)),
+    Benchmark("pf_episode_rss_400", "peak memory of a process flying one PF episode, grid 400",
+              _rss_bench(400, 800.0), slow=True),
+    Benchmark("train_sample_pf", "the same with the PF as belief (plus the reward's EKF), per sample",
+              _train_bench("pf", 800, 1), slow=True),
+    *[Benchmark(f"dqn_update_{name}", f"DQN update, network {name} ({p.image_size} px, {p.conv_filters} filters, "
+                f"dense {p.image_dense}/{p.head_dense})", _update_bench(name), slow=True)
+      for name, p in NETWORKS.items() if name != "default"],
+    *[Benchmark(f"train_sample_{name}", f"training per sample, network {name}", _size_bench(name), slow=True)
+      for name in NETWORKS],
+    Benchmark("evaluate_1_worker", "wfmon evaluate, 20 random episodes with EKF + PF, 1 worker, per episode",
+              timed(lambda: _evaluate(1), 3, warmup=1, per=20), slow=True),
+    Benchmark("evaluate_2_workers", "the same on 2 workers (target: 1.7x faster), per episode",
+              timed(lambda: _evaluate(2), 3, warmup=1, per=20), slow=True),
+    Benchmark("sweep_quick", "wfmon evaluate --sweep sweeps/quick.yaml, whole sweep, fresh folder",
+              timed(lambda: _sweep("quick"), 3, warmup=0), slow=True),
+]
+
+
+def run_benchmarks(benchmarks: list[Benchmark] | None = None, scale: float = 1.0) -> Iterator[Timing]:
+    """Run each benchmark; yields one :class:`Timing` per benchmark as it finishes.
 
     Args:
         benchmarks: which to run (default: all).
-        scale: multiplies every benchmark's repeat count (at least 3 repeats).
-        warmup: at most this many untimed runs first (default: each benchmark's own).
+        scale: multiplies every benchmark's repeat count (at least 3 repeats of a timed one).
     """
     for bench in benchmarks or BENCHMARKS:
-        setup, run = bench.make()
-        for _ in range(bench.warmup if warmup is None else min(warmup, bench.warmup)):
-            setup()
-            run()
-        repeats = max(3, round(bench.repeats * scale))
-        times = np.empty(repeats)
-        for i in range(repeats):
-            setup()
-            start = time.perf_counter()
-            run()
-            times[i] = time.perf_counter() - start
-        us = times * 1e6 / bench.per
-        yield Timing(bench.name, bench.description, float(np.median(us)), float(np.percentile(us, 10)),
-                     float(np.percentile(us, 90)), repeats, bench.target_us)
+        load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+        yield replace(bench.measure(scale), name=bench.name, description=bench.description, load_1m=round(load, 2))
+

@@ -125,7 +125,7 @@ def footprint_masks(
     return inside
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _observe(pos_m, heading_rad, bank_rad, rays, altitude_m, range_m, cell_m, burning, error_rate, rng):  # pragma: no cover
     n_air, n_cam, n_pix = pos_m.shape[0], rays.shape[0], rays.shape[1]
     n_rows, n_cols = burning.shape

@@ -135,7 +135,7 @@ def _training_config(raw: DictConfig) -> str:
     train = OmegaConf.to_container(raw.train, resolve=True)
     # Where files go, how often to save, the thread count and the total length may change on resume.
     keep["train"] = {k: v for k, v in train.items()
-                     if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "samples")}
+                     if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples")}
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
@@ -173,7 +173,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
     bar.close()
     curve_csv, _ = write_training_curve(trainer.curve, run_dir)
     meta = {**run_meta, "samples": trainer.samples, "updates": trainer.updates, "episodes": trainer.episodes}
-    policy = save_policy(Path(cfg.train.policy_dir) / f"{name}.pt", trainer.q, cfg.dqn, meta)
+    policy = save_policy(Path(cfg.train.policy_dir) / f"{name}.pt", trainer.policy_network, cfg.dqn, meta)
     if result is None:
         result = TrainResult(trainer.samples, trainer.updates, trainer.episodes, policy, trainer.curve, [], [],
                              trainer.resumed_from)

@@ -116,7 +116,7 @@ def scatter_probability(acc, kernel, r, c, value, additive, factor):  # pragma: 
     _scatter_cell(acc, factor, r, c, additive)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scatter_all(source, kernel, additive, acc):  # pragma: no cover - compiled
     factor = np.empty((2 * RADIUS + 1, 2 * RADIUS + 1))
     for b in range(source.shape[0]):
@@ -172,7 +172,7 @@ def _leave(acc, count, inverse, r, c, additive):  # pragma: no cover - compiled
                 acc[r + i, c + j] *= inverse[i, j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _light(burning, factors, additive, acc, count, box):  # pragma: no cover - compiled
     """Fill the accumulators and bounding boxes from a burning map."""
     n_batch, n_rows, n_cols = burning.shape
@@ -189,7 +189,7 @@ def _light(burning, factors, additive, acc, count, box):  # pragma: no cover - c
         box[b, 0], box[b, 1], box[b, 2], box[b, 3] = r0, r1, c0, c1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _spread_and_burn(burning, fuel, inverse, additive, burn_rate, acc, count, box, cand, prob, counts):  # pragma: no cover
     """The cells that may ignite with their Eq. 2 probabilities; then Eq. 1 in place.
 
@@ -243,7 +243,7 @@ def _spread_and_burn(burning, fuel, inverse, additive, burn_rate, acc, count, bo
     return n
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _ignite(burning, factors, additive, acc, count, box, cand, prob, uniform):  # pragma: no cover - compiled
     """Light the candidates whose uniform draw falls below their probability."""
     _, n_rows, n_cols = burning.shape

@@ -31,7 +31,7 @@ FLOWN_OVER_RADIUS_M = 40.0
 SAMPLE_PERIOD_S = 0.5
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _burning_within(burning, pos_m, radius_m, cell_m):  # pragma: no cover - compiled
     """Burning cells whose centres are within ``radius_m`` of each position, summed."""
     n_rows, n_cols = burning.shape
@@ -48,7 +48,7 @@ def _burning_within(burning, pos_m, radius_m, cell_m):  # pragma: no cover - com
     return total
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def burning_within_each(burning, pos_m, radius_m, cell_m):  # pragma: no cover - compiled
     """``(N,)`` burning cells within ``radius_m`` of each position."""
     out = np.zeros(pos_m.shape[0], dtype=np.int64)

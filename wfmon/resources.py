@@ -2,8 +2,8 @@
 
 The big arrays are per grid cell and known from the config: the particle
 filter's ``(P, H, W)`` burn probabilities and ``(P, H, W, fuel_max + 1)`` fuel
-distributions (about 3.7 KB a cell with the default 40 particles, twice the
-fuel while it resamples), the fire's and the EKFs' maps (tens of bytes a
+distributions (about 3.7 KB a cell with the default 40 particles; resampling
+remaps rows and copies only the duplicated particles, one row at a time), the fire's and the EKFs' maps (tens of bytes a
 cell). The episode also keeps a record per decision (the metrics' lists, the
 trace of the kept trace seed, ``wfmon simulate``'s GIF frames), which a huge
 ``time_limit_s`` makes the largest term. Without this check ``fire.size=5000``
@@ -42,7 +42,7 @@ the candidates (int64) and their probabilities (float64), the cells going out in
 EKF_BYTES_PER_CELL = 16
 """Mean and variance, float64."""
 PF_BYTES_PER_CELL = 32
-"""Beside the particles: the scatter buffer, the seen mask, and the weighted mean map and its threshold."""
+"""Beside the particles: the scatter buffers, the seen mask, and the weighted mean map and its threshold."""
 EPISODE_BYTES_PER_CELL = 64
 """The reward's maps (ever believed, last seen, stamps), the metrics' observed mask, the belief maps of a
 decision, the receding-horizon controller's stamps, and the trace seed's final maps."""
@@ -82,9 +82,10 @@ class MemoryEstimate:
 def particle_bytes_per_cell(particles: int, fuel_max: int) -> int:
     """One cell of a particle filter: ``b`` (float64) and the fuel distribution (float32), per particle.
 
-    The fuel counts twice: resampling builds the new particles' fuel before the old is freed.
+    Resampling remaps rows (``ParticleFilter.resample``), so the fuel counts once; ``b`` counts twice: the
+    weighted-mean map reads it in particle order, a temporary copy once particles were resampled.
     """
-    return particles * (8 + 2 * 4 * (fuel_max + 1)) + PF_BYTES_PER_CELL
+    return particles * (2 * 8 + 4 * (fuel_max + 1)) + PF_BYTES_PER_CELL
 
 
 def grid_bytes_per_cell(cfg: Config) -> int:

@@ -54,7 +54,7 @@ def nearest_other_distance(pos_m: np.ndarray) -> np.ndarray:
     return d.min(1)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _new_cells_seen(new, cells, offsets, stamp):  # pragma: no cover - compiled
     """``(N,)`` distinct newly believed cells among each aircraft's observed cells."""
     n_air = offsets.shape[0] - 1

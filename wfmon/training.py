@@ -11,6 +11,19 @@ every ``target_sync`` updates. An episode that ends at the time limit is
 truncated (its last target bootstraps); one that ends with the fire at the edge,
 or burnt out, terminates.
 
+The actor and the learner run side by side on two threads (with two or more
+cores for the run, ``wfmon.runtime``): the actor steps the episodes and acts
+with its own copy of the Q-network, which is the learner's *one update
+behind*. When update u falls due (every ``train_every`` samples), the actor
+waits for update u - 1, copies the learner's weights, draws update u's batch
+from the replay buffer and hands it to the learner, then steps on while the
+learner computes it. The staleness is thus exactly one update (at most 16
+samples with 8 envs of 2 aircraft, with ``train_every`` 10), whatever the
+thread count: on one thread the same updates run in the same order, one
+after the other, and give the same policy bit for bit. Each batch is cut into
+fixed parts (:data:`SPLITS`) whose gradients are summed in a fixed order, so
+the number of threads computing them does not change the sums either.
+
 Checkpoints (networks, optimiser, replay buffer, counters, random states) are
 written atomically every ``checkpoint_every`` samples and load with
 ``torch.load(..., weights_only=True)``; running the same command again resumes
@@ -25,6 +38,7 @@ import math
 import re
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -45,6 +59,14 @@ CHECKPOINT_FORMAT = "wfmon-dqn-checkpoint/1"
 TRAIN_SEED_OFFSET = 1_000_000
 """Training episodes use seeds from here on, apart from the evaluation seeds 0, 1, 2, ..."""
 
+
+SPLITS = 2
+"""Every batch (of acting and of learning) is cut into this many parts, each computed by torch on one thread,
+the parts side by side on up to ``train.threads`` threads, their gradients summed in a fixed order. The
+result is the same on one thread or two, so the trainer may change its thread count as other processes come
+and go; torch's own threads would split the sums differently with each count."""
+THREAD_CHECK_SAMPLES = 5_000
+"""With ``train.threads=0`` the trainer recounts the wfmon processes beside it this often (``wfmon.runtime``)."""
 
 PLAIN_NAME = re.compile(r"[A-Za-z0-9_.-]+")
 
@@ -87,28 +109,47 @@ class TrainParams:
     init_policy: str = ""  # a policy file the Q-network starts from (fine-tuning); then no random-action phase
     checkpoint_every: int = field(default=50_000, metadata={"min": 1})
     seed: int = field(default=0, metadata={"min": 0})
-    threads: int = field(default=2, metadata={"min": 1})
+    threads: int = field(default=0, metadata={"min": 0})  # 0: share the cores with what runs beside (wfmon.runtime)
+    device: str = "cpu"  # where the networks live: cpu, cuda or cuda:N
     run_dir: str = "outputs/train"
     policy_dir: str = "results/policies"
 
     def __post_init__(self) -> None:
         check_bounds(self)
         check_plain_name(self.name)
+        check_device(self.device)
 
     def epsilon(self, samples: int) -> float:
         frac = min(samples / self.eps_decay_samples, 1.0)
         return self.eps_start + frac * (self.eps_end - self.eps_start)
 
 
+def check_device(device: str) -> None:
+    """Raise ``ValueError`` unless ``device`` is ``cpu``, or ``cuda``/``cuda:N`` with that GPU present."""
+    if device == "cpu":
+        return
+    if not re.fullmatch(r"cuda(:\d+)?", device):
+        raise ValueError(f"device={device!r} must be cpu, cuda or cuda:N")
+    if not torch.cuda.is_available():
+        raise ValueError(f"device={device} but no CUDA GPU is available here (torch {torch.__version__})")
+    index = int(device.partition(":")[2] or 0)
+    if index >= torch.cuda.device_count():
+        raise ValueError(f"device={device} but only {torch.cuda.device_count()} CUDA GPU(s) are present")
+
+
 class ReplayBuffer:
-    """A ring buffer of transitions, images kept as uint8."""
+    """A ring buffer of transitions, images kept as uint8.
+
+    ``np.zeros`` maps its pages lazily: memory is touched as the buffer fills (70,000 transitions of two
+    3 x 50 x 50 images are 1 GB, which ``zeros_like`` used to write before the first sample).
+    """
 
     def __init__(self, capacity: int, image_shape: tuple[int, ...], n_scalars: int):
         self.capacity = capacity
         self.images = np.zeros((capacity, *image_shape), dtype=np.uint8)
-        self.next_images = np.zeros_like(self.images)
+        self.next_images = np.zeros((capacity, *image_shape), dtype=np.uint8)
         self.scalars = np.zeros((capacity, n_scalars), dtype=np.float32)
-        self.next_scalars = np.zeros_like(self.scalars)
+        self.next_scalars = np.zeros((capacity, n_scalars), dtype=np.float32)
         self.actions = np.zeros(capacity, dtype=np.int64)
         self.rewards = np.zeros(capacity, dtype=np.float32)
         self.terminal = np.zeros(capacity, dtype=bool)
@@ -124,15 +165,9 @@ class ReplayBuffer:
             self.cursor = (i + 1) % self.capacity
             self.size = min(self.size + 1, self.capacity)
 
-    def sample(self, rng: np.random.Generator, batch: int) -> dict[str, torch.Tensor]:
+    def sample(self, rng: np.random.Generator, batch: int, device: str = "cpu") -> dict[str, torch.Tensor]:
         idx = rng.integers(0, self.size, batch)
-        return {
-            "images": torch.from_numpy(self.images[idx]), "scalars": torch.from_numpy(self.scalars[idx]),
-            "actions": torch.from_numpy(self.actions[idx]), "rewards": torch.from_numpy(self.rewards[idx]),
-            "next_images": torch.from_numpy(self.next_images[idx]),
-            "next_scalars": torch.from_numpy(self.next_scalars[idx]),
-            "terminal": torch.from_numpy(self.terminal[idx]),
-        }
+        return {name: torch.from_numpy(getattr(self, name)[idx]).to(device) for name in self._FIELDS}
 
     _FIELDS = ("images", "next_images", "scalars", "next_scalars", "actions", "rewards", "terminal")
 
@@ -182,12 +217,21 @@ class Trainer:
         self.progress = progress
         torch.manual_seed(params.seed)
         self.rng = np.random.default_rng(params.seed)
+        self.device = torch.device(params.device)
         self.q = QNetwork(dqn)
         if params.init_policy:
             self._start_from(Path(params.init_policy))
-        self.target = QNetwork(dqn)
+        self.q.to(self.device)
+        self.target = QNetwork(dqn).to(self.device)
         self.target.load_state_dict(self.q.state_dict())
-        self.optimizer = torch.optim.Adamax(self.q.parameters(), lr=params.lr)
+        self.actor = QNetwork(dqn).to(self.device)  # the weights that act: the learner's, one update behind
+        self.actor.load_state_dict(self.q.state_dict())
+        self._params = list(self.q.parameters())
+        self.optimizer = torch.optim.Adamax(self._params, lr=params.lr)
+        self._pool: ThreadPoolExecutor | None = None  # computes a batch's parts
+        self._learner: ThreadPoolExecutor | None = None  # runs the updates beside the actor
+        self._pending: Future | float | None = None  # the update in flight (or done, without a learner thread)
+        self.workers = 0  # threads learning (set by run)
         shape = (3, dqn.image_size, dqn.image_size)
         self.replay = ReplayBuffer(params.replay_size, shape, 5)
         self.samples = self.updates = self.episodes = 0
@@ -208,6 +252,15 @@ class Trainer:
             raise PolicyError(f"train.init_policy {path} has another network (dqn config) than this run")
         self.q.load_state_dict(network.state_dict())
 
+    @property
+    def policy_network(self) -> QNetwork:
+        """The Q-network as a policy file stores it: on the CPU (a copy when training runs elsewhere)."""
+        if self.device.type == "cpu":
+            return self.q
+        cpu = QNetwork(self.dqn)
+        cpu.load_state_dict({k: v.cpu() for k, v in self.q.state_dict().items()})
+        return cpu
+
     def epsilon(self) -> float:
         """Random actions until ``learning_starts``, unless the network starts from a trained policy."""
         if not self.params.init_policy and self.samples < self.params.learning_starts:
@@ -220,9 +273,11 @@ class Trainer:
 
     # -- checkpoints -------------------------------------------------------------------------------------------
     def save_checkpoint(self) -> None:
+        self._finish_update()
         blob = {
             "format": CHECKPOINT_FORMAT, "fingerprint": self.fingerprint,
-            "q": self.q.state_dict(), "target": self.target.state_dict(), "optimizer": self.optimizer.state_dict(),
+            "q": self.q.state_dict(), "target": self.target.state_dict(), "actor": self.actor.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
             "replay": self.replay.state(), "samples": self.samples, "updates": self.updates,
             "episodes": self.episodes, "next_seed": self.next_seed, "curve": self.curve,
             "losses": self.losses[-1000:], "rng": _rng_state(self.rng), "torch_rng": torch.get_rng_state(),
@@ -231,7 +286,7 @@ class Trainer:
             torch.save(blob, handle)
         # Training returns swing (epsilon, the penalty): keep each checkpoint's network as a policy file, so
         # that a snapshot can be chosen on validation seeds rather than taking whichever came last.
-        save_policy(self.snapshot_path(self.samples), self.q, self.dqn,
+        save_policy(self.snapshot_path(self.samples), self.policy_network, self.dqn,
                     {**self.meta, "samples": self.samples, "updates": self.updates, "episodes": self.episodes})
 
     def snapshot_path(self, samples: int) -> Path:
@@ -243,7 +298,7 @@ class Trainer:
         if not path.exists():
             return False
         try:
-            blob = torch.load(path, map_location="cpu", weights_only=True)
+            blob = torch.load(path, map_location=self.device, weights_only=True)
         except Exception as exc:
             raise PolicyError(f"cannot read checkpoint {path}: {type(exc).__name__}: "
                               f"{first_line(exc)}") from exc
@@ -255,12 +310,13 @@ class Trainer:
         try:
             self.q.load_state_dict(blob["q"])
             self.target.load_state_dict(blob["target"])
+            self.actor.load_state_dict(blob.get("actor", blob["q"]))
             self.optimizer.load_state_dict(blob["optimizer"])
             self.replay.load(blob["replay"])
             self.samples, self.updates, self.episodes = blob["samples"], blob["updates"], blob["episodes"]
             self.next_seed, self.curve, self.losses = blob["next_seed"], list(blob["curve"]), list(blob["losses"])
             _set_rng_state(self.rng, blob["rng"])
-            torch.set_rng_state(blob["torch_rng"])
+            torch.set_rng_state(blob["torch_rng"].cpu())
         except PolicyError:
             raise
         except (RuntimeError, ValueError, KeyError, TypeError, IndexError) as exc:  # an incomplete or foreign blob
@@ -275,33 +331,102 @@ class Trainer:
         self.next_seed += 1
         return episode.context()
 
+    def _configure(self) -> int:
+        """Tune this process for training, take a compute slot; the thread count to use."""
+        from wfmon.runtime import configure
+
+        return configure(self.params.threads, slot=True)
+
+    def _set_workers(self, n: int) -> None:
+        """Learn on ``n`` threads (0: stop them): with two or more, the learner runs beside the actor and a
+        batch's parts side by side; torch itself on one thread in each (see :data:`SPLITS`)."""
+        torch.set_num_threads(1)
+        if n == self.workers and (self._learner is not None) == (n > 1):
+            return
+        self._finish_update()
+        for pool in (self._pool, self._learner):
+            if pool is not None:
+                pool.shutdown()
+        self._pool = self._learner = None
+        self.workers = n or self.workers
+        if n > 1:
+            # OpenMP's thread count is per thread: each worker sets its own, or its ops would start n more each.
+            make = lambda k, name: ThreadPoolExecutor(max_workers=k, thread_name_prefix=name,  # noqa: E731
+                                                      initializer=torch.set_num_threads, initargs=(1,))
+            self._pool, self._learner = make(n, "wfmon-part"), make(1, "wfmon-learner")
+
+    def _chunks(self, n: int) -> list[slice]:
+        """The fixed split of a batch of ``n`` into :data:`SPLITS` parts (one part on a GPU)."""
+        parts = 1 if self.device.type != "cpu" else min(SPLITS, n)
+        bounds = np.linspace(0, n, parts + 1).round().astype(int)
+        return [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+
+    def _map(self, fn, items: list) -> list:
+        return list(self._pool.map(fn, items)) if self._pool is not None else [fn(x) for x in items]
+
     def _act(self, images: np.ndarray, scalars: np.ndarray) -> np.ndarray:
         eps = self.epsilon()
-        with torch.no_grad():
-            greedy = self.q(torch.from_numpy(images), torch.from_numpy(scalars)).argmax(1).numpy()
-        explore = self.rng.random(len(greedy)) < eps
-        return np.where(explore, self.rng.integers(0, 2, len(greedy)), greedy)
+        images_t, scalars_t = torch.from_numpy(images).to(self.device), torch.from_numpy(scalars).to(self.device)
 
-    def _update(self) -> float:
+        with torch.inference_mode():  # no autograd bookkeeping at all: the actions only
+            greedy_actions = np.concatenate([self.actor(images_t[sl], scalars_t[sl]).argmax(1).cpu().numpy()
+                                             for sl in self._chunks(len(images))])
+        explore = self.rng.random(len(greedy_actions)) < eps
+        return np.where(explore, self.rng.integers(0, 2, len(greedy_actions)), greedy_actions)
+
+    def _part_gradient(self, part: tuple[dict, slice, int]) -> tuple[float, list[torch.Tensor]]:
+        """One part of a batch: its share of the Huber loss (summed, over the whole batch size) and gradient."""
+        batch, sl, size = part
         p = self.params
-        batch = self.replay.sample(self.rng, p.batch_size)
-        q = self.q(batch["images"], batch["scalars"]).gather(1, batch["actions"][:, None]).squeeze(1)
+        q = self.q(batch["images"][sl], batch["scalars"][sl]).gather(1, batch["actions"][sl, None]).squeeze(1)
         with torch.no_grad():
-            best = self.target(batch["next_images"], batch["next_scalars"]).max(1).values
-            target = batch["rewards"] + p.gamma * best * (~batch["terminal"]).float()
-        loss = nn.functional.smooth_l1_loss(q, target)
-        self.optimizer.zero_grad()
-        loss.backward()
+            best = self.target(batch["next_images"][sl], batch["next_scalars"][sl]).max(1).values
+            target = batch["rewards"][sl] + p.gamma * best * (~batch["terminal"][sl]).float()
+        loss = nn.functional.smooth_l1_loss(q, target, reduction="sum") / size
+        return loss.item(), list(torch.autograd.grad(loss, self._params))
+
+    def _learn(self, batch: dict, index: int) -> float:
+        """Update ``index``: the batch's parts' gradients side by side, summed in a fixed order; its loss."""
+        parts = self._map(self._part_gradient, [(batch, sl, self.params.batch_size)
+                                                for sl in self._chunks(self.params.batch_size)])
+        for k, param in enumerate(self._params):
+            grad = parts[0][1][k]
+            for _, grads in parts[1:]:
+                grad = grad + grads[k]
+            param.grad = grad
         self.optimizer.step()
-        loss = loss.detach()
-        self.updates += 1
-        if self.updates % p.target_sync == 0:
+        if index % self.params.target_sync == 0:
             self.target.load_state_dict(self.q.state_dict())
-        return loss.item()
+        return float(sum(loss for loss, _ in parts))
+
+    def _finish_update(self) -> None:
+        """Wait for the update in flight and record its loss."""
+        if self._pending is None:
+            return
+        loss = self._pending.result() if isinstance(self._pending, Future) else self._pending
+        self._pending = None
+        self.losses.append(loss)
+        if len(self.first_losses) < 50:
+            self.first_losses.append(loss)
+
+    def _learn_due(self, n: int) -> None:
+        """Run the ``n`` updates now due, the actor one update behind the learner (module docstring)."""
+        for _ in range(n):
+            self._finish_update()
+            self.actor.load_state_dict(self.q.state_dict())
+            batch = self.replay.sample(self.rng, self.params.batch_size, self.device)
+            self.updates += 1
+            if self._learner is not None:
+                self._pending = self._learner.submit(self._learn, batch, self.updates)
+            else:
+                self._pending = self._learn(batch, self.updates)
 
     def run(self) -> TrainResult:
+        from wfmon.runtime import set_threads, share_threads
+
         p = self.params
-        torch.set_num_threads(p.threads)
+        self._set_workers(self._configure())
+        next_share = self.samples + THREAD_CHECK_SAMPLES
         episodes = [self.make_episode() for _ in range(p.envs)]
         states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
         n_air = episodes[0].env.n_aircraft
@@ -325,17 +450,17 @@ class Trainer:
             before = self.samples
             self.samples += len(actions)
             if self.samples >= p.learning_starts and self.replay.size >= p.batch_size:
-                for _ in range(self.samples // p.train_every - before // p.train_every):
-                    loss = self._update()
-                    self.losses.append(loss)
-                    if len(self.first_losses) < 50:
-                        self.first_losses.append(loss)
+                self._learn_due(self.samples // p.train_every - before // p.train_every)
             if self.progress:
                 self.progress(self.samples - before, self._status())
+            if p.threads == 0 and self.samples >= next_share:  # another training may have started or ended
+                self._set_workers(set_threads(share_threads()))
+                next_share += THREAD_CHECK_SAMPLES
             if self.samples >= next_checkpoint and self.samples < p.samples:
                 self.save_checkpoint()
                 next_checkpoint += p.checkpoint_every
         self.save_checkpoint()
+        self._set_workers(0)
         return TrainResult(self.samples, self.updates, self.episodes, None, self.curve, self.first_actions,
                            self.first_losses, self.resumed_from)
 

@@ -15,6 +15,7 @@ eps_decay_samples: 500000
 init_policy: ""            # a policy file to start from (fine-tuning: no random-action phase); see train=finetune
 checkpoint_every: 50000
 seed: 0
-threads: 2
+threads: 0                # 0: share the cores with what runs beside (two alone, one beside another training)
+device: cpu               # cpu, cuda or cuda:N
 run_dir: outputs/train    # checkpoints and curves go to <run_dir>/<name>/
 policy_dir: results/policies

@@ -10,7 +10,9 @@ seen, ever believed burning: in the reward's map or the controller's own, by
 
 Network: convolutions with max-pooling on the image, fully connected layers on
 the scalars, concatenated, two more fully connected layers, two outputs (the Q
-values of bank -5 deg and +5 deg).
+values of bank -5 deg and +5 deg). Each convolution is pooled before its ReLU:
+the same function as ReLU then pooling (both are monotone, so they commute,
+gradients included), with a quarter of the ReLU's work.
 """
 
 from __future__ import annotations
@@ -38,11 +40,10 @@ class DQNParams:
     """The network and its input.
 
     The reference feeds a 3 x 100 x 100 image to 64-filter convolutions and a
-    500-unit dense layer (3.45 M parameters: 443 ms per batch-32 update and
-    2.75 ms per acting sample here, about 13 hours per million samples). The
-    default keeps the same 1 km view at 20 m per pixel (3 x 50 x 50) with 16
-    filters and 128 units: about 15 ms per update and 0.18 ms per sample, so a
-    million samples train in about half an hour on two cores.
+    500-unit dense layer: 35 GFLOP an update at batch 32. The default keeps the
+    same 1 km view at 20 m per pixel (3 x 50 x 50) with 16 filters and 128 units:
+    0.76 GFLOP. Measured in one ``wfmon bench --all`` run (docs/performance.md):
+    1.43 s against 28.7 ms an update, 135 ms against 13.8 ms a training sample.
 
     ``ever_source`` picks the map of the third channel: ``reward``, the reward
     EKF's (the cells the penalty counts; the reference's choice), or ``belief``,
@@ -80,7 +81,7 @@ class QNetwork(nn.Module):
         layers: list[nn.Module] = []
         channels = N_CHANNELS
         for _ in range(params.conv_layers):
-            layers += [nn.Conv2d(channels, params.conv_filters, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2)]
+            layers += [nn.Conv2d(channels, params.conv_filters, 3, padding=1), nn.MaxPool2d(2), nn.ReLU()]
             channels = params.conv_filters
         side = params.image_size
         for _ in range(params.conv_layers):
@@ -103,18 +104,19 @@ class QNetwork(nn.Module):
         return self.head(torch.cat([self.image(images), self.scalars(scalars)], dim=1))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _relative_images(maps, pos_m, heading_rad, cell_m, view_m, out):  # pragma: no cover - compiled
     """out[a, ch, u, v]: max over the 2 x 2 10 m samples of each pixel; u forward, v to the left."""
     n_air, n_ch, size = out.shape[0], out.shape[1], out.shape[2]
     n_rows, n_cols = maps.shape[1], maps.shape[2]
     step = view_m / (2 * size)
+    best = np.zeros(n_ch)
     for a in range(n_air):
         x0, y0 = pos_m[a, 0], pos_m[a, 1]
         c, s = np.cos(heading_rad[a]), np.sin(heading_rad[a])
         for u in range(size):
             for v in range(size):
-                best = np.zeros(n_ch)
+                best[:] = 0.0
                 for du in range(2):
                     fwd = (2 * u + du + 0.5) * step - view_m / 2
                     for dv in range(2):
@@ -222,7 +224,7 @@ class DQNController:
 
     def q_values(self, ctx: DecisionContext) -> np.ndarray:
         images, scalars = encode_states(ctx, self.world, self.params)
-        with torch.no_grad():
+        with torch.inference_mode():
             return self.network(torch.from_numpy(images), torch.from_numpy(scalars)).numpy()
 
     def act(self, ctx: DecisionContext) -> np.ndarray:

@@ -50,7 +50,7 @@ class RecedingHorizonParams:
             raise ValueError(f"execute={self.execute} is longer than horizon={self.horizon}")
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, over, other, penalty, stamp, tag0):  # pragma: no cover
     """Values ``(C,)`` and poses ``(C, T, 3)`` of candidate plans ``(C, T)`` for one aircraft.
 

@@ -52,7 +52,7 @@ class EKFParams:
         return cls(sigma0=0.01, mu0_start_block=1.0, innovation=Innovation.mean, clip=True, threshold=0.6)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _ekf_update(mu, sigma, cells, bits, q, r, indicator, threshold, clip):  # pragma: no cover - compiled
     """Sequential updates, one per observation; a cell seen twice is updated twice."""
     for k in range(cells.shape[0]):

@@ -3,14 +3,17 @@
 Each of the P particles is a probabilistic fire: per cell a burn probability
 ``b(s)`` and a fuel distribution ``f^K(s)``, K = 0..fuel_max, and its own wind.
 All particles live in one batched array, ``b`` of shape ``(P, H, W)`` and
-``fuel`` of shape ``(P, H, W, K)``, and are propagated by Sec. V's equations,
+``fuel`` of shape ``(P, H, W, K)`` (particle ``p`` in row ``_slot[p]``: resampling
+remaps rows instead of copying the arrays), and are propagated side by side
+on numba's threads (the result does not depend on their number) by Sec. V's
+equations,
 
     f^0' = f^0 + f^1 b,      f^K' = f^K (1 - b) + f^(K+1) b,
     rho  = 1 - prod_s' (1 - P(s, s') b(s')),
     b'   = (1 - f^0') [(1 - b) rho + b],
 
-with ``rho`` scattered by the same Eq. 2 code as the true fire
-(:func:`wfmon.fire.scatter_probability`, over ``_scatter_cell``). Work follows the fire: a cell whose ``b``
+with ``rho`` computed in the same order of factors as the true fire's Eq. 2
+(:func:`wfmon.fire.ignition_probability`), so bit for bit the same. Work follows the fire: a cell whose ``b``
 falls below ``prune_below`` (1e-6) is set to exactly 0, so cells far from any
 fire cost nothing (without pruning, ``b`` would creep two cells a step across
 the whole grid at magnitudes like 1e-40).
@@ -30,7 +33,7 @@ import numba
 import numpy as np
 
 from wfmon.camera import Observations
-from wfmon.fire import RADIUS, FireParams, Ignition, scatter_probability, spread_kernel
+from wfmon.fire import RADIUS, FireParams, Ignition, spread_kernel
 from wfmon.params import check_bounds
 
 
@@ -58,55 +61,84 @@ class PFParams:
             raise ValueError(f"kernel_norm={self.kernel_norm} must exceed 1 + 2 wind_limit so that P(s, s') < 1")
 
 
-@numba.njit(cache=True)
-def _propagate(b, fuel, kernel, additive, prune, box, scratch):  # pragma: no cover - compiled
-    """One fire step of every particle, in place (Sec. V); ``box[p]`` bounds the cells with b > 0."""
-    n_part, n_rows, n_cols = b.shape
-    top = fuel.shape[3] - 1
-    factor = np.empty((2 * RADIUS + 1, 2 * RADIUS + 1))
-    for p in range(n_part):
-        r0, r1, c0, c1 = box[p, 0], box[p, 1], box[p, 2], box[p, 3]
+@numba.njit(cache=True, parallel=True, nogil=True)
+def _propagate(b, fuel, slot, kernel, additive, prune, box, scratch):  # pragma: no cover - compiled
+    """One fire step of every particle, in place (Sec. V), the particles side by side on numba's threads.
+
+    Particle ``p`` lives in row ``slot[p]`` of ``b``, ``fuel`` and ``box`` (``box`` bounds its cells with
+    b > 0); ``kernel[p]`` is its spread kernel. ``scratch`` holds one padded grid per thread.
+    """
+    n_part = slot.shape[0]
+    n_rows, n_cols = b.shape[1], b.shape[2]
+    for p in numba.prange(n_part):
+        s = slot[p]
+        r0, r1, c0, c1 = box[s, 0], box[s, 1], box[s, 2], box[s, 3]
         if r1 < 0:
             continue
-        bp, fp, kp = b[p], fuel[p], kernel[p]
-        for r in range(r0, r1 + 2 * RADIUS + 1):
-            for c in range(c0, c1 + 2 * RADIUS + 1):
-                scratch[r, c] = 0.0 if additive else 1.0
-        # rho from the old burn probabilities: Eq. 2 with b in place of B.
-        for r in range(r0, r1 + 1):
-            for c in range(c0, c1 + 1):
-                if bp[r, c] != 0.0:
-                    scatter_probability(scratch, kp, r, c, bp[r, c], additive, factor)
-        nr0, nr1, nc0, nc1 = n_rows, -1, n_cols, -1
-        for r in range(max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1) + 1):
-            for c in range(max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1) + 1):
-                v = bp[r, c]
-                a = scratch[r + RADIUS, c + RADIUS]
-                rho = min(a, 1.0) if additive else 1.0 - a
-                if v == 0.0 and rho <= 0.0:
-                    continue
-                f = fp[r, c]
-                if v > 0.0:  # burning cells lose fuel: the distribution shifts down by one with probability b
-                    f[0] += f[1] * v
-                    for k in range(1, top):
-                        f[k] = f[k] * (1.0 - v) + f[k + 1] * v
-                    f[top] *= 1.0 - v
-                nb = (1.0 - f[0]) * ((1.0 - v) * rho + v)
-                if nb < prune:
-                    nb = 0.0
-                bp[r, c] = nb
-                if nb > 0.0:
-                    nr0, nr1 = min(nr0, r), max(nr1, r)
-                    nc0, nc1 = min(nc0, c), max(nc1, c)
-        box[p, 0], box[p, 1], box[p, 2], box[p, 3] = nr0, nr1, nc0, nc1
+        _propagate_one(b[s], fuel[s], kernel[p], additive, prune, box[s], scratch[numba.get_thread_id()],
+                       r0, r1, c0, c1, n_rows, n_cols)
 
 
-@numba.njit(cache=True)
-def _observe(b, loglik, cells, bits, accuracy, floor):  # pragma: no cover - compiled
-    """Bayes update of each particle's b at the observed cells, and its log-likelihood."""
-    n_part = b.shape[0]
-    flat = b.reshape(n_part, -1)
-    for p in range(n_part):
+@numba.njit(cache=True, nogil=True)
+def _propagate_one(bp, fp, kp, additive, prune, box, acc, r0, r1, c0, c1, n_rows, n_cols):  # pragma: no cover
+    """One particle: rho by Eq. 2 from the old b, then the fuel and b of every cell in reach."""
+    top = fp.shape[2] - 1
+    width = 2 * RADIUS + 1
+    # rho, gathered: padded target (R, C) takes source (R - i, C - j) for i, j = 4 .. 0, so each target
+    # multiplies its factors in the sources' row-major order, as the scatter from each source (Eq. 2 of the
+    # true fire, scatter_probability) does. A source with b = 0 multiplies by exactly 1 (adds exactly 0): the
+    # result is the scatter's bit for bit. The inner loops run over contiguous slices from index 0, which
+    # numba vectorises (a negative index would need a wrap-around check per element).
+    n = c1 - c0 + 1
+    for row in range(r0, r1 + width):
+        whole = acc[row, c0 : c1 + width]
+        for t in range(whole.shape[0]):
+            whole[t] = 0.0 if additive else 1.0
+        for i in range(width - 1, -1, -1):
+            r = row - i
+            if r < r0 or r > r1:
+                continue
+            src = bp[r, c0 : c1 + 1]
+            for j in range(width - 1, -1, -1):
+                k = kp[i, j]
+                out = acc[row, c0 + j : c0 + j + n]
+                if additive:
+                    for t in range(n):
+                        out[t] += k * src[t]
+                else:
+                    for t in range(n):
+                        out[t] *= 1.0 - k * src[t]
+    nr0, nr1, nc0, nc1 = n_rows, -1, n_cols, -1
+    for r in range(max(r0 - RADIUS, 0), min(r1 + RADIUS, n_rows - 1) + 1):
+        for c in range(max(c0 - RADIUS, 0), min(c1 + RADIUS, n_cols - 1) + 1):
+            v = bp[r, c]
+            a = acc[r + RADIUS, c + RADIUS]
+            rho = min(a, 1.0) if additive else 1.0 - a
+            if v == 0.0 and rho <= 0.0:
+                continue
+            f = fp[r, c]
+            if v > 0.0:  # burning cells lose fuel: the distribution shifts down by one with probability b
+                f[0] += f[1] * v
+                for k in range(1, top):
+                    f[k] = f[k] * (1.0 - v) + f[k + 1] * v
+                f[top] *= 1.0 - v
+            nb = (1.0 - f[0]) * ((1.0 - v) * rho + v)
+            if nb < prune:
+                nb = 0.0
+            bp[r, c] = nb
+            if nb > 0.0:
+                nr0, nr1 = min(nr0, r), max(nr1, r)
+                nc0, nc1 = min(nc0, c), max(nc1, c)
+    box[0], box[1], box[2], box[3] = nr0, nr1, nc0, nc1
+
+
+@numba.njit(cache=True, nogil=True)
+def _observe(b, slot, loglik, cells, bits, accuracy, floor):  # pragma: no cover - compiled
+    """Bayes update of each particle's b (in row ``slot[p]``) at the observed cells, and its log-likelihood."""
+    n_part = slot.shape[0]
+    flat = b.reshape(b.shape[0], -1)
+    for q in range(n_part):
+        p = slot[q]
         total, product = 0.0, 1.0
         for k in range(cells.shape[0]):
             s = cells[k]
@@ -121,7 +153,7 @@ def _observe(b, loglik, cells, bits, accuracy, floor):  # pragma: no cover - com
             if product < 1e-250:
                 total += np.log(product)
                 product = 1.0
-        loglik[p] += total + np.log(product)
+        loglik[q] += total + np.log(product)
 
 
 class ParticleFilter:
@@ -138,7 +170,8 @@ class ParticleFilter:
         self.wind = np.zeros((n, 2))
         self.loglik = np.zeros(n)
         self._box = np.zeros((n, 4), dtype=np.int64)
-        self._scratch = np.empty((size + 2 * RADIUS, size + 2 * RADIUS))
+        self._slot = np.arange(n)  # particle p lives in row _slot[p] of b, fuel and _box
+        self._scratch = np.empty((numba.config.NUMBA_NUM_THREADS, size + 2 * RADIUS, size + 2 * RADIUS))
         self._seen = np.zeros(size * size, dtype=bool)
         self._rng = np.random.default_rng(0)
         self.steps = 0
@@ -161,6 +194,7 @@ class ParticleFilter:
         hi = lo + f.start_block
         self.b[:, lo:hi, lo:hi] = 1.0
         self._box[:] = (lo, hi - 1, lo, hi - 1)
+        self._slot[:] = np.arange(len(self._slot))
         self.loglik.fill(0.0)
         self._seen.fill(False)
         self.steps = 0
@@ -172,7 +206,8 @@ class ParticleFilter:
         """One fire step: propagate every particle, walk the winds, resample when due."""
         p = self.params
         kernel = spread_kernel(self.wind, p.kernel_norm)
-        _propagate(self.b, self.fuel, kernel, p.ignition == Ignition.additive, p.prune_below, self._box, self._scratch)
+        _propagate(self.b, self.fuel, self._slot, kernel, p.ignition == Ignition.additive, p.prune_below, self._box,
+                   self._scratch)
         self.wind += self._rng.normal(0.0, np.sqrt(p.wind_walk_var), size=self.wind.shape)
         np.clip(self.wind, -p.wind_limit, p.wind_limit, out=self.wind)
         self.steps += 1
@@ -181,7 +216,7 @@ class ParticleFilter:
 
     def update(self, obs: Observations) -> None:
         """Fold in one decision's observations."""
-        _observe(self.b, self.loglik, obs.cells, obs.bits, self.params.obs_accuracy, self.params.likelihood_floor)
+        _observe(self.b, self._slot, self.loglik, obs.cells, obs.bits, self.params.obs_accuracy, self.params.likelihood_floor)
         self._seen[obs.cells] = True
 
     def weights(self) -> np.ndarray:
@@ -190,17 +225,35 @@ class ParticleFilter:
         return w / w.sum()
 
     def resample(self) -> None:
-        """Multinomial resampling in proportion to the weights; the likelihoods start again equal."""
+        """Multinomial resampling in proportion to the weights; the likelihoods start again equal.
+
+        Particle ``j`` becomes old particle ``idx[j]`` by remapping rows, not by copying the arrays: a row
+        that several new particles share is copied once for each but the first, into the rows no particle
+        kept, so the filter never holds its state twice.
+        """
         idx = self._rng.choice(len(self.loglik), size=len(self.loglik), p=self.weights())
-        self.b = self.b[idx]
-        self.fuel = self.fuel[idx]
+        slot = self._slot[idx]
+        free = sorted(set(range(len(slot))) - set(slot.tolist()), reverse=True)
+        used = np.zeros(len(slot), dtype=bool)
+        for j, row in enumerate(slot):
+            if used[row]:
+                new = free.pop()
+                self.b[new], self.fuel[new], self._box[new] = self.b[row], self.fuel[row], self._box[row]
+                slot[j] = new
+            used[slot[j]] = True
+        self._slot = slot
         self.wind = self.wind[idx]
-        self._box = self._box[idx]
         self.loglik.fill(0.0)
+
+    def particle_burn_probabilities(self) -> np.ndarray:
+        """``(P, H, W)`` each particle's b, in particle order (a view before the first resampling)."""
+        if np.array_equal(self._slot, np.arange(len(self._slot))):
+            return self.b
+        return self.b[self._slot]
 
     def burn_probability(self) -> np.ndarray:
         """``(H, W)`` likelihood-weighted mean of the particles' b."""
-        return np.clip(np.tensordot(self.weights(), self.b, axes=1), 0.0, 1.0)
+        return np.clip(np.tensordot(self.weights(), self.particle_burn_probabilities(), axes=1), 0.0, 1.0)
 
     def belief(self) -> np.ndarray:
         """``(H, W)`` bool: weighted mean b > threshold."""

@@ -1,0 +1,117 @@
+"""The faster code paths compute what the slower ones did: network, trainer threads, particle filter, fire."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from wfmon.baseline_trainer import BaselineTrainer, relu_then_pool
+from wfmon.bench import _trainer, numpy_fire_step, numpy_ignition_probability
+from wfmon.controllers.dqn import DQNParams, QNetwork
+from wfmon.environment import WildfireEnv
+from wfmon.filters import ParticleFilter, PFParams
+from wfmon.fire import Fire, FireParams, ignition_probability
+from wfmon.training import TrainParams
+
+DATA = Path(__file__).parent / "data"
+
+
+def test_pooling_before_the_relu_is_the_same_function_and_gradient():
+    torch.manual_seed(0)
+    fast = QNetwork(DQNParams())
+    slow = relu_then_pool(copy.deepcopy(fast))
+    images = torch.randint(0, 256, (8, 3, 50, 50), dtype=torch.uint8)
+    images[:4, :, :20] = 0  # outside the grid: ties in the pooling
+    scalars = torch.rand(8, 5)
+    out_fast, out_slow = fast(images, scalars), slow(images, scalars)
+    assert torch.equal(out_fast, out_slow)
+    out_fast.sum().backward()
+    out_slow.sum().backward()
+    for (name, a), b in zip(fast.named_parameters(), slow.parameters()):
+        assert torch.equal(a.grad, b.grad), name
+
+
+def _weights_digest(threads: int, cls=None) -> str:
+    trainer = _trainer(480, 0, cls=cls) if cls else _trainer(480, 0)
+    trainer.params = dataclasses.replace(trainer.params, threads=threads)
+    trainer.run()
+    buffer = io.BytesIO()
+    torch.save(trainer.q.state_dict(), buffer)
+    return hashlib.sha256(buffer.getvalue()).hexdigest()
+
+
+def test_a_training_is_the_same_on_one_thread_or_two():
+    """Each batch is cut into fixed parts summed in a fixed order: the thread count cannot change the result."""
+    assert _weights_digest(1) == _weights_digest(2)
+
+
+def test_the_baseline_trainer_still_trains_as_before():
+    trainer = _trainer(160, 0, cls=BaselineTrainer)
+    result = trainer.run()
+    assert result.updates == 15 and np.isfinite(trainer.losses).all()  # none before the batch fills
+    assert isinstance(trainer.q.image[1], torch.nn.ReLU)  # the old order, put back
+
+
+def test_train_device_must_exist():
+    with pytest.raises(ValueError, match="device='tpu'"):
+        TrainParams(device="tpu")
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="no CUDA GPU"):
+            TrainParams(device="cuda")
+
+
+def _pf_run(seed: int, steps: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    env = WildfireEnv()
+    obs = env.reset(seed)
+    pf = ParticleFilter(PFParams(), FireParams())
+    pf.reset(np.random.default_rng(seed + 100))
+    rng = np.random.default_rng(seed)
+    probs, winds = [], []
+    for t in range(steps):
+        pf.update(obs)
+        pf.predict()  # resamples every 20 steps
+        obs, _ = env.step(rng.integers(0, 2, 2))
+        if t % 20 == 19:
+            probs.append(pf.burn_probability())
+            winds.append(pf.wind_estimate())
+    return np.array(probs), np.array(winds)
+
+
+def test_the_particle_filter_gives_the_maps_and_winds_it_gave_before_rows_were_remapped():
+    """tests/data/pf_reference.npz was written by the filter that copied its arrays at each resampling and
+    propagated its particles one after the other; today's remaps rows and runs them side by side: bit for bit."""
+    reference = np.load(DATA / "pf_reference.npz")
+    for seed in (0, 1):
+        probs, winds = _pf_run(seed)
+        np.testing.assert_array_equal(probs, reference[f"prob{seed}"])
+        np.testing.assert_array_equal(winds, reference[f"wind{seed}"])
+
+
+def test_resampling_keeps_one_row_per_particle():
+    pf = ParticleFilter(PFParams(particles=8), FireParams())
+    pf.reset(np.random.default_rng(0))
+    pf.loglik[:] = [0, -50, -50, -50, -50, -50, -50, -50]  # particle 0 takes every draw
+    before = pf.b[pf._slot[0]].copy()
+    pf.resample()
+    assert sorted(pf._slot.tolist()) == list(range(8))  # a permutation: no row shared
+    for row in pf._slot:
+        np.testing.assert_array_equal(pf.b[row], before)
+
+
+def test_the_numpy_fire_reference_follows_eq2():
+    rng = np.random.default_rng(3)
+    fire = Fire.sample(FireParams(), rng, batch=3)
+    np.testing.assert_allclose(numpy_ignition_probability(fire.burning, fire.kernel),
+                               ignition_probability(fire.burning, fire.kernel), rtol=0, atol=1e-12)
+    fuel, burning = fire.fuel.copy(), fire.burning.copy()
+    numpy_fire_step(fire, rng)
+    assert (fire.fuel[burning] == np.maximum(fuel[burning] - 1, 0)).all()  # Eq. 1
+    assert not (fire.burning & (fire.fuel == 0)).any()
+    assert (fire.burning & ~burning).any()  # the fire spreads

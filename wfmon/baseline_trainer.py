@@ -1,0 +1,81 @@
+"""The trainer as it was before it was made faster, kept callable so that ``wfmon bench`` measures against it.
+
+:class:`BaselineTrainer` is :class:`~wfmon.training.Trainer` with the old
+pieces put back: the network's ReLU before each pooling, acting under
+``no_grad`` with the learner's own weights, each update run where it falls due
+on the whole batch on torch's own threads (``train.threads``, 2 by default),
+and a replay buffer written in full before the first sample. Its
+process should also leave glibc's allocator as it is
+(:func:`wfmon.runtime.tune_allocator` not called): ``wfmon bench`` runs it in a
+fresh process of its own for that. Nothing else uses it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from wfmon.controllers.dqn import QNetwork
+from wfmon.training import ReplayBuffer, Trainer
+
+
+def relu_then_pool(network: QNetwork) -> QNetwork:
+    """Put each ReLU back before its pooling (the same function and parameters, more work)."""
+    mods = list(network.image)
+    for i, module in enumerate(mods[:-1]):
+        if isinstance(module, nn.MaxPool2d) and isinstance(mods[i + 1], nn.ReLU):
+            mods[i], mods[i + 1] = mods[i + 1], mods[i]
+    network.image = nn.Sequential(*mods)
+    return network
+
+
+class BaselineTrainer(Trainer):
+    """The old loop: see the module docstring."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        relu_then_pool(self.q)
+        relu_then_pool(self.target)
+        old = self.replay
+        self.replay = ReplayBuffer(old.capacity, old.images.shape[1:], old.scalars.shape[1])
+        self.replay.next_images[:] = 0  # zeros_like wrote every page
+        self.replay.next_scalars[:] = 0
+
+    def _configure(self) -> int:
+        return self.params.threads or 2
+
+    def _set_workers(self, n: int) -> None:
+        self.workers = self.params.threads or 2
+        torch.set_num_threads(self.workers)
+        self._pool = None
+
+    def _learn_due(self, n: int) -> None:
+        for _ in range(n):
+            loss = self._update()
+            self.losses.append(loss)
+            if len(self.first_losses) < 50:
+                self.first_losses.append(loss)
+
+    def _act(self, images: np.ndarray, scalars: np.ndarray) -> np.ndarray:
+        eps = self.epsilon()
+        with torch.no_grad():
+            greedy = self.q(torch.from_numpy(images), torch.from_numpy(scalars)).argmax(1).numpy()
+        explore = self.rng.random(len(greedy)) < eps
+        return np.where(explore, self.rng.integers(0, 2, len(greedy)), greedy)
+
+    def _update(self) -> float:
+        p = self.params
+        batch = self.replay.sample(self.rng, p.batch_size)
+        q = self.q(batch["images"], batch["scalars"]).gather(1, batch["actions"][:, None]).squeeze(1)
+        with torch.no_grad():
+            best = self.target(batch["next_images"], batch["next_scalars"]).max(1).values
+            target = batch["rewards"] + p.gamma * best * (~batch["terminal"]).float()
+        loss = nn.functional.smooth_l1_loss(q, target)
+        self.optimizer.zero_grad()
+        loss.backward()
+        self.optimizer.step()
+        self.updates += 1
+        if self.updates % p.target_sync == 0:
+            self.target.load_state_dict(self.q.state_dict())
+        return loss.detach().item()
