@@ -102,6 +102,7 @@ class Job:
     digest: str
     columns: dict
     parent_pid: int
+    workers: int = 1  # processes flying episodes side by side with this one (they share the cores)
 
 
 def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.DataFrame | None, dict | None]:
@@ -140,9 +141,11 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     Returns:
         ``("flown", seed)``, ``("stored", seed)`` (already there) or ``("busy", seed)`` (another process holds it).
     """
+    from wfmon.runtime import configure
     from wfmon.workers import watch_parent
 
     watch_parent(job.parent_pid)
+    configure(workers=job.workers, slot=True)  # one thread each for two workers on two cores (wfmon.runtime)
     store = EpisodeStore(job.job_dir)
     with store.claim(job.digest, seed, wait=wait) as mine:
         if not mine:
@@ -201,13 +204,15 @@ def check_policy(cfg: Config) -> bool:
 
 def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label: str = "evaluate",
                  show_progress: bool = True, overrides: list[str] | None = None,
-                 choices: dict | None = None) -> pd.DataFrame | None:
+                 choices: dict | None = None, side_by_side: int = 1) -> pd.DataFrame | None:
     """Fly every seed of one config that ``job_dir/episodes.csv`` does not hold yet (see :mod:`wfmon.store`).
 
     Args:
         raw, cfg: the job's config, raw and typed.
         job_dir: the job's folder.
         n_jobs: processes for the episodes.
+        side_by_side: jobs of a multirun running at once beside this one (the joblib launcher's); with
+            ``n_jobs`` it sets each worker's threads (``wfmon.runtime``).
         label: the progress bar's name.
         overrides, choices: the job's Hydra overrides and group choices (its swept keys become columns).
 
@@ -230,7 +235,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides or []],
                             "choices": dict(choices or {}), "config": evaluated_config(raw, enum_to_str=True)})
     store.ensure_file()
-    job = Job(cfg, job_dir, digest, columns, os.getpid())
+    job = Job(cfg, job_dir, digest, columns, os.getpid(), max(n_jobs, side_by_side))
     wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
     seeds = [s for s in wanted if s not in have]
     bar = tqdm(total=cfg.seeds, initial=cfg.seeds - len(seeds), desc=label, unit="episode", disable=not show_progress)
@@ -443,6 +448,14 @@ def validate_jobs(overrides: list[str]) -> list[tuple[list[str], Config]]:
 
 
 
+def _launcher_jobs(hc) -> int:
+    """How many jobs the joblib launcher runs at once (its ``n_jobs``; -1 or unset: every core)."""
+    from wfmon.runtime import usable_cores
+
+    n = int(hc.launcher.get("n_jobs", -1) or -1)
+    return n if n > 0 else usable_cores()
+
+
 def evaluate_task(raw: DictConfig) -> None:
     """The Hydra job of ``wfmon evaluate``: one config, its seeds, into the job's output folder.
 
@@ -465,6 +478,7 @@ def evaluate_task(raw: DictConfig) -> None:
         label = hc.job.override_dirname or "evaluate"
         choices = {k: v for k, v in hc.runtime.choices.items() if not str(k).startswith("hydra")}
         evaluate_job(raw, cfg, out, 1 if side_by_side else cfg.evaluate.n_jobs, label,
+                     side_by_side=_launcher_jobs(hc) if side_by_side else 1,
                      show_progress=not cfg.evaluate.quiet, overrides=list(hc.overrides.task), choices=choices)
     except (ConfigError, HarnessError, PolicyError) as exc:
         raise JobFailed(str(exc)) from None
