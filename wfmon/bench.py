@@ -47,6 +47,7 @@ from wfmon.episode import run_episode
 from wfmon.filters import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
 from wfmon.fire import RADIUS, Fire, FireParams
 from wfmon.reward import PenaltyParams, RewardParams
+from wfmon.runtime import set_threads, usable_cores
 from wfmon.training import Trainer, TrainParams, make_training_episode
 
 FIRE_AGE_STEPS = 40
@@ -211,7 +212,7 @@ def _ekf_update() -> Case:
 
 
 def _dqn_act() -> Case:
-    torch.set_num_threads(2)
+    set_threads(usable_cores())
     q = QNetwork(DQNParams())
     images = torch.zeros((16, 3, 50, 50), dtype=torch.uint8)
     scalars = torch.zeros((16, 5))
@@ -336,9 +337,7 @@ def network_flops(params: DQNParams, batch: int = 32) -> float:
 
 def matmul_gflops(n: int = 1024, repeats: int = 20) -> float:
     """GFLOP/s of a plain float32 ``n x n`` torch matmul on every usable core."""
-    from wfmon.runtime import usable_cores
-
-    torch.set_num_threads(usable_cores())
+    set_threads(usable_cores())
     a, b = torch.randn(n, n), torch.randn(n, n)
     for _ in range(3):
         a @ b
@@ -364,7 +363,7 @@ def _update_case(params: DQNParams) -> Case:
 
 
 def _forward_backward(params: DQNParams) -> Case:
-    torch.set_num_threads(2)
+    set_threads(usable_cores())
     q = QNetwork(params)
     images = torch.randint(0, 256, (32, 3, params.image_size, params.image_size), dtype=torch.uint8)
     scalars = torch.rand(32, 5)

@@ -61,10 +61,11 @@ TRAIN_SEED_OFFSET = 1_000_000
 
 
 SPLITS = 2
-"""Every batch (of acting and of learning) is cut into this many parts, each computed by torch on one thread,
-the parts side by side on up to ``train.threads`` threads, their gradients summed in a fixed order. The
-result is the same on one thread or two, so the trainer may change its thread count as other processes come
-and go; torch's own threads would split the sums differently with each count."""
+"""Every batch is cut into this many parts, each computed by torch on one thread: a learning batch's parts
+side by side on up to ``train.threads`` threads, their gradients summed in a fixed order; an acting batch's
+one after the other on the actor's thread. The result is the same on one thread or two, so the trainer may
+change its thread count as other processes come and go; torch's own threads would split the sums
+differently with each count."""
 THREAD_CHECK_SAMPLES = 5_000
 """With ``train.threads=0`` the trainer recounts the wfmon processes beside it this often (``wfmon.runtime``)."""
 
