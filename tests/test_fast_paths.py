@@ -6,6 +6,8 @@ import copy
 import dataclasses
 import hashlib
 import io
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -57,6 +59,19 @@ def test_the_baseline_trainer_still_trains_as_before():
     result = trainer.run()
     assert result.updates == 15 and np.isfinite(trainer.losses).all()  # none before the batch fills
     assert isinstance(trainer.q.image[1], torch.nn.ReLU)  # the old order, put back
+
+
+def test_the_baseline_loop_runs_a_whole_training_from_the_command_line(tmp_path, capsys):
+    """``python -m wfmon.baseline_trainer`` trains from the same config as ``wfmon train`` and writes its policy."""
+    from wfmon import baseline_trainer
+
+    baseline_trainer.main(["train.name=old", "train.samples=96", "train.learning_starts=64", "time_limit_s=5",
+                           f"train.run_dir={tmp_path / 'runs'}", f"train.policy_dir={tmp_path}"])
+    assert "96 samples, 5 updates" in capsys.readouterr().out
+    assert (tmp_path / "old.pt").exists() and (tmp_path / "runs" / "old" / "curve.csv").exists()
+    bad = subprocess.run([sys.executable, "-m", "wfmon.baseline_trainer", "train.bogus=1"], capture_output=True,
+                         text=True, timeout=120)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "bogus" in bad.stderr
 
 
 def test_train_device_must_exist():

@@ -7,10 +7,18 @@ on the whole batch on torch's own threads (``train.threads``, 2 by default),
 and a replay buffer written in full before the first sample. Its
 process should also leave glibc's allocator as it is
 (:func:`wfmon.runtime.tune_allocator` not called): ``wfmon bench`` runs it in a
-fresh process of its own for that. Nothing else uses it.
+fresh process of its own for that.
+
+``python -m wfmon.baseline_trainer [key=value ...]`` runs a whole training with
+it, from the same config and overrides as ``wfmon train`` (resuming from its
+checkpoint likewise), so that a full-length run can be set beside the new
+trainer's on the same seed. Give it its own ``train.name`` or ``train.run_dir``:
+the two trainers' checkpoints are not interchangeable.
 """
 
 from __future__ import annotations
+
+import sys
 
 import numpy as np
 import torch
@@ -43,6 +51,9 @@ class BaselineTrainer(Trainer):
         self.replay.next_scalars[:] = 0
 
     def _configure(self) -> int:
+        from wfmon.runtime import take_slot
+
+        take_slot()  # so that a new trainer beside it shares the cores; its own count stays the old one
         return self.params.threads or 2
 
     def _set_workers(self, n: int) -> None:
@@ -79,3 +90,29 @@ class BaselineTrainer(Trainer):
         if self.updates % p.target_sync == 0:
             self.target.load_state_dict(self.q.state_dict())
         return loss.detach().item()
+
+
+def main(overrides: list[str]) -> None:
+    """Train with the old loop, as ``wfmon train`` would with the same overrides (glibc's allocator untouched)."""
+    from wfmon.cli import fail, reported
+    from wfmon.config import load_config
+    from wfmon.experiment import train
+
+    bad = [a for a in overrides if a.startswith("-")]
+    if bad:
+        fail(f"unknown option {bad[0]!r}; config overrides look like key=value")
+    with reported("the config", "read"):
+        raw, cfg = load_config(overrides)
+    with reported(cfg.train.run_dir):
+        result, run_dir, policy = train(raw, cfg, trainer_cls=BaselineTrainer)
+    print(f"{result.samples} samples, {result.updates} updates, {result.episodes} episodes")
+    print(f"curve: {run_dir / 'curve.csv'}; policy: {policy}")
+
+
+if __name__ == "__main__":
+    import typer
+
+    try:
+        main(sys.argv[1:])
+    except typer.Exit as exc:  # fail(): its line is printed
+        sys.exit(exc.exit_code)

@@ -139,8 +139,11 @@ def _training_config(raw: DictConfig) -> str:
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
-def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
+          trainer_cls: type[Trainer] = Trainer) -> tuple[TrainResult, Path, Path]:
     """Train a DQN; resumes from ``<run_dir>/<name>/checkpoint.pt`` if one exists.
+
+    ``trainer_cls`` is :class:`~wfmon.training.Trainer`; :mod:`wfmon.baseline_trainer` passes the old loop.
 
     Returns:
         The result, the run folder (curve CSV and PNG, checkpoint) and the policy file.
@@ -162,7 +165,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
                         loss=f"{status['loss']:.3f}", refresh=False)
 
     run_meta = {"config": config_yaml, "version": code_version(), "name": name}
-    trainer = Trainer(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress, run_meta)
+    trainer = trainer_cls(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress, run_meta)
     if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
         bar.update(trainer.samples)
         bar.write(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
