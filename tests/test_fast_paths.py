@@ -74,6 +74,34 @@ def test_the_baseline_loop_runs_a_whole_training_from_the_command_line(tmp_path,
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "bogus" in bad.stderr
 
 
+def test_a_checkpoint_written_beside_the_training_holds_the_state_of_its_sample(tmp_path):
+    trainer = _trainer(320, 0)
+    trainer.run()
+    trainer.run_dir = tmp_path / "run"
+    trainer.save_checkpoint(wait=True)
+    inline = torch.load(trainer.checkpoint_path, weights_only=True)
+    trainer.save_checkpoint(wait=False)
+    for p in trainer.q.parameters():  # what the next updates would do to the live weights
+        p.data.add_(1.0)
+    trainer.replay.images[:] = 7
+    trainer.wait_for_checkpoint()
+    beside = torch.load(trainer.checkpoint_path, weights_only=True)
+    assert inline.keys() == beside.keys()
+    for key in ("q", "target", "actor"):
+        assert all(torch.equal(inline[key][k], beside[key][k]) for k in inline[key])
+    assert torch.equal(inline["replay"]["images"], beside["replay"]["images"])
+    assert inline["samples"] == beside["samples"] == 320 and inline["rng"] == beside["rng"]
+
+
+def test_a_failed_checkpoint_write_is_raised_at_the_next_wait(tmp_path):
+    trainer = _trainer(1, 0)
+    (tmp_path / "a_file").write_text("")
+    trainer.run_dir = tmp_path / "a_file" / "run"  # cannot be made
+    trainer.save_checkpoint(wait=False)
+    with pytest.raises(OSError):
+        trainer.wait_for_checkpoint()
+
+
 def test_train_device_must_exist():
     with pytest.raises(ValueError, match="device='tpu'"):
         TrainParams(device="tpu")

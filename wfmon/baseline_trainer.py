@@ -4,7 +4,8 @@
 pieces put back: the network's ReLU before each pooling, acting under
 ``no_grad`` with the learner's own weights, each update run where it falls due
 on the whole batch on torch's own threads (``train.threads``, 2 by default),
-and a replay buffer written in full before the first sample. Its
+a replay buffer written in full before the first sample, and checkpoints
+written while the training waits. Its
 process should also leave glibc's allocator as it is
 (:func:`wfmon.runtime.tune_allocator` not called): ``wfmon bench`` runs it in a
 fresh process of its own for that.
@@ -49,6 +50,9 @@ class BaselineTrainer(Trainer):
         self.replay = ReplayBuffer(old.capacity, old.images.shape[1:], old.scalars.shape[1])
         self.replay.next_images[:] = 0  # zeros_like wrote every page
         self.replay.next_scalars[:] = 0
+
+    def save_checkpoint(self, wait: bool = True) -> None:
+        super().save_checkpoint(wait=True)  # the old loop waited for its disk
 
     def _configure(self) -> int:
         from wfmon.runtime import take_slot

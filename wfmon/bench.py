@@ -454,6 +454,36 @@ def _beside_bench(samples: int = 1600) -> Callable[[float], Timing]:
     return measure
 
 
+def _checkpoint_bench(repeats: int = 3) -> Callable[[float], Timing]:
+    """How long a training waits per checkpoint with a full replay buffer: written beside it against in line."""
+
+    def measure(scale: float) -> Timing:
+        trainer = _trainer(1, 0)
+        replay = trainer.replay
+        fill = np.random.default_rng(0)
+        for name in ("images", "next_images"):
+            getattr(replay, name)[:] = fill.integers(0, 256, getattr(replay, name).shape, dtype=np.uint8)
+        replay.size = replay.capacity
+        n = max(2, round(repeats * scale))
+        beside, inline = [], []
+        try:
+            for _ in range(n):
+                for wait, times in ((False, beside), (True, inline)):
+                    start = time.perf_counter()
+                    trainer.save_checkpoint(wait=wait)
+                    times.append((time.perf_counter() - start) * 1e6)
+                    trainer.wait_for_checkpoint()
+            size_mb = trainer.checkpoint_path.stat().st_size / 1e6
+        finally:
+            trainer.wait_for_checkpoint()
+            shutil.rmtree(trainer.run_dir, ignore_errors=True)
+        med, ref = float(np.median(beside)), float(np.median(inline))
+        return Timing("", "", med, min(beside), max(beside), n, reference="the checkpoint written in line",
+                      reference_median=ref, note=f"a {size_mb:.0f} MB checkpoint every 50,000 samples")
+
+    return measure
+
+
 def _size_bench(name: str) -> Callable[[float], Timing]:
     def measure(scale: float) -> Timing:
         r = _collect(_child(_train_job(False, samples=800, network=name)))
@@ -494,6 +524,8 @@ BENCHMARKS = [
     Benchmark("dqn_update", "DQN batch-32 gradient step (Huber loss, target network)", _update_bench("default")),
     Benchmark("train_sample", "training, per sample (learning throughout, 1600 samples a run, EKF)", _train_bench()),
     Benchmark("train_beside", "training per sample, two trainings side by side", _beside_bench()),
+    Benchmark("checkpoint_stall", "time a training waits per checkpoint (replay buffer full, 70,000 samples)",
+              _checkpoint_bench()),
     Benchmark("pf_episode_rss_100", "peak memory of a process flying one PF episode, grid 100",
               _rss_bench(100, 250.0)),
     Benchmark("pf_episode_rss_400", "peak memory of a process flying one PF episode, grid 400",

@@ -25,7 +25,8 @@ fixed parts (:data:`SPLITS`) whose gradients are summed in a fixed order, so
 the number of threads computing them does not change the sums either.
 
 Checkpoints (networks, optimiser, replay buffer, counters, random states) are
-written atomically every ``checkpoint_every`` samples and load with
+copied every ``checkpoint_every`` samples and written atomically by a thread
+while training goes on (the run waits only for the copy); they load with
 ``torch.load(..., weights_only=True)``; running the same command again resumes
 from the last one (episodes in flight at the kill start afresh). Each checkpoint
 also leaves its Q-network as a policy file, ``snapshots/<samples>.pt``.
@@ -33,6 +34,7 @@ also leaves its Q-network as a policy file, ``snapshots/<samples>.pt``.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import math
 import re
@@ -198,6 +200,11 @@ class TrainResult:
     resumed_from: int
 
 
+def _cloned(state: dict) -> dict:
+    """A state dict's tensors copied (the live ones change with the next update)."""
+    return {k: v.detach().clone() for k, v in state.items()}
+
+
 def _rng_state(rng: np.random.Generator) -> dict:
     return rng.bit_generator.state
 
@@ -232,6 +239,8 @@ class Trainer:
         self._pool: ThreadPoolExecutor | None = None  # computes a batch's parts
         self._learner: ThreadPoolExecutor | None = None  # runs the updates beside the actor
         self._pending: Future | float | None = None  # the update in flight (or done, without a learner thread)
+        self._writer: ThreadPoolExecutor | None = None  # writes checkpoints beside the training
+        self._saving: Future | None = None  # the checkpoint being written
         self.workers = 0  # threads learning (set by run)
         shape = (3, dqn.image_size, dqn.image_size)
         self.replay = ReplayBuffer(params.replay_size, shape, 5)
@@ -273,22 +282,47 @@ class Trainer:
         return self.run_dir / "checkpoint.pt"
 
     # -- checkpoints -------------------------------------------------------------------------------------------
-    def save_checkpoint(self) -> None:
+    def save_checkpoint(self, wait: bool = True) -> None:
+        """Write the checkpoint and its snapshot policy file.
+
+        The state is copied here, at this sample; the files are written then, or (``wait=False``) by a thread
+        while training goes on, so that a run does not stall on its disk (a full checkpoint is about 1 GB).
+        The next checkpoint, and the end of the run, wait for that write and raise what it raised.
+        """
         self._finish_update()
+        self.wait_for_checkpoint()
         blob = {
             "format": CHECKPOINT_FORMAT, "fingerprint": self.fingerprint,
-            "q": self.q.state_dict(), "target": self.target.state_dict(), "actor": self.actor.state_dict(),
-            "optimizer": self.optimizer.state_dict(),
+            "q": _cloned(self.q.state_dict()), "target": _cloned(self.target.state_dict()),
+            "actor": _cloned(self.actor.state_dict()), "optimizer": copy.deepcopy(self.optimizer.state_dict()),
             "replay": self.replay.state(), "samples": self.samples, "updates": self.updates,
-            "episodes": self.episodes, "next_seed": self.next_seed, "curve": self.curve,
-            "losses": self.losses[-1000:], "rng": _rng_state(self.rng), "torch_rng": torch.get_rng_state(),
+            "episodes": self.episodes, "next_seed": self.next_seed, "curve": list(self.curve),
+            "losses": self.losses[-1000:], "rng": copy.deepcopy(_rng_state(self.rng)),
+            "torch_rng": torch.get_rng_state(),
         }
-        with atomic_write(self.checkpoint_path, "wb") as handle:
-            torch.save(blob, handle)
         # Training returns swing (epsilon, the penalty): keep each checkpoint's network as a policy file, so
         # that a snapshot can be chosen on validation seeds rather than taking whichever came last.
-        save_policy(self.snapshot_path(self.samples), self.policy_network, self.dqn,
-                    {**self.meta, "samples": self.samples, "updates": self.updates, "episodes": self.episodes})
+        policy = copy.deepcopy(self.policy_network)
+        snapshot = self.snapshot_path(self.samples)
+        meta = {**self.meta, "samples": self.samples, "updates": self.updates, "episodes": self.episodes}
+
+        def write() -> None:
+            with atomic_write(self.checkpoint_path, "wb") as handle:
+                torch.save(blob, handle)
+            save_policy(snapshot, policy, self.dqn, meta)
+
+        if wait:
+            write()
+            return
+        if self._writer is None:
+            self._writer = ThreadPoolExecutor(1, thread_name_prefix="wfmon-checkpoint")
+        self._saving = self._writer.submit(write)
+
+    def wait_for_checkpoint(self) -> None:
+        """Wait for a checkpoint being written beside the training; raise what its write raised."""
+        saving, self._saving = self._saving, None
+        if saving is not None:
+            saving.result()
 
     def snapshot_path(self, samples: int) -> Path:
         return self.run_dir / "snapshots" / f"{samples}.pt"
@@ -458,9 +492,12 @@ class Trainer:
                 self._set_workers(set_threads(share_threads()))
                 next_share += THREAD_CHECK_SAMPLES
             if self.samples >= next_checkpoint and self.samples < p.samples:
-                self.save_checkpoint()
+                self.save_checkpoint(wait=False)
                 next_checkpoint += p.checkpoint_every
         self.save_checkpoint()
+        if self._writer is not None:
+            self._writer.shutdown()
+            self._writer = None
         self._set_workers(0)
         return TrainResult(self.samples, self.updates, self.episodes, None, self.curve, self.first_actions,
                            self.first_losses, self.resumed_from)
