@@ -61,6 +61,16 @@ def test_set_threads_reaches_torch_and_numba():
         runtime.set_threads(0)
 
 
+def test_a_torch_only_count_leaves_numba_the_shared_one():
+    before = torch.get_num_threads(), numba.get_num_threads()
+    try:
+        runtime.set_threads(2, torch_threads=1)
+        assert torch.get_num_threads() == 1 and numba.get_num_threads() == min(2, numba.config.NUMBA_NUM_THREADS)
+    finally:
+        torch.set_num_threads(before[0])
+        numba.set_num_threads(before[1])
+
+
 def test_the_allocator_tuning_applies_on_glibc():
     import platform
 

@@ -110,10 +110,6 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
     from wfmon.episode import Trace, run_episode
     from wfmon.experiment import make_controller_for, make_env, make_filters_for
 
-    if str(cfg.controller.kind) == "dqn":
-        import torch
-
-        torch.set_num_threads(1)  # two states per forward pass: more threads only contend with the other workers
     start = time.perf_counter()
     env, filters = make_env(cfg), make_filters_for(cfg)
     trace = Trace() if keep_trace else None
@@ -145,7 +141,8 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     from wfmon.workers import watch_parent
 
     watch_parent(job.parent_pid)
-    configure(workers=job.workers, slot=True)  # one thread each for two workers on two cores (wfmon.runtime)
+    # One thread each for two workers on two cores (wfmon.runtime); a DQN's forward pass of two states: one.
+    configure(workers=job.workers, slot=True, torch_threads=1 if str(job.cfg.controller.kind) == "dqn" else None)
     store = EpisodeStore(job.job_dir)
     with store.claim(job.digest, seed, wait=wait) as mine:
         if not mine:

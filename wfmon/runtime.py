@@ -142,15 +142,11 @@ def share_threads(workers: int = 1) -> int:
     return max(1, usable_cores() // max(active_slots(), workers, 1))
 
 
-def set_threads(n: int) -> int:
-    """Use ``n`` threads in torch (if loaded), numba and the BLAS/OpenMP libraries; returns ``n``."""
+def set_threads(n: int, torch_threads: int | None = None) -> int:
+    """Use ``n`` threads in torch (if loaded; ``torch_threads`` if given), numba and the BLAS/OpenMP libraries;
+    returns ``n``."""
     if n < 1:
         raise ValueError(f"threads={n} must be at least 1")
-    if "torch" in sys.modules:
-        import torch
-
-        if torch.get_num_threads() != n:
-            torch.set_num_threads(n)
     import numba
 
     numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
@@ -160,18 +156,27 @@ def set_threads(n: int) -> int:
         threadpool_limits(n)
     except ImportError:  # threadpoolctl is a dependency; without it BLAS keeps its own count
         pass
+    # torch last: threadpoolctl's limit reaches torch's OpenMP pool too
+    if "torch" in sys.modules:
+        import torch
+
+        want = min(n, torch_threads) if torch_threads else n
+        if torch.get_num_threads() != want:
+            torch.set_num_threads(want)
     return n
 
 
-def configure(threads: int = 0, workers: int = 1, slot: bool = False) -> int:
+def configure(threads: int = 0, workers: int = 1, slot: bool = False, torch_threads: int | None = None) -> int:
     """Set this process up to compute: the allocator, a slot if asked, and its threads; returns the count.
 
     Args:
         threads: an explicit count (``train.threads``); 0 shares the cores as the module docstring says.
         workers: processes of this same job computing side by side (its joblib workers or launcher jobs).
         slot: take a compute slot (trainings and evaluation jobs: the processes that others must make room for).
+        torch_threads: at most this many for torch (a DQN controller's forward pass of two states gains
+            nothing from more), the others keeping the shared count.
     """
     tune_allocator()
     if slot:
         take_slot()
-    return set_threads(threads if threads > 0 else share_threads(workers))
+    return set_threads(threads if threads > 0 else share_threads(workers), torch_threads)
