@@ -25,10 +25,12 @@ from wfmon.training import TrainParams
 DATA = Path(__file__).parent / "data"
 
 
-def test_pooling_before_the_relu_is_the_same_function_and_gradient():
+def test_pooling_before_an_in_place_relu_is_the_same_function_and_gradient():
     torch.manual_seed(0)
     fast = QNetwork(DQNParams())
     slow = relu_then_pool(copy.deepcopy(fast))
+    assert {m.inplace for m in fast.modules() if isinstance(m, torch.nn.ReLU)} == {True}
+    assert {m.inplace for m in slow.modules() if isinstance(m, torch.nn.ReLU)} == {False}
     images = torch.randint(0, 256, (8, 3, 50, 50), dtype=torch.uint8)
     images[:4, :, :20] = 0  # outside the grid: ties in the pooling
     scalars = torch.rand(8, 5)

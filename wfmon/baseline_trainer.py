@@ -30,7 +30,10 @@ from wfmon.training import ReplayBuffer, Trainer
 
 
 def relu_then_pool(network: QNetwork) -> QNetwork:
-    """Put each ReLU back before its pooling (the same function and parameters, more work)."""
+    """Put each ReLU back before its pooling, and out of place (the same function and parameters, more work)."""
+    for module in network.modules():
+        if isinstance(module, nn.ReLU):
+            module.inplace = False
     mods = list(network.image)
     for i, module in enumerate(mods[:-1]):
         if isinstance(module, nn.MaxPool2d) and isinstance(mods[i + 1], nn.ReLU):

@@ -12,7 +12,8 @@ Network: convolutions with max-pooling on the image, fully connected layers on
 the scalars, concatenated, two more fully connected layers, two outputs (the Q
 values of bank -5 deg and +5 deg). Each convolution is pooled before its ReLU:
 the same function as ReLU then pooling (both are monotone, so they commute,
-gradients included), with a quarter of the ReLU's work.
+gradients included), with a quarter of the ReLU's work; the ReLUs work in
+place (the same values, one buffer fewer per layer).
 """
 
 from __future__ import annotations
@@ -81,17 +82,17 @@ class QNetwork(nn.Module):
         layers: list[nn.Module] = []
         channels = N_CHANNELS
         for _ in range(params.conv_layers):
-            layers += [nn.Conv2d(channels, params.conv_filters, 3, padding=1), nn.MaxPool2d(2), nn.ReLU()]
+            layers += [nn.Conv2d(channels, params.conv_filters, 3, padding=1), nn.MaxPool2d(2), nn.ReLU(inplace=True)]
             channels = params.conv_filters
         side = params.image_size
         for _ in range(params.conv_layers):
             side //= 2
         self.image = nn.Sequential(*layers, nn.Flatten(), nn.Linear(channels * side * side, params.image_dense),
-                                   nn.ReLU())
-        self.scalars = nn.Sequential(nn.Linear(N_SCALARS, params.scalar_dense), nn.ReLU(),
-                                     nn.Linear(params.scalar_dense, params.scalar_dense), nn.ReLU())
-        self.head = nn.Sequential(nn.Linear(params.image_dense + params.scalar_dense, params.head_dense), nn.ReLU(),
-                                  nn.Linear(params.head_dense, params.head_dense), nn.ReLU(),
+                                   nn.ReLU(inplace=True))
+        self.scalars = nn.Sequential(nn.Linear(N_SCALARS, params.scalar_dense), nn.ReLU(inplace=True),
+                                     nn.Linear(params.scalar_dense, params.scalar_dense), nn.ReLU(inplace=True))
+        self.head = nn.Sequential(nn.Linear(params.image_dense + params.scalar_dense, params.head_dense), nn.ReLU(inplace=True),
+                                  nn.Linear(params.head_dense, params.head_dense), nn.ReLU(inplace=True),
                                   nn.Linear(params.head_dense, 2))
         # Channels-last convolutions and pooling: about 30 % less time per update on CPU, same function.
         self.to(memory_format=torch.channels_last)
