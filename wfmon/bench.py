@@ -47,7 +47,7 @@ from wfmon.episode import run_episode
 from wfmon.filters import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
 from wfmon.fire import RADIUS, Fire, FireParams
 from wfmon.reward import PenaltyParams, RewardParams
-from wfmon.runtime import set_threads, usable_cores
+from wfmon.runtime import release_slot, set_threads, usable_cores
 from wfmon.training import Trainer, TrainParams, make_training_episode
 
 FIRE_AGE_STEPS = 40
@@ -354,6 +354,7 @@ def _update_case(params: DQNParams) -> Case:
 
     trainer = _trainer(400, 10**9, dqn=params)
     trainer.run()  # fills the replay buffer with random-action samples
+    release_slot()  # the run took a compute slot: held, it would halve the threads of the trainings timed next
     workers = configure()
 
     def setup() -> None:  # the reference runs on torch's own threads
@@ -426,16 +427,18 @@ def _train_bench(kind: str = "ekf", samples: int = 1600, repeats: int = 5) -> Ca
 
     def measure(scale: float) -> Timing:
         n = max(1, round(repeats * scale))
-        new, old = [], []
+        new, old, threads = [], [], []
         for _ in range(n):
-            new.append(_collect(_child(_train_job(False, kind, samples)))["per_sample_us"])
+            run = _collect(_child(_train_job(False, kind, samples)))
+            new.append(run["per_sample_us"])
+            threads.append(run["threads"])
             old.append(_collect(_child(_train_job(True, kind, samples)))["per_sample_us"])
         med, ref = float(np.median(new)), float(np.median(old))
         pairs = np.array(new) / np.array(old)
         return Timing("", "", med, float(np.percentile(new, 10)), float(np.percentile(new, 90)), n,
                       reference="the old trainer", reference_median=ref, target_ratio=1 / 3,
                       note=f"{med * 1e6 / 6e7:.1f} min per million samples (the old trainer: {ref * 1e6 / 6e7:.1f}); "
-                           f"new/old per pair: {', '.join(f'{r:.2f}' for r in pairs)}")
+                           f"new/old per pair: {', '.join(f'{r:.2f}' for r in pairs)}; threads taken: {threads}")
 
     return measure
 
@@ -488,7 +491,8 @@ def _size_bench(name: str) -> Callable[[float], Timing]:
     def measure(scale: float) -> Timing:
         r = _collect(_child(_train_job(False, samples=800, network=name)))
         per = r["per_sample_us"]
-        return Timing("", "", per, per, per, 1, note=f"{per * 1e6 / 6e7:.1f} min per million samples")
+        return Timing("", "", per, per, per, 1, note=f"{per * 1e6 / 6e7:.1f} min per million samples; "
+                                                     f"{r['threads']} threads")
 
     return measure
 
@@ -555,5 +559,7 @@ def run_benchmarks(benchmarks: list[Benchmark] | None = None, scale: float = 1.0
     """
     for bench in benchmarks or BENCHMARKS:
         load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-        yield replace(bench.measure(scale), name=bench.name, description=bench.description, load_1m=round(load, 2))
+        timing = bench.measure(scale)
+        release_slot()  # a row that trained or flew episodes here took one: the next rows' children must not see it
+        yield replace(timing, name=bench.name, description=bench.description, load_1m=round(load, 2))
 
