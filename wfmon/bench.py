@@ -447,12 +447,12 @@ def _beside_bench(samples: int = 1600) -> Callable[[float], Timing]:
     """Two trainings side by side: two of today's (each takes one thread) against two of the old (two each)."""
 
     def measure(scale: float) -> Timing:
-        new = [r["per_sample_us"] for r in _side_by_side([_train_job(False, samples=samples)] * 2)]
+        runs = _side_by_side([_train_job(False, samples=samples)] * 2)
+        new, threads = [r["per_sample_us"] for r in runs], [r["threads"] for r in runs]
         old = [r["per_sample_us"] for r in _side_by_side([_train_job(True, samples=samples, threads=2)] * 2)]
-        threads = [r["threads"] for r in _side_by_side([_train_job(False, samples=200)] * 2)]
         med, ref = float(np.median(new)), float(np.median(old))
         return Timing("", "", med, min(new), max(new), 2, reference="two old trainers side by side",
-                      reference_median=ref, note=f"threads taken by two trainings side by side: {threads}")
+                      reference_median=ref, note=f"threads each took at its end: {threads}")
 
     return measure
 

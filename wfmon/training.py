@@ -68,8 +68,10 @@ side by side on up to ``train.threads`` threads, their gradients summed in a fix
 one after the other on the actor's thread. The result is the same on one thread or two, so the trainer may
 change its thread count as other processes come and go; torch's own threads would split the sums
 differently with each count."""
-THREAD_CHECK_SAMPLES = 5_000
-"""With ``train.threads=0`` the trainer recounts the wfmon processes beside it this often (``wfmon.runtime``)."""
+THREAD_CHECK_S = 2.0
+"""With ``train.threads=0`` the trainer recounts the wfmon processes beside it this often, in seconds
+(``wfmon.runtime``; a few lock files). Two trainings started together both count one at first: the first
+gives a thread back at its next count. The thread count never changes a result (:data:`SPLITS`)."""
 
 PLAIN_NAME = re.compile(r"[A-Za-z0-9_.-]+")
 
@@ -461,7 +463,7 @@ class Trainer:
 
         p = self.params
         self._set_workers(self._configure())
-        next_share = self.samples + THREAD_CHECK_SAMPLES
+        next_share = time.monotonic() + THREAD_CHECK_S
         episodes = [self.make_episode() for _ in range(p.envs)]
         states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
         n_air = episodes[0].env.n_aircraft
@@ -488,9 +490,9 @@ class Trainer:
                 self._learn_due(self.samples // p.train_every - before // p.train_every)
             if self.progress:
                 self.progress(self.samples - before, self._status())
-            if p.threads == 0 and self.samples >= next_share:  # another training may have started or ended
+            if p.threads == 0 and time.monotonic() >= next_share:  # another training may have started or ended
                 self._set_workers(set_threads(share_threads()))
-                next_share += THREAD_CHECK_SAMPLES
+                next_share = time.monotonic() + THREAD_CHECK_S
             if self.samples >= next_checkpoint and self.samples < p.samples:
                 self.save_checkpoint(wait=False)
                 next_checkpoint += p.checkpoint_every
