@@ -70,10 +70,7 @@ class BaselineTrainer(Trainer):
 
     def _learn_due(self, n: int) -> None:
         for _ in range(n):
-            loss = self._update()
-            self.losses.append(loss)
-            if len(self.first_losses) < 50:
-                self.first_losses.append(loss)
+            self._record_loss(self._update())
 
     def _act(self, images: np.ndarray, scalars: np.ndarray) -> np.ndarray:
         eps = self.epsilon()
@@ -101,15 +98,12 @@ class BaselineTrainer(Trainer):
 
 def main(overrides: list[str]) -> None:
     """Train with the old loop, as ``wfmon train`` would with the same overrides (glibc's allocator untouched)."""
-    from wfmon.cli import fail, reported
+    from wfmon.cli import check_overrides, reported
     from wfmon.config import load_config
     from wfmon.experiment import train
 
-    bad = [a for a in overrides if a.startswith("-")]
-    if bad:
-        fail(f"unknown option {bad[0]!r}; config overrides look like key=value")
     with reported("the config", "read"):
-        raw, cfg = load_config(overrides)
+        raw, cfg = load_config(check_overrides(overrides))
     with reported(cfg.train.run_dir):
         result, run_dir, policy = train(raw, cfg, trainer_cls=BaselineTrainer)
     print(f"{result.samples} samples, {result.updates} updates, {result.episodes} episodes")

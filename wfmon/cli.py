@@ -51,11 +51,16 @@ _RESUME = {"hint": ""}
 """What the running command keeps if interrupted, and how to go on (printed on Ctrl-C)."""
 
 
-def _overrides(ctx: typer.Context) -> list[str]:
-    bad = [a for a in ctx.args if a.startswith("-")]
+def check_overrides(args: list[str]) -> list[str]:
+    """The config overrides of a command line; one line and exit status 2 for anything that looks like an option."""
+    bad = [a for a in args if a.startswith("-")]
     if bad:
         fail(f"unknown option {bad[0]!r}; config overrides look like key=value")
-    return list(ctx.args)
+    return list(args)
+
+
+def _overrides(ctx: typer.Context) -> list[str]:
+    return check_overrides(ctx.args)
 
 
 @app.command(context_settings=OVERRIDES)

@@ -14,8 +14,8 @@ how many wfmon processes compute beside it:
   one: a training alone gets two threads on two cores, a training beside
   another gets one, and each of a job's two worker processes (or each of two
   jobs under Hydra's joblib launcher) gets one;
-- a training checks again every few thousand samples, so the first of two
-  trainings gives a thread back when the second starts.
+- a training counts again every 2 seconds (``wfmon.training.THREAD_CHECK_S``),
+  so the first of two trainings gives a thread back when the second starts.
 
 An explicit ``train.threads`` (or ``threads`` argument) wins over all this.
 
@@ -110,7 +110,8 @@ def take_slot() -> bool:
 
 
 def release_slot() -> None:
-    """Give this process's slot back (for tests; a process's slot is otherwise freed when it ends)."""
+    """Give this process's slot back (tests, and the bench between rows; a slot is otherwise freed when its
+    process ends)."""
     while _held:
         _held.pop().release()
 

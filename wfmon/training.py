@@ -442,6 +442,9 @@ class Trainer:
             return
         loss = self._pending.result() if isinstance(self._pending, Future) else self._pending
         self._pending = None
+        self._record_loss(loss)
+
+    def _record_loss(self, loss: float) -> None:
         self.losses.append(loss)
         if len(self.first_losses) < 50:
             self.first_losses.append(loss)
