@@ -129,9 +129,11 @@ def _pf_run(seed: int, steps: int = 60) -> tuple[np.ndarray, np.ndarray]:
     return np.array(probs), np.array(winds)
 
 
-def test_the_particle_filter_gives_the_maps_and_winds_it_gave_before_rows_were_remapped():
-    """tests/data/pf_reference.npz was written by the filter that copied its arrays at each resampling and
-    propagated its particles one after the other; today's remaps rows and runs them side by side: bit for bit."""
+def test_the_particle_filter_gives_the_maps_and_winds_it_gave_before():
+    """tests/data/pf_reference.npz: 60 steps of two seeds. The filter that copied its arrays at each resampling
+    and propagated its particles one after the other wrote the first one; today's remaps rows and runs them side
+    by side, and gave it bit for bit. It was rewritten once, deliberately, when resampling began to wait for
+    evidence (none in the pre-steps): a change to these numbers must be one too."""
     reference = np.load(DATA / "pf_reference.npz")
     for seed in (0, 1):
         probs, winds = _pf_run(seed)

@@ -258,3 +258,15 @@ def test_the_episode_keeps_the_controllers_own_ever_believed_map():
     assert not np.array_equal(ctx.belief_ever, ctx.ever)  # the PF's, not the reward EKF's
     episode.reset(1)
     assert np.array_equal(episode.context().belief_ever, episode.belief)
+
+
+def test_pf_does_not_resample_before_any_evidence():
+    """The 30 pre-steps see no image: every wind hypothesis must survive them (with the walk off, all 40 distinct)."""
+    pf = ParticleFilter(PFParams(wind_walk_var=0.0), FireParams())
+    for seed in range(5):
+        pf.reset(np.random.default_rng(seed))
+        assert len(np.unique(pf.wind, axis=0)) == 40
+        assert np.array_equal(pf._slot, np.arange(40))
+    for _ in range(40):  # nor later while nothing is observed
+        pf.predict()
+    assert len(np.unique(pf.wind, axis=0)) == 40

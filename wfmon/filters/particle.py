@@ -22,7 +22,11 @@ After each fire step the winds take a Gaussian random walk. Each observation
 updates the particle's ``b`` at that cell by Bayes' rule and adds
 ``log p(o | particle)`` to its log-likelihood; every ``resample_every`` fire
 steps the particles are resampled (multinomial) in proportion to their
-normalised likelihoods. Estimates are likelihood-weighted means.
+normalised likelihoods, provided those carry evidence: while the likelihoods
+are all equal (nothing observed since the last resampling, as in the 30
+pre-steps before the first image) a resampling would only draw copies at
+random and throw hypotheses away, so it is skipped. Estimates are
+likelihood-weighted means.
 """
 
 from __future__ import annotations
@@ -211,7 +215,8 @@ class ParticleFilter:
         self.wind += self._rng.normal(0.0, np.sqrt(p.wind_walk_var), size=self.wind.shape)
         np.clip(self.wind, -p.wind_limit, p.wind_limit, out=self.wind)
         self.steps += 1
-        if self.steps % p.resample_every == 0 and self._seen.sum() >= p.resample_min_seen:
+        if (self.steps % p.resample_every == 0 and self.loglik.max() > self.loglik.min()
+                and self._seen.sum() >= p.resample_min_seen):
             self.resample()
 
     def update(self, obs: Observations) -> None:
