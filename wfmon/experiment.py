@@ -17,7 +17,8 @@ from tqdm import tqdm
 import wfmon
 from wfmon.config import Config
 from wfmon.controllers import Controller, World, make_controller
-from wfmon.controllers.dqn import save_policy
+from wfmon import validation
+from wfmon.controllers.dqn import load_policy, save_policy
 from wfmon.environment import WildfireEnv
 from wfmon.episode import Episode, Trace, run_episode
 from wfmon.filters import FilterChoice, FilterSet, PFParams, make_filters
@@ -133,9 +134,11 @@ def _training_config(raw: DictConfig) -> str:
     keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
                                 "time_limit_s", "profile_name")}
     train = OmegaConf.to_container(raw.train, resolve=True)
-    # Where files go, how often to save, the thread count and the total length may change on resume.
+    # Where files go, how often to save, the thread count, the total length and the validation after the
+    # training may change on resume.
     keep["train"] = {k: v for k, v in train.items()
-                     if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples")}
+                     if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples",
+                                  "validate_every", "validation_seeds", "validation_first_seed")}
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
@@ -176,17 +179,62 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
     bar.close()
     curve_csv, _ = write_training_curve(trainer.curve, run_dir)
     meta = {**run_meta, "samples": trainer.samples, "updates": trainer.updates, "episodes": trainer.episodes}
-    policy = save_policy(Path(cfg.train.policy_dir) / f"{name}.pt", trainer.policy_network, cfg.dqn, meta)
+    network = trainer.policy_network
+    if cfg.train.validate_every:
+        selection = validate_snapshots(cfg, trainer, run_dir, show_progress)
+        network, _, meta = load_policy(selection.path)
+        meta = {**meta, "chosen": {"rule": validation.RULE, "samples": selection.samples, "of": trainer.samples,
+                                   "seeds": [cfg.train.validation_first_seed, cfg.train.validation_seeds]}}
+        bar.write(f"{name}: the snapshot at {selection.samples} samples is the policy ({validation.RULE})")
+    policy = save_policy(Path(cfg.train.policy_dir) / f"{name}.pt", network, cfg.dqn, meta)
     if result is None:
         result = TrainResult(trainer.samples, trainer.updates, trainer.episodes, policy, trainer.curve, [], [],
                              trainer.resumed_from)
     result.policy = policy
-    for extra in ("curve.csv", "curve.png"):  # the curve travels with the policy
+    for extra in ("curve.csv", "curve.png", "validation.csv", "validation_table.csv", "validation.png"):  # they travel with the policy
         src = run_dir / extra
         if src.exists():
             with atomic_write(Path(cfg.train.policy_dir) / f"{name}.{extra}", "wb") as handle:
                 handle.write(src.read_bytes())
     return result, run_dir, policy
+
+
+def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progress: bool = True
+                       ) -> validation.Selection:
+    """Fly the run's snapshots on the validation seeds and choose one (:mod:`wfmon.validation`).
+
+    ``<run_dir>/validation.csv`` gets the per-seed rows (resumed if there), ``validation_table.csv`` the
+    per-snapshot means and ``validation.png`` their figure.
+    """
+    from wfmon.controllers.dqn import DQNController
+    from wfmon.plots import plot_validation
+
+    p = cfg.train
+    on_disk = sorted(int(f.stem) for f in (run_dir / "snapshots").glob("*.pt") if f.stem.isdigit())
+    wanted = validation.schedule(trainer.samples, p.validate_every)
+    # Each scheduled point's snapshot is the first written at or after it (a checkpoint falls on the first
+    # vector step past its sample count).
+    snapshots = {}
+    for point in wanted:
+        later = [s for s in on_disk if s >= point]
+        snap = later[0] if later else point
+        snapshots[snap] = trainer.snapshot_path(snap)
+    world = make_world(cfg)
+    choice = FilterChoice(cfg.filter.kind, passive_pf=False)
+
+    def fly(path: Path, seed: int) -> dict:
+        controller = DQNController.load(path, world)
+        return run_episode(make_env(cfg), controller, seed, make_filters_for(cfg, choice), cfg.reward,
+                           cfg.penalty).as_dict()
+
+    seeds = range(p.validation_first_seed, p.validation_first_seed + p.validation_seeds)
+    with tqdm(total=len(snapshots) * len(seeds), desc=f"validate {run_dir.name}", unit="episode",
+              disable=not show_progress) as bar:
+        selection = validation.select_snapshot(snapshots, fly, seeds, run_dir / "validation.csv", bar.update)
+    table = selection.table.assign(chosen=lambda t: t["samples"] == selection.samples)
+    write_csv(table, run_dir / "validation_table.csv")
+    plot_validation(table, run_dir / "validation.png", title=f"{run_dir.name}: {validation.RULE}")
+    return selection
 
 
 def write_training_curve(curve: list[dict], run_dir: Path) -> tuple[Path, Path | None]:

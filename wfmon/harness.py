@@ -39,6 +39,7 @@ from omegaconf import DictConfig, OmegaConf
 from wfmon.config import Config, ConfigError, compose_config, to_params
 from wfmon.errors import HarnessError, JobFailed, first_line
 from wfmon.files import atomic_write, write_csv
+from wfmon.stats import t_critical
 from wfmon.store import (COLUMNS, CONFIG_COLUMNS, EPISODE_FILE, METRIC_COLUMNS, EpisodeStore, is_missing, lookup,
                          read_episodes, read_registry)
 
@@ -339,17 +340,6 @@ def _superseded(episodes: pd.DataFrame) -> pd.Series:
         label = "/".join(str(v) for v in rows.iloc[0][keys[:3]])
         log.warning(f"{label}: rows of {len(hashes)} config hashes; using the newest, {current} "
                     f"({(rows.config_hash == current).sum()} episodes), not the superseded {left}")
-    return out
-
-
-def t_critical(n: np.ndarray) -> np.ndarray:
-    """Two-sided 95 % Student-t quantile for n samples (n - 1 degrees of freedom)."""
-    from scipy.stats import t
-
-    n = np.asarray(n, dtype=float)
-    out = np.full(n.shape, np.nan)
-    ok = n > 1
-    out[ok] = t.ppf(0.975, n[ok] - 1)
     return out
 
 

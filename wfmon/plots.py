@@ -40,6 +40,30 @@ def plot_training_curve(curve, path: str | os.PathLike) -> Path:
     return path
 
 
+def plot_validation(table, path: str | os.PathLike, title: str = "") -> Path:
+    """Mean validation return (95 % CI) and observed / flown-over cells against samples, the chosen snapshot
+    ringed; written atomically."""
+    fig, (ax_r, ax_c) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, constrained_layout=True)
+    ax_r.errorbar(table.samples, table.return_mean, yerr=table.return_ci95, marker="o", ms=4, capsize=2,
+                  color="#1565c0", label=f"mean over {int(table.seeds.max())} validation seeds, 95 % CI")
+    chosen = table[table.chosen]
+    ax_r.plot(chosen.samples, chosen.return_mean, "o", ms=12, mfc="none", mec="#c62828", mew=2, label="chosen")
+    ax_r.set_ylabel("validation return")
+    ax_r.legend(fontsize=8)
+    ax_c.plot(table.samples, table.fire_cells_observed, "o-", color="#2e7d32", label="fire cells observed")
+    ax_c.plot(table.samples, table.fire_cells_flown_over, "s-", color="#ef6c00", label="fire cells flown over")
+    ax_c.set_ylabel("cells (mean)")
+    ax_c.set_xlabel("training samples")
+    ax_c.legend(fontsize=8)
+    if title:
+        ax_r.set_title(title, fontsize=9)
+    path = Path(path)
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=100)
+    plt.close(fig)
+    return path
+
+
 # -- the paper's figures ------------------------------------------------------------------------------------------
 METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
     ("dqn", "ekf", "DQN + EKF", "#1f4fd1", "o"),

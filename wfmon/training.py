@@ -113,6 +113,9 @@ class TrainParams:
     eps_decay_samples: int = field(default=500_000, metadata={"min": 1})
     init_policy: str = ""  # a policy file the Q-network starts from (fine-tuning); then no random-action phase
     checkpoint_every: int = field(default=50_000, metadata={"min": 1})
+    validate_every: int = field(default=0, metadata={"min": 0})  # 0: the last network is the policy (wfmon.validation)
+    validation_seeds: int = field(default=20, metadata={"min": 1})
+    validation_first_seed: int = field(default=100, metadata={"min": 100})  # the sweeps' test seeds are 0-99
     seed: int = field(default=0, metadata={"min": 0})
     threads: int = field(default=0, metadata={"min": 0})  # 0: share the cores with what runs beside (wfmon.runtime)
     device: str = "cpu"  # where the networks live: cpu, cuda or cuda:N
@@ -123,6 +126,9 @@ class TrainParams:
         check_bounds(self)
         check_plain_name(self.name)
         check_device(self.device)
+        if self.validate_every and self.validate_every % self.checkpoint_every:
+            raise ValueError(f"train.validate_every={self.validate_every} must be a multiple of "
+                             f"train.checkpoint_every={self.checkpoint_every} (the checkpoints leave the snapshots)")
 
     def epsilon(self, samples: int) -> float:
         frac = min(samples / self.eps_decay_samples, 1.0)

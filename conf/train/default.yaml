@@ -14,6 +14,10 @@ eps_end: 0.1
 eps_decay_samples: 500000
 init_policy: ""            # a policy file to start from (fine-tuning: no random-action phase); see train=finetune
 checkpoint_every: 50000
+validate_every: 0         # 0: the last network is the policy; N (a multiple of checkpoint_every): the snapshot
+                          # every N samples with the best mean return on the validation seeds (train=paper)
+validation_seeds: 20
+validation_first_seed: 100  # validation seeds 100-119: disjoint from the test seeds 0-99 and the training seeds
 seed: 0
 threads: 0                # 0: share the cores with what runs beside (two alone, one beside another training)
 device: cpu               # cpu, cuda or cuda:N

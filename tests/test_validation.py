@@ -1,0 +1,75 @@
+"""Choosing the snapshot on validation seeds: the rule, resuming, and the real command."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import torch
+
+from wfmon.controllers.dqn import load_policy
+from wfmon.validation import choose, schedule, select_snapshot
+from cli_run import wfmon
+from test_training import TINY, dirs
+
+
+def test_schedule_ends_at_the_run_end():
+    assert schedule(1_000_000, 100_000) == [100_000 * k for k in range(1, 11)]
+    assert schedule(250, 100) == [100, 200, 250]
+    assert schedule(50, 100) == [50]
+
+
+def test_the_rule_takes_the_best_mean_and_the_earlier_of_a_tie():
+    table = pd.DataFrame({"samples": [100, 200, 300], "return_mean": [5.0, 9.0, 9.0]})
+    assert choose(table) == 200
+    assert choose(table.assign(return_mean=[10.0, 9.0, 9.5])) == 100
+
+
+def test_selection_flies_each_pair_once_and_resumes(tmp_path):
+    flown = []
+    returns = {100: [1.0, 2.0], 200: [5.0, 1.0], 300: [2.0, 2.0]}  # means 1.5, 3.0, 2.0
+
+    def fly(path: Path, seed: int) -> dict:
+        flown.append((path.name, seed))
+        r = returns[int(path.stem)][seed - 100]
+        return {"return_mean": r, "fire_cells_observed": 10 * r, "fire_cells_flown_over": 1, "belief_map_error": 3}
+
+    snaps = {s: tmp_path / f"{s}.pt" for s in (100, 200, 300)}
+    for p in snaps.values():
+        p.write_bytes(b"x")
+    out = tmp_path / "validation.csv"
+    first = select_snapshot({100: snaps[100], 200: snaps[200]}, fly, [100, 101], out)
+    assert first.samples == 200 and len(flown) == 4
+    again = select_snapshot(snaps, fly, [100, 101], out)  # only the new snapshot flies
+    assert flown[4:] == [("300.pt", 100), ("300.pt", 101)]
+    assert again.samples == 200 and again.path == snaps[200]
+    assert list(again.table.return_mean) == [1.5, 3.0, 2.0]
+    assert len(pd.read_csv(out)) == 6
+
+
+def test_a_missing_snapshot_is_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match="snapshot missing"):
+        select_snapshot({100: tmp_path / "100.pt"}, lambda p, s: {}, [100], tmp_path / "v.csv")
+
+
+def test_validation_seeds_may_not_reach_the_test_seeds():
+    proc = wfmon("train", "-q", "train.validation_first_seed=50")
+    assert proc.returncode == 2 and "validation_first_seed" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_train_paper_writes_the_chosen_snapshot_as_the_policy(tmp_path):
+    proc = wfmon("train", "-q", "train=paper", "train.samples=600", "train.checkpoint_every=200",
+                 "train.validate_every=200", "train.validation_seeds=2", *TINY, *dirs(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    run, policies = tmp_path / "runs" / "tiny", tmp_path / "policies"
+    table = pd.read_csv(run / "validation_table.csv")
+    assert list(table.samples) == [200, 400, 600] and table.chosen.sum() == 1
+    chosen = int(table.samples[table.chosen].iloc[0])
+    assert table.return_mean[table.chosen].iloc[0] == table.return_mean.max()
+    _, _, meta = load_policy(policies / "tiny.pt")
+    assert meta["chosen"]["samples"] == chosen and meta["samples"] == chosen and meta["chosen"]["of"] == 600
+    snap, _, _ = load_policy(run / "snapshots" / f"{chosen}.pt")
+    mine, _, _ = load_policy(policies / "tiny.pt")
+    for a, b in zip(snap.state_dict().values(), mine.state_dict().values(), strict=True):
+        assert torch.equal(a, b)
+    assert len(pd.read_csv(policies / "tiny.validation.csv")) == 6 and (policies / "tiny.validation.png").exists()

@@ -1,0 +1,106 @@
+"""Choosing a training run's snapshot on validation seeds, by a rule fixed in advance.
+
+A DQN's return keeps swinging after epsilon has reached its floor, so the last
+network is not reliably the best one. Every ``train.validate_every`` samples
+(a multiple of ``train.checkpoint_every``, whose checkpoints leave the
+snapshots) and at the end, the run's snapshot flies the validation seeds
+``train.validation_first_seed`` .. ``+ train.validation_seeds - 1`` (100-119
+by default), greedily, with the run's own filter and penalty and no passive
+filter. The rule, the same for every run and fixed before any test seed was
+flown:
+
+    the snapshot with the highest mean validation return (the training
+    objective: the reward with the run's own penalty) is the policy;
+    a tie goes to the earlier snapshot.
+
+The test seeds of the sweeps are 0-99 (``first_seed=0``, ``seeds`` up to 100)
+and the training episodes' seeds start at 1,000,000, so the three sets are
+disjoint. Every flown seed is one row of ``<run_dir>/validation.csv``, written
+atomically after each snapshot: rerunning the same training resumes the
+validation where a kill left it.
+
+This module knows nothing of configs: :func:`wfmon.experiment.train` hands it
+the snapshots and a function that flies one seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from wfmon.files import write_csv
+from wfmon.stats import t_critical
+
+COLUMNS = ["samples", "seed", "return_mean", "fire_cells_observed", "fire_cells_flown_over", "belief_map_error"]
+RULE = "highest mean validation return; ties to the earlier snapshot"
+
+
+@dataclass(frozen=True)
+class Selection:
+    samples: int  # the chosen snapshot's sample count
+    path: Path  # its policy file
+    table: pd.DataFrame  # per snapshot: samples, return mean and 95 % CI half-width, observed, flown over
+
+
+def schedule(total: int, every: int) -> list[int]:
+    """The sample counts whose snapshots are validated: every ``every`` samples, and the run's end."""
+    points = list(range(every, total, every))
+    return points + [total] if not points or points[-1] != total else points
+
+
+def summarise(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per snapshot: the mean return with its 95 % CI half-width (t), observed and flown-over cells."""
+    g = rows.groupby("samples")
+    table = g[["return_mean", "fire_cells_observed", "fire_cells_flown_over", "belief_map_error"]].mean()
+    n = g.size()
+    table["seeds"] = n
+    table["return_ci95"] = (t_critical(n.to_numpy()) * g["return_mean"].std(ddof=1) / np.sqrt(n)).fillna(0.0)
+    return table.reset_index()
+
+
+def choose(table: pd.DataFrame) -> int:
+    """The rule: the highest mean return, the earlier snapshot on a tie."""
+    best = table["return_mean"].max()
+    return int(table.loc[table["return_mean"] == best, "samples"].min())
+
+
+def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int], dict], seeds: Iterable[int],
+                    out_csv: Path, progress: Callable[[int], None] | None = None) -> Selection:
+    """Fly every snapshot on every validation seed (resuming ``out_csv``), then apply the rule.
+
+    Args:
+        snapshots: sample count -> policy file, the snapshots of :func:`schedule`.
+        fly: flies one policy file on one seed; returns at least the metrics of :data:`COLUMNS`.
+        seeds: the validation seeds.
+        out_csv: the run's ``validation.csv``; its rows for other seeds or snapshots are kept.
+        progress: called with 1 after each flown seed.
+
+    Raises:
+        FileNotFoundError: a snapshot's policy file is missing (naming it).
+    """
+    seeds = list(seeds)
+    rows = pd.read_csv(out_csv) if out_csv.exists() else pd.DataFrame(columns=COLUMNS)
+    done = set(zip(rows["samples"].astype(int), rows["seed"].astype(int), strict=True))
+    for samples, path in sorted(snapshots.items()):
+        todo = [s for s in seeds if (samples, s) not in done]
+        if not todo:
+            continue
+        if not path.is_file():
+            raise FileNotFoundError(2, "snapshot missing; rerun the training to write it", str(path))
+        new = []
+        for seed in todo:
+            metrics = fly(path, seed)
+            new.append({"samples": samples, "seed": seed, **{k: metrics[k] for k in COLUMNS[2:]}})
+            if progress:
+                progress(1)
+        rows = pd.concat([rows, pd.DataFrame(new, columns=COLUMNS)], ignore_index=True) if len(rows) else \
+            pd.DataFrame(new, columns=COLUMNS)
+        write_csv(rows.sort_values(["samples", "seed"]), out_csv)
+    mine = rows[rows["samples"].isin(list(snapshots)) & rows["seed"].isin(seeds)]
+    table = summarise(mine)
+    chosen = choose(table)
+    return Selection(chosen, snapshots[chosen], table)
