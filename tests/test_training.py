@@ -6,6 +6,7 @@ import sys
 import time
 
 import pytest
+import numpy as np
 import torch
 
 from wfmon.config import ConfigError, load_config
@@ -146,3 +147,58 @@ def test_train_name_may_be_empty_or_plain_but_not_a_path():
         assert cfg.train.name == name
     with pytest.raises(ValueError, match="^name='a/b'"):
         TrainParams(name="a/b")
+
+
+def test_n_step_transitions_sum_their_discounted_rewards_and_flush_at_the_end(tmp_path):
+    t = trainer(tmp_path, 0, extra=("train.n_step=3", "train.gamma=0.5"))
+    t._windows = [__import__("collections").deque()]
+    img, sca = np.zeros((2, 3, 16, 16), np.uint8), np.zeros((2, 5), np.float32)
+    for step, r in enumerate([1.0, 2.0, 4.0, 8.0]):
+        nxt = (np.full((2, 3, 16, 16), step + 1, np.uint8), np.zeros((2, 5), np.float32))
+        t._add_n_step(0, (img + step, sca, np.array([0, 1]), np.array([r, 10 * r])), nxt, np.array([False, False]),
+                      done=step == 3)
+    rb = t.replay
+    assert rb.size == 8  # 2 aircraft x (2 full windows + 2 flushed at the end)
+    np.testing.assert_allclose(rb.rewards[0:8:2], [1 + 0.5 * 2 + 0.25 * 4, 2 + 0.5 * 4 + 0.25 * 8, 4 + 0.5 * 8, 8])
+    np.testing.assert_allclose(rb.rewards[1:8:2], 10 * rb.rewards[0:8:2])
+    np.testing.assert_allclose(rb.discount[0:8:2], [0.125, 0.125, 0.25, 0.5])
+    assert list(rb.images[0:8:2, 0, 0, 0]) == [0, 1, 2, 3]  # each transition's first state
+    assert list(rb.next_images[0:8:2, 0, 0, 0]) == [3, 4, 4, 4]  # n steps on, or the last state
+    assert not rb.terminal[:8].any()  # truncated: all bootstrap from the last state
+
+
+def test_double_dqn_targets_equal_dqn_targets_when_the_networks_agree(tmp_path):
+    t = trainer(tmp_path, 0, extra=("train.double_dqn=true",))
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        t.replay.add(rng.integers(0, 255, (2, 3, 16, 16)), rng.normal(size=(2, 5)), rng.integers(0, 2, 2),
+                     rng.normal(size=2), rng.integers(0, 255, (2, 3, 16, 16)), rng.normal(size=(2, 5)),
+                     np.array([False, False]))
+    batch = t.replay.sample(rng, 8)
+    double, _ = t._part_gradient((batch, slice(0, 8), 8))
+    t.params.double_dqn = False
+    plain, _ = t._part_gradient((batch, slice(0, 8), 8))
+    assert double == plain  # target == q: the online pick is the target's own argmax
+    with torch.no_grad():
+        for w in t.target.parameters():
+            w.add_(torch.randn_like(w))
+    plain, _ = t._part_gradient((batch, slice(0, 8), 8))
+    t.params.double_dqn = True
+    double, _ = t._part_gradient((batch, slice(0, 8), 8))
+    assert double != plain
+
+
+def test_stabilised_runs_train_and_resume_and_off_values_keep_the_fingerprint(tmp_path):
+    from wfmon.experiment import _training_config
+
+    raw, _ = load_config([])
+    assert "n_step" not in _training_config(raw) and "double_dqn" not in _training_config(raw)
+    raw, _ = load_config(["train.n_step=3", "train.double_dqn=true", "train.reward_scale=0.1"])
+    assert "n_step: 3" in _training_config(raw) and "reward_scale: 0.1" in _training_config(raw)
+    args = ("train", "-q", *TINY, *dirs(tmp_path), "train.n_step=3", "train.double_dqn=true",
+            "train.reward_scale=0.1", "train.checkpoint_every=200")
+    first = wfmon(*args, "train.samples=200")
+    assert first.returncode == 0, first.stderr
+    resumed = wfmon(*args, "train.samples=400")
+    assert resumed.returncode == 0, resumed.stderr
+    assert load_policy(tmp_path / "policies" / "tiny.pt")[2]["samples"] >= 400

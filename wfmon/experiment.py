@@ -129,6 +129,10 @@ def run_name(cfg: Config) -> str:
     return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}"
 
 
+STABILISERS_OFF = {("double_dqn", False), ("n_step", 1), ("reward_scale", 1.0)}
+"""Left out of a run's fingerprint when off, so that runs started before the options existed resume."""
+
+
 def _training_config(raw: DictConfig) -> str:
     """The parts of the config that shape a training run (not where files go), as YAML."""
     keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
@@ -138,7 +142,8 @@ def _training_config(raw: DictConfig) -> str:
     # training may change on resume.
     keep["train"] = {k: v for k, v in train.items()
                      if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples",
-                                  "validate_every", "validation_seeds", "validation_first_seed")}
+                                  "validate_every", "validation_seeds", "validation_first_seed")
+                     and (k, v) not in STABILISERS_OFF}
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 

@@ -35,6 +35,7 @@ also leaves its Q-network as a policy file, ``snapshots/<samples>.pt``.
 from __future__ import annotations
 
 import copy
+from collections import deque
 import hashlib
 import math
 import re
@@ -113,6 +114,9 @@ class TrainParams:
     eps_decay_samples: int = field(default=500_000, metadata={"min": 1})
     init_policy: str = ""  # a policy file the Q-network starts from (fine-tuning); then no random-action phase
     checkpoint_every: int = field(default=50_000, metadata={"min": 1})
+    double_dqn: bool = False  # stabilisers, all off in train=paper (docs/training.md "Stabilisers")
+    n_step: int = field(default=1, metadata={"min": 1, "max": 100})
+    reward_scale: float = field(default=1.0, metadata={"gt": 0})
     validate_every: int = field(default=0, metadata={"min": 0})  # 0: the last network is the policy (wfmon.validation)
     validation_seeds: int = field(default=20, metadata={"min": 1})
     validation_first_seed: int = field(default=100, metadata={"min": 100})  # the sweeps' test seeds are 0-99
@@ -155,7 +159,7 @@ class ReplayBuffer:
     3 x 50 x 50 images are 1 GB, which ``zeros_like`` used to write before the first sample).
     """
 
-    def __init__(self, capacity: int, image_shape: tuple[int, ...], n_scalars: int):
+    def __init__(self, capacity: int, image_shape: tuple[int, ...], n_scalars: int, discounts: bool = False):
         self.capacity = capacity
         self.images = np.zeros((capacity, *image_shape), dtype=np.uint8)
         self.next_images = np.zeros((capacity, *image_shape), dtype=np.uint8)
@@ -164,34 +168,39 @@ class ReplayBuffer:
         self.actions = np.zeros(capacity, dtype=np.int64)
         self.rewards = np.zeros(capacity, dtype=np.float32)
         self.terminal = np.zeros(capacity, dtype=bool)
+        # n-step returns: each transition's own bootstrap discount, gamma^k (k < n where the episode ended)
+        self.discount = np.zeros(capacity, dtype=np.float32) if discounts else None
+        self._fields = self._FIELDS + (("discount",) if discounts else ())
         self.size = 0
         self.cursor = 0
 
-    def add(self, images, scalars, actions, rewards, next_images, next_scalars, terminal) -> None:
+    def add(self, images, scalars, actions, rewards, next_images, next_scalars, terminal, discount=None) -> None:
         for k in range(len(actions)):
             i = self.cursor
             self.images[i], self.scalars[i], self.actions[i] = images[k], scalars[k], actions[k]
             self.rewards[i], self.next_images[i], self.next_scalars[i] = rewards[k], next_images[k], next_scalars[k]
             self.terminal[i] = terminal[k]
+            if self.discount is not None:
+                self.discount[i] = discount
             self.cursor = (i + 1) % self.capacity
             self.size = min(self.size + 1, self.capacity)
 
     def sample(self, rng: np.random.Generator, batch: int, device: str = "cpu") -> dict[str, torch.Tensor]:
         idx = rng.integers(0, self.size, batch)
-        return {name: torch.from_numpy(getattr(self, name)[idx]).to(device) for name in self._FIELDS}
+        return {name: torch.from_numpy(getattr(self, name)[idx]).to(device) for name in self._fields}
 
     _FIELDS = ("images", "next_images", "scalars", "next_scalars", "actions", "rewards", "terminal")
 
     def state(self) -> dict:
         """The filled part as tensors (for ``weights_only`` checkpoints)."""
-        out = {name: torch.from_numpy(getattr(self, name)[: self.size].copy()) for name in self._FIELDS}
+        out = {name: torch.from_numpy(getattr(self, name)[: self.size].copy()) for name in self._fields}
         return {**out, "size": self.size, "cursor": self.cursor}
 
     def load(self, state: dict) -> None:
         n = state["size"]
         if n > self.capacity or tuple(state["images"].shape[1:]) != self.images.shape[1:]:
             raise PolicyError("the checkpoint's replay buffer does not fit this config")
-        for name in self._FIELDS:
+        for name in self._fields:
             getattr(self, name)[:n] = state[name].numpy()
         self.size, self.cursor = n, state["cursor"]
 
@@ -251,7 +260,8 @@ class Trainer:
         self._saving: Future | None = None  # the checkpoint being written
         self.workers = 0  # threads learning (set by run)
         shape = (3, dqn.image_size, dqn.image_size)
-        self.replay = ReplayBuffer(params.replay_size, shape, 5)
+        self.replay = ReplayBuffer(params.replay_size, shape, 5, discounts=params.n_step > 1)
+        self._windows: list[deque] = []  # per episode slot, its last n - 1 steps (n-step returns)
         self.samples = self.updates = self.episodes = 0
         self.next_seed = TRAIN_SEED_OFFSET + params.seed * 100_000
         self.curve: list[dict] = []
@@ -423,8 +433,15 @@ class Trainer:
         p = self.params
         q = self.q(batch["images"][sl], batch["scalars"][sl]).gather(1, batch["actions"][sl, None]).squeeze(1)
         with torch.no_grad():
-            best = self.target(batch["next_images"][sl], batch["next_scalars"][sl]).max(1).values
-            target = batch["rewards"][sl] + p.gamma * best * (~batch["terminal"][sl]).float()
+            values = self.target(batch["next_images"][sl], batch["next_scalars"][sl])
+            if p.double_dqn:  # the online network picks the action, the target network values it
+                pick = self.q(batch["next_images"][sl], batch["next_scalars"][sl]).argmax(1, keepdim=True)
+                best = values.gather(1, pick).squeeze(1)
+            else:
+                best = values.max(1).values
+            rewards = batch["rewards"][sl] if p.reward_scale == 1.0 else batch["rewards"][sl] * p.reward_scale
+            discount = p.gamma if p.n_step == 1 else batch["discount"][sl]
+            target = rewards + discount * best * (~batch["terminal"][sl]).float()
         loss = nn.functional.smooth_l1_loss(q, target, reduction="sum") / size
         return loss.item(), list(torch.autograd.grad(loss, self._params))
 
@@ -474,6 +491,7 @@ class Trainer:
         self._set_workers(self._configure())
         next_share = time.monotonic() + THREAD_CHECK_S
         episodes = [self.make_episode() for _ in range(p.envs)]
+        self._windows = [deque() for _ in range(p.envs)]
         states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
         n_air = episodes[0].env.n_aircraft
         next_checkpoint = (self.samples // p.checkpoint_every + 1) * p.checkpoint_every
@@ -489,7 +507,11 @@ class Trainer:
                 states[k] = encode_states(episode.context(), self.world, self.dqn)
                 terminal = np.full(n_air, episode.env.terminated)
                 sl = slice(k * n_air, (k + 1) * n_air)
-                self.replay.add(images[sl], scalars[sl], a, episode.last_rewards, *states[k], terminal)
+                if p.n_step == 1:
+                    self.replay.add(images[sl], scalars[sl], a, episode.last_rewards, *states[k], terminal)
+                else:
+                    step = (images[sl], scalars[sl], a, np.array(episode.last_rewards))
+                    self._add_n_step(k, step, states[k], terminal, done)
                 if done:
                     self._log_episode(episode)
                     states[k] = encode_states(self._start(episode), self.world, self.dqn)
@@ -512,6 +534,20 @@ class Trainer:
         self._set_workers(0)
         return TrainResult(self.samples, self.updates, self.episodes, None, self.curve, self.first_actions,
                            self.first_losses, self.resumed_from)
+
+    def _add_n_step(self, k: int, step: tuple, next_state: tuple, terminal: np.ndarray, done: bool) -> None:
+        """Store slot ``k``'s transitions whose n steps are complete: each first state and action, the
+        discounted sum of its next n rewards, the state n steps later and the discount gamma^n to bootstrap
+        with. At the episode's end the last n - 1 are stored with fewer steps (gamma^k, k < n), bootstrapping
+        from the last state unless the episode terminated."""
+        p, window = self.params, self._windows[k]
+        window.append(step)
+        while len(window) == p.n_step or (done and window):
+            images, scalars, actions, _ = window[0]
+            ret = sum(p.gamma ** i * np.asarray(w[3], dtype=np.float64) for i, w in enumerate(window))
+            self.replay.add(images, scalars, actions, ret.astype(np.float32), *next_state, terminal,
+                            np.float32(p.gamma ** len(window)))
+            window.popleft()
 
     def _log_episode(self, episode: Episode) -> None:
         self.episodes += 1

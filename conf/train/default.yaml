@@ -14,6 +14,9 @@ eps_end: 0.1
 eps_decay_samples: 500000
 init_policy: ""            # a policy file to start from (fine-tuning: no random-action phase); see train=finetune
 checkpoint_every: 50000
+double_dqn: false         # stabilisers, off in the paper's training (docs/training.md "Stabilisers"):
+n_step: 1                 #   Double DQN targets, n-step returns,
+reward_scale: 1.0         #   rewards times this in the targets (the Huber loss then sees smaller errors)
 validate_every: 0         # 0: the last network is the policy; N (a multiple of checkpoint_every): the snapshot
                           # every N samples with the best mean return on the validation seeds (train=paper)
 validation_seeds: 20
