@@ -1,53 +1,85 @@
-"""The paper's claims checker: on the paper's own points, and on made-up results where a baseline wins."""
+"""The paper's claims checker: on the paper's own points, on made-up per-seed results, paired by seed."""
 
 import numpy as np
+import pandas as pd
 
-from wfmon.claims import check_claims, claims_markdown, dominance, noise_robustness, pf_map_better
-from wfmon.paper import FIG3, paper_summary
+from wfmon.claims import check_claims, claims_markdown, dominance, map_error, noise_robustness, pf_map_better
+from wfmon.paper import FIG3, paper_episodes
 
 
 def test_the_paper_s_own_points_bear_out_its_claims():
-    ekf, pf, pf_map, noise = check_claims(paper_summary(), "paper")
+    ekf, pf, pf_map, noise = check_claims(paper_episodes(), "paper")
     assert pf.holds and pf_map.holds and noise.holds
     # Read strictly, one pair fails in the paper too: RH "low" maps 371.1 cells wrong at 1790 flown
     # over; the cheapest DQN + EKF point below it (EKF + PF map) 372.75.
-    assert ekf.holds is False and "20 of 21" in ekf.evidence and "receding_horizon low (map error)" in ekf.evidence
-    assert "off: PF keeps 102%, EKF 79%" in noise.evidence
+    assert ekf.holds is False and "20 of 21" in ekf.evidence and "receding_horizon low (map error" in ekf.evidence
+    assert "off: PF keeps 102%, EKF 79%" in noise.evidence and "the paper's means" in pf.evidence
 
 
-def test_a_baseline_that_observes_more_breaks_dominance():
-    summary = paper_summary()
-    better = summary.controller.eq("heuristic") & summary.penalty.eq("off")
-    summary.loc[better, "fire_cells_observed_mean"] = 5000.0
-    ekf, pf = dominance(summary, "paper")
-    assert not pf.holds and "heuristic off (observed)" in pf.evidence
+def seeded(n=20, seed=0) -> pd.DataFrame:
+    """Per-seed rows around the paper's points: each seed's fire shifts every controller alike."""
+    rng = np.random.default_rng(seed)
+    points = paper_episodes().drop(columns="seed")
+    fire = rng.normal(0, 300, n)  # shared by all controllers on seed s
+    rows = []
+    for _, p in points.iterrows():
+        for s in range(n):
+            r = p.to_dict()
+            r.update(seed=s, profile="default", fire_cells_observed=p.fire_cells_observed + fire[s] + rng.normal(0, 5),
+                     fire_cells_flown_over=max(0.0, p.fire_cells_flown_over + rng.normal(0, 5)))
+            rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def test_a_small_paired_lead_is_significant_though_each_ci_is_wide():
+    episodes = seeded()
+    ekf, pf = dominance(episodes, "default")
+    assert pf.holds and "21 of 21" in pf.evidence and "significantly (20 seeds" in pf.evidence
+
+
+def test_a_baseline_that_observes_more_breaks_dominance_and_names_the_best_dqn_point():
+    episodes = seeded()
+    better = episodes.controller.eq("heuristic") & episodes.penalty.eq("off")
+    episodes.loc[better, "fire_cells_observed"] += 500
+    pf = dominance(episodes, "default")[1]
+    assert not pf.holds and "heuristic off (observed; best DQN point no more flown over: off" in pf.evidence
+    assert "(paired 95 %)" in pf.evidence
+
+
+def test_the_first_20_of_more_seeds_are_checked_alone():
+    episodes = seeded(n=40)
+    late = episodes.seed >= 20
+    hit = late & episodes.controller.eq("dqn") & episodes["filter"].eq("pf")
+    episodes.loc[hit, "fire_cells_observed"] -= 3000  # the DQN collapses on seeds 20-39 only
+    assert dominance(episodes, "default", seeds=20)[1].holds
+    assert not dominance(episodes, "default")[1].holds
 
 
 def test_a_noise_hit_pf_fails_robustness_and_missing_results_are_untested():
-    summary = paper_summary()
-    hit = summary["filter"].eq("pf") & np.isclose(summary.error_rate, 0.35)
-    summary.loc[hit, "fire_cells_observed_mean"] *= 0.5
-    assert noise_robustness(summary, "paper").holds is False
-    only_baselines = paper_summary()[lambda d: d.controller != "dqn"]
+    episodes = paper_episodes()
+    hit = episodes["filter"].eq("pf") & np.isclose(episodes.error_rate, 0.35)
+    episodes.loc[hit, "fire_cells_observed"] *= 0.5
+    verdict = noise_robustness(episodes, "paper")
+    assert verdict.holds is False and "high: PF keeps 47%" in verdict.evidence
+    only_baselines = paper_episodes()[lambda d: d.controller != "dqn"]
     verdicts = check_claims(only_baselines, "paper")
     assert [v.holds for v in verdicts] == [None] * 4
     assert "not yet tested" in claims_markdown(verdicts)
 
 
-def test_pf_map_claim_uses_the_ekf_s_own_map():
-    summary = paper_summary()
-    assert pf_map_better(summary, "paper").holds
-    # The EKF + PF (passive) map would be much closer; the claim is about the EKF's own map.
+def test_pf_map_claim_uses_the_ekf_s_own_map_and_others_the_pf_map():
+    episodes = paper_episodes()
+    verdict = pf_map_better(episodes, "paper")
     ekf_off = next(p for p in FIG3 if p[:2] == ("dqn_ekf", "off"))
-    assert "EKF 532" in pf_map_better(summary, "paper").evidence and ekf_off[4] == 531.55
+    assert verdict.holds and f"off: PF - EKF {238.35 - ekf_off[4]:+.0f}" in verdict.evidence
+    dqn_ekf = episodes.controller.eq("dqn") & episodes["filter"].eq("ekf") & episodes.penalty.eq("off")
+    assert map_error(episodes[dqn_ekf & np.isclose(episodes.error_rate, 0.1)]).iloc[0] == ekf_off[6]
 
 
-def test_a_miss_inside_the_confidence_intervals_is_marked():
-    summary = paper_summary()
-    better = summary.controller.eq("heuristic") & summary.penalty.eq("off")
-    summary.loc[better, "fire_cells_observed_mean"] = 2800.0  # DQN + PF off: 2762 at fewer cells flown over
-    summary["fire_cells_observed_ci95"] = 100.0
-    pf = dominance(summary, "paper")[1]
-    assert not pf.holds and "1 of 1 within the 95 % CIs: heuristic off (observed)" in pf.evidence
-    summary.loc[better, "fire_cells_observed_mean"] = 3000.0  # 238 above: beyond sqrt(2) * 100
-    assert "within the 95 % CIs" not in dominance(summary, "paper")[1].evidence
+def test_a_claim_without_every_baseline_is_partial():
+    episodes = seeded()
+    only_random = episodes[episodes.controller.isin(["dqn", "random"])]
+    pf = dominance(only_random, "default")[1]
+    assert pf.holds and pf.partial == "only against random (heuristic, receding_horizon not run)"
+    assert "holds (partial: only against random" in claims_markdown([pf])
+    assert dominance(episodes, "default")[1].partial == ""

@@ -49,9 +49,11 @@ def test_heuristic_turns_toward_the_fire_and_keeps_its_standoff():
     assert np.linalg.norm(target - [505, 505]) == pytest.approx(120.0)
 
 
-def test_receding_horizon_objective_never_decreases_across_sweeps():
+@pytest.mark.parametrize("objective", ["coverage", "reward"])
+def test_receding_horizon_objective_never_decreases_across_sweeps(objective):
     env = WildfireEnv(time_limit_s=20.0)
-    rh = RecedingHorizonController(WORLD, RecedingHorizonParams(restarts=3), PenaltyParams(over_fire=1.0))
+    rh = RecedingHorizonController(WORLD, RecedingHorizonParams(restarts=3), PenaltyParams(over_fire=1.0),
+                                   objective=objective)
     histories = []
 
     def collect(episode, actions):
@@ -63,6 +65,24 @@ def test_receding_horizon_objective_never_decreases_across_sweeps():
     assert any(len(h) > 2 for h in histories)
     for h in histories:
         assert np.all(np.diff(h) > 0)
+
+
+def test_the_reward_objective_values_cells_by_their_chance_of_being_newly_believed_burning():
+    rh = make_controller(ControllerParams(kind=ControllerKind.receding_horizon_reward), WORLD, PenaltyParams(),
+                         RewardParams())
+    assert rh.name == "receding_horizon_reward"
+    belief = np.zeros((100, 100), bool)
+    belief[50, 50] = belief[50, 51] = True
+    ever = np.zeros((100, 100), bool)
+    ever[50, 50] = True  # already paid for
+    ctx = DecisionContext(np.zeros((2, 2)), np.zeros(2), np.zeros(2), 10.0, belief, ever,
+                          np.full((100, 100), -np.inf))
+    w = rh._weights(ctx).reshape(rh.params.horizon, 100, 100) / rh.params.template_stride**2
+    assert np.all(w[:, 50, 50] == 0) and np.all(w[:, 50, 51] == 1)  # counted once; believed but not yet paid
+    neighbour = w[:, 49, 50]
+    assert 0 < neighbour[0] < neighbour[-1] < 1 and np.all(np.diff(neighbour) > 0)  # likelier as the fire steps
+    assert np.all(w[:, 10, 10] == 0) and np.all(w[:, 50, 54] == 0)  # beyond the 5 x 5 spread box: nothing
+    assert w[:, 50, 53].max() > 0
 
 
 def test_receding_horizon_plans_are_executed_then_replanned():

@@ -1,22 +1,30 @@
-"""The paper's three claims, checked against a results summary (``wfmon plot`` writes them to ``claims.md``).
+"""The paper's three claims, checked on the episodes of a sweep (``wfmon plot`` writes them to ``claims.md``).
 
-1. Both DQN controllers dominate every baseline on every metric (Fig. 3): in each
-   panel (observed, map error, wind error against fire cells flown over), every
-   baseline point has a DQN point that flies over no more fire and is at least
-   as good on the panel's metric.
+1. Both DQN controllers dominate every baseline on every metric (Fig. 3). A
+   baseline point (controller and penalty level) is dominated on a panel
+   (observed cells, map error, wind error) when some DQN point of that filter
+   dominates it in the sense of :func:`wfmon.stats.dominates`: no more fire
+   cells flown over on average, better on the panel's metric on average
+   ("on means"), and, for "significant", the paired 95 % interval of the
+   metric's difference excludes zero. Each pair is counted both ways.
 2. The particle filter's map is better than the EKF's: at each penalty level,
-   DQN + PF's map error is below DQN + EKF's.
+   DQN + PF's map error against DQN + EKF's own EKF map, paired by seed.
 3. With 35 % observation error the PF controller keeps observing fire while the
-   EKF controller's count drops (Fig. 6): observed at 35 % over observed at 10 %,
-   per filter and penalty level.
+   EKF controller's count drops (Fig. 6): per filter and level, the paired ratio
+   of observed cells at 35 % to those at 10 % on the same seeds; "keeps" is a
+   ratio of at least 90 % on means, and the EKF's ratio must be below the PF's.
 
-Comparisons are of means over the seeds; each verdict lists the numbers it rests on.
-A missed dominance pair is also marked "within the CIs" when the baseline's edge
-over the best cheaper DQN point is smaller than their combined 95 % confidence
-half-widths (``sqrt(ci_b**2 + ci_d**2)``): a difference 20 seeds cannot resolve.
-Map errors compare like with like: where a particle filter runs (passively beside
-an EKF, or as the belief) its map is used, as in the paper's "EKF + PF" curve;
-claim 2 compares the EKF's own map with the PF's.
+Every comparison pairs two controllers on the seeds both flew (the same fires and
+start poses). Claims are checked on the first 20 seeds (the paper's count) and,
+where the sweep has them, on all of up to 100, for power.
+
+Map errors come from one source throughout (here and in ``comparison.md``):
+the particle filter's map wherever one ran, passively beside an EKF (every
+baseline and DQN + EKF: the paper's "EKF + PF") or as the belief (DQN + PF).
+Claim 2 alone compares the EKF's own map with the PF's.
+
+A claim tested without one of the paper's baselines (random, heuristic,
+receding horizon) is reported as partial, naming what it was tested against.
 """
 
 from __future__ import annotations
@@ -26,116 +34,165 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-BASELINES = ("random", "heuristic", "receding_horizon")
+from wfmon.stats import Paired, dominates, paired, paired_ratio
+
+PAPER_BASELINES = ("random", "heuristic", "receding_horizon")
+BASELINES = (*PAPER_BASELINES, "receding_horizon_reward")
 FILTERS = ("ekf", "pf")
-PENALTIES = ("off", "low", "high")
-PANELS = (("fire_cells_observed", +1, "observed"), ("map_error", -1, "map error"), ("wind_error", -1, "wind error"))
+PANELS = (("fire_cells_observed", True, "observed"), ("map_error", False, "map error"),
+          ("wind_error", False, "wind error"))
 NOISY_RATE, BASE_RATE = 0.35, 0.10
 KEEPS_OBSERVING = 0.9  # the PF "keeps observing": at least 90 % of its count at 10 % error
+SEED_COUNTS = (20, 100)
 
 
 @dataclass(frozen=True)
 class Verdict:
     claim: str
-    holds: bool | None  # None: the results needed are not there
+    holds: bool | None  # on means; None: the results needed are not there
     evidence: str
+    partial: str = ""  # what a claim was tested against when that is not every baseline of the paper
 
 
-def _points(summary: pd.DataFrame, profile: str, rate: float) -> pd.DataFrame:
-    """One row per (controller, filter, penalty) at an error rate, with ``map_error`` the PF's map where one ran."""
-    data = summary[(summary.profile == profile) & np.isclose(summary.error_rate, rate)].copy()
-    nan = pd.Series(np.nan, index=data.index)
-    passive = data.get("passive_map_error_mean", nan)
-    data["map_error_mean"] = passive.where(passive.notna(), data.belief_map_error_mean)
-    data["map_error_ci95"] = data.get("passive_map_error_ci95", nan).where(
-        passive.notna(), data.get("belief_map_error_ci95", nan))
-    return data
+def map_error(episodes: pd.DataFrame) -> pd.Series:
+    """The one map error of every comparison but claim 2: the particle filter's map where one ran."""
+    belief = episodes["belief_map_error"]
+    if "passive_map_error" not in episodes:
+        return belief
+    return episodes["passive_map_error"].where(episodes["passive_map_error"].notna(), belief)
 
 
-def _within_cis(baseline, best, column: str) -> bool:
-    """Whether the gap between a baseline point and a DQN point is inside their combined 95 % CIs."""
-    ci_b, ci_d = baseline.get(f"{column}_ci95", np.nan), best.get(f"{column}_ci95", np.nan)
-    gap = abs(baseline[f"{column}_mean"] - best[f"{column}_mean"])
-    return bool(np.isfinite(ci_b) and np.isfinite(ci_d) and gap <= np.hypot(ci_b, ci_d))
-
-
-def _label(row) -> str:
-    name = row.controller if row.controller != "dqn" else f"DQN + {row['filter'].upper()}"
-    return f"{name} {row.penalty}"
-
-
-def dominance(summary: pd.DataFrame, profile: str = "default") -> list[Verdict]:
-    """Claim 1, once per DQN filter."""
-    data = _points(summary, profile, BASE_RATE)
-    baselines = data[data.controller.isin(BASELINES)]
-    out = []
-    for filt in FILTERS:
-        dqn = data[(data.controller == "dqn") & (data["filter"] == filt)]
-        claim = f"DQN + {filt.upper()} dominates every baseline on every metric"
-        if dqn.empty or baselines.empty:
-            out.append(Verdict(claim, None, f"needs DQN + {filt.upper()} and baseline results"))
-            continue
-        failures, ties, checked, missed = [], [], 0, 0
-        for _, b in baselines.iterrows():
-            cheaper = dqn[dqn.fire_cells_flown_over_mean <= b.fire_cells_flown_over_mean]
-            lost = []
-            for column, sign, name in PANELS:
-                if not np.isfinite(b[f"{column}_mean"]):
-                    continue
-                checked += 1
-                if cheaper[sign * (cheaper[f"{column}_mean"] - b[f"{column}_mean"]) >= 0].empty:
-                    lost.append(name)
-                    if len(cheaper) and _within_cis(b, cheaper.loc[(sign * cheaper[f"{column}_mean"]).idxmax()], column):
-                        ties.append(f"{_label(b)} ({name})")
-            if lost:
-                missed += len(lost)
-                failures.append(f"{_label(b)} ({', '.join(lost)})")
-        levels = ", ".join(sorted(dqn.penalty))
-        evidence = (f"{checked - missed} of {checked} (baseline point, panel) pairs dominated (DQN levels {levels})"
-                    + ("; not: " + "; ".join(failures) if failures else "")
-                    + (f"; of these, {len(ties)} of {missed} within the 95 % CIs: " + "; ".join(ties) if ties else ""))
-        out.append(Verdict(claim, not failures, evidence))
+def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: int | None) -> dict[tuple, pd.DataFrame]:
+    """(controller, filter, penalty) -> that point's episodes indexed by seed (the first ``seeds`` seeds)."""
+    data = episodes[(episodes.profile == profile) & np.isclose(episodes.error_rate, rate)].copy()
+    if seeds is not None:
+        data = data[data.seed < data.seed.min() + seeds] if len(data) else data
+    data["map_error"] = map_error(data)
+    out = {}
+    for (controller, filt, penalty), rows in data.groupby(["controller", "filter", "penalty"], sort=True):
+        out[controller, filt if controller == "dqn" else "", penalty] = rows.drop_duplicates("seed").set_index("seed")
     return out
 
 
-def pf_map_better(summary: pd.DataFrame, profile: str = "default") -> Verdict:
-    """Claim 2: DQN + PF's map error against DQN + EKF's (the EKF's own map), level by level."""
-    data = _points(summary, profile, BASE_RATE)
-    dqn = data[data.controller == "dqn"].set_index(["filter", "penalty"])
-    pairs = []
-    for penalty in PENALTIES:
-        if ("ekf", penalty) in dqn.index and ("pf", penalty) in dqn.index:
-            ekf, pf = dqn.loc[("ekf", penalty)], dqn.loc[("pf", penalty)]
-            pairs.append((penalty, pf.belief_map_error_mean, ekf.belief_map_error_mean))
-    claim = "the PF's map error is below the EKF's"
-    if not pairs:
-        return Verdict(claim, None, "needs DQN + EKF and DQN + PF at a common penalty level")
-    evidence = "; ".join(f"{p}: PF {a:.0f} vs EKF {b:.0f}" for p, a, b in pairs)
-    return Verdict(claim, all(a < b for _, a, b in pairs), evidence)
+def _pair(a: pd.DataFrame, b: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
+    common = a.index.intersection(b.index)
+    x, y = a.loc[common, column].to_numpy(float), b.loc[common, column].to_numpy(float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    return x[ok], y[ok]
 
 
-def noise_robustness(summary: pd.DataFrame, profile: str = "default") -> Verdict:
-    """Claim 3: observed at 35 % error over observed at 10 %, per filter and level."""
-    base = _points(summary, profile, BASE_RATE)
-    noisy = _points(summary, profile, NOISY_RATE)
-    claim = "at 35 % observation error the PF controller keeps observing fire, the EKF controller's count drops"
-    ratios: dict[tuple[str, str], float] = {}
+def _label(key: tuple) -> str:
+    controller, filt, penalty = key
+    return f"DQN + {filt.upper()} {penalty}" if controller == "dqn" else f"{controller} {penalty}"
+
+
+def _n_seeds(points: dict) -> int:
+    return max((len(p) for p in points.values()), default=0)
+
+
+def _partial(baselines: list[tuple]) -> str:
+    present = sorted({k[0] for k in baselines})
+    missing = [b for b in PAPER_BASELINES if b not in present]
+    return f"only against {', '.join(present)} ({', '.join(missing)} not run)" if missing else ""
+
+
+def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
+    """Claim 1, once per DQN filter, on the first ``seeds`` seeds (all: None)."""
+    points = _points(episodes, profile, BASE_RATE, seeds)
+    baselines = [k for k in points if k[0] in BASELINES]
+    n = _n_seeds(points)
+    out = []
     for filt in FILTERS:
-        for penalty in PENALTIES:
-            pick = lambda d: d[(d.controller == "dqn") & (d["filter"] == filt) & (d.penalty == penalty)]  # noqa: E731
-            a, b = pick(noisy), pick(base)
-            if not a.empty and not b.empty:
-                ratios[filt, penalty] = a.fire_cells_observed_mean.iloc[0] / b.fire_cells_observed_mean.iloc[0]
-    levels = [p for p in PENALTIES if ("ekf", p) in ratios and ("pf", p) in ratios]
+        dqn = [k for k in points if k[0] == "dqn" and k[1] == filt]
+        claim = f"DQN + {filt.upper()} dominates every baseline on every metric"
+        if not dqn or not baselines:
+            out.append(Verdict(claim, None, f"needs DQN + {filt.upper()} and baseline results"))
+            continue
+        checked, on_means, significant, misses = 0, 0, 0, []
+        for b in baselines:
+            for column, higher, name in PANELS:
+                if not np.isfinite(points[b][column]).any():
+                    continue
+                checked += 1
+                results = []
+                for d in dqn:
+                    flown = _pair(points[d], points[b], "fire_cells_flown_over")
+                    metric = _pair(points[d], points[b], column)
+                    if len(flown[0]) and len(metric[0]):
+                        results.append((d, dominates(*flown, *metric, higher_is_better=higher)))
+                on_means += any(r.on_means for _, r in results)
+                significant += any(r.significant for _, r in results)
+                if not any(r.on_means for _, r in results):
+                    cheaper = [(d, r) for d, r in results if r.flown.estimate <= 0]
+                    if cheaper:
+                        d, r = max(cheaper, key=lambda dr: dr[1].metric.estimate)
+                        misses.append(f"{_label(b)} ({name}; best DQN point no more flown over: {d[2]}, "
+                                      f"{_signed(r.metric, column)})")
+                    else:
+                        misses.append(f"{_label(b)} ({name}; every DQN point flies over more)")
+        levels = ", ".join(sorted({k[2] for k in dqn}))
+        sig = f", {significant} of {checked} significantly ({n} seeds" if n > 1 else " (the paper's means"
+        evidence = (f"{on_means} of {checked} (baseline point, panel) pairs dominated on means{sig}; "
+                    f"DQN levels {levels})" + ("; not: " + "; ".join(misses) if misses else ""))
+        out.append(Verdict(claim, on_means == checked, evidence, _partial(baselines)))
+    return out
+
+
+def _signed(p: Paired, column: str) -> str:
+    """A paired metric difference, DQN minus baseline in the metric's own direction, with its interval."""
+    digits = 3 if column == "wind_error" else 0
+    if p.n < 2:
+        return f"DQN better by {p.estimate:+.{digits}f} (means)"
+    return f"DQN better by {p.estimate:+.{digits}f} [{p.lo:+.{digits}f}, {p.hi:+.{digits}f}] (paired 95 %)"
+
+
+def pf_map_better(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> Verdict:
+    """Claim 2: DQN + PF's map error minus DQN + EKF's (the EKF's own map), level by level, paired."""
+    points = _points(episodes, profile, BASE_RATE, seeds)
+    claim = "the PF's map error is below the EKF's"
+    parts, holds, sig = [], [], []
+    for penalty in sorted({k[2] for k in points if k[0] == "dqn"}):
+        ekf, pf = points.get(("dqn", "ekf", penalty)), points.get(("dqn", "pf", penalty))
+        if ekf is None or pf is None:
+            continue
+        d = paired(*_pair(pf, ekf, "belief_map_error"))
+        holds.append(d.estimate < 0)
+        sig.append(d.n > 1 and d.hi < 0)
+        ci = f" [{d.lo:+.0f}, {d.hi:+.0f}]" if d.n > 1 else ""
+        parts.append(f"{penalty}: PF - EKF {d.estimate:+.0f}{ci}")
+    if not parts:
+        return Verdict(claim, None, "needs DQN + EKF and DQN + PF at a common penalty level")
+    n = _n_seeds(points)
+    tail = f" ({n} seeds; significant at {sum(sig)} of {len(sig)} levels)" if n > 1 else " (means)"
+    return Verdict(claim, all(holds), "; ".join(parts) + tail)
+
+
+def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> Verdict:
+    """Claim 3: observed at 35 % error over observed at 10 %, per filter and level, paired by seed."""
+    base = _points(episodes, profile, BASE_RATE, seeds)
+    noisy = _points(episodes, profile, NOISY_RATE, seeds)
+    claim = "at 35 % observation error the PF controller keeps observing fire, the EKF controller's count drops"
+    ratios: dict[tuple[str, str], Paired] = {}
+    for key in noisy:
+        if key[0] == "dqn" and key in base:
+            ratios[key[1], key[2]] = paired_ratio(*_pair(noisy[key], base[key], "fire_cells_observed"))
+    levels = sorted({p for f, p in ratios if ("ekf", p) in ratios and ("pf", p) in ratios})
     if not levels:
         return Verdict(claim, None, "needs both DQN controllers at 10 % and 35 % error (sweeps/fig6.yaml)")
-    holds = all(ratios["pf", p] >= KEEPS_OBSERVING and ratios["ekf", p] < ratios["pf", p] for p in levels)
-    evidence = "; ".join(f"{p}: PF keeps {ratios['pf', p]:.0%}, EKF {ratios['ekf', p]:.0%}" for p in levels)
-    return Verdict(claim, holds, evidence + f" (observed at 35 % over at 10 %; 'keeps': >= {KEEPS_OBSERVING:.0%})")
+    holds = all(ratios["pf", p].estimate >= KEEPS_OBSERVING and ratios["ekf", p].estimate < ratios["pf", p].estimate
+                for p in levels)
+
+    def text(r: Paired) -> str:
+        return f"{r.estimate:.0%}" + (f" [{r.lo:.0%}, {r.hi:.0%}]" if r.n > 1 else "")
+
+    evidence = "; ".join(f"{p}: PF keeps {text(ratios['pf', p])}, EKF {text(ratios['ekf', p])}" for p in levels)
+    return Verdict(claim, holds, evidence + f" (observed at 35 % over at 10 %, same seeds; 'keeps': >= "
+                                            f"{KEEPS_OBSERVING:.0%} on means)")
 
 
-def check_claims(summary: pd.DataFrame, profile: str = "default") -> list[Verdict]:
-    return [*dominance(summary, profile), pf_map_better(summary, profile), noise_robustness(summary, profile)]
+def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
+    return [*dominance(episodes, profile, seeds), pf_map_better(episodes, profile, seeds),
+            noise_robustness(episodes, profile, seeds)]
 
 
 def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None) -> str:
@@ -144,6 +201,7 @@ def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None)
     head = "| the paper's claim | here | on what |" + (" paper's data |" if paper else "")
     lines = [head, "|---|---|---|" + ("---|" if paper else "")]
     for i, v in enumerate(verdicts):
+        here = mark[v.holds] + (f" (partial: {v.partial})" if v.partial and v.holds is not None else "")
         extra = f" {mark[paper[i].holds]}: {paper[i].evidence} |" if paper else ""
-        lines.append(f"| {v.claim} | {mark[v.holds]} | {v.evidence} |{extra}")
+        lines.append(f"| {v.claim} | {here} | {v.evidence} |{extra}")
     return "\n".join(lines) + "\n"

@@ -81,15 +81,29 @@ def paper_summary():
     return pd.DataFrame(rows).assign(profile="paper")
 
 
+def paper_episodes():
+    """Figs. 3 and 6 as an episodes frame: one row ("seed" 0) per point, the metrics as the paper plots them.
+
+    The paper gives means only, so comparisons on it are on means (``wfmon.claims``)."""
+    summary = paper_summary()
+    out = summary.rename(columns=lambda c: c.removesuffix("_mean"))
+    return out.assign(seed=0)
+
+
 def _mean_ci(row, column: str, digits: int) -> str:
     """A summary row's ``column`` as ``mean +- 95 % half-width``."""
     return f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
 
 
 def comparison_table(summary) -> str:
-    """A markdown table of our Fig. 3 points (mean +- 95 % CI) beside the paper's, for the points we have."""
+    """A markdown table of our Fig. 3 points (mean +- 95 % CI) beside the paper's, for the points we have.
+
+    The map error is the particle filter's map wherever one ran (passive beside the EKF for the baselines
+    and DQN + EKF, the paper's "EKF + PF"; the PF's own for DQN + PF), the source ``claims.md`` uses; DQN +
+    EKF's own EKF map follows on a row of its own.
+    """
     metrics = [("fire_cells_flown_over", 2, "flown over", 0), ("fire_cells_observed", 3, "observed", 0),
-               ("belief_map_error", 4, "map error", 0), ("wind_error", 5, "wind error", 3)]
+               ("map_error", 4, "map error, PF map", 0), ("wind_error", 5, "wind error", 3)]
     lines = ["| method | penalty | n | " + " | ".join(f"{name} (ours / paper)" for _, _, name, _ in metrics) + " |",
              "|---|---|---|" + "---|" * len(metrics)]
     data = summary[np.isclose(summary.error_rate, 0.10)]
@@ -101,13 +115,17 @@ def comparison_table(summary) -> str:
         if rows.empty:
             continue
         row = rows.iloc[0]
+        passive = np.isfinite(row.get("passive_map_error_mean", np.nan))
         cells = []
         for column, k, _, digits in metrics:
-            cells.append(f"{_mean_ci(row, column, digits)} / {point[k]:.{digits}f}")
+            paper = point[6] if column == "map_error" and method == "dqn_ekf" else point[k]
+            if column == "map_error":
+                column = "passive_map_error" if passive else "belief_map_error"
+            cells.append(f"{_mean_ci(row, column, digits)} / {paper:.{digits}f}")
         lines.append(f"| {method.replace('_', ' ')} | {penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
-        if method == "dqn_ekf" and np.isfinite(row.get("passive_map_error_mean", np.nan)):
-            lines.append(f"| EKF + PF | {penalty} | {int(row.n)} | | | {_mean_ci(row, 'passive_map_error', 0)} / "
-                         f"{point[6]:.0f} | |")
+        if method == "dqn_ekf":
+            lines.append(f"| dqn ekf, EKF's own map | {penalty} | {int(row.n)} | | | "
+                         f"{_mean_ci(row, 'belief_map_error', 0)} / {point[4]:.0f} | |")
     return "\n".join(lines) + "\n"
 
 

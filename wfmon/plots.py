@@ -11,6 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from wfmon.errors import first_line  # noqa: E402
 from wfmon.files import atomic_write  # noqa: E402
@@ -69,11 +70,26 @@ METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
     ("dqn", "ekf", "DQN + EKF", "#1f4fd1", "o"),
     ("dqn", "pf", "DQN + PF", "#d62728", "s"),
     ("receding_horizon", None, "Receding horizon", "#6b6b00", "^"),
+    ("receding_horizon_reward", None, "Receding horizon, DQN reward", "#9c6b00", "v"),
     ("heuristic", None, "Heuristic", "black", "*"),
     ("random", None, "Random", "#00a5c8", "D"),
 ]
-PANELS = [("fire_cells_observed", "Fire cells observed"), ("belief_map_error", "Belief map error"),
+PANELS = [("fire_cells_observed", "Fire cells observed"), ("map_error", "Belief map error (PF map)"),
           ("wind_error", "Wind estimate error")]
+"""Fig. 3's panels. The map error is the particle filter's map wherever one ran (passive beside the EKF:
+every baseline and DQN + EKF, the paper's "EKF + PF"; the PF's own: DQN + PF), the source of
+``comparison.md`` and ``claims.md``; DQN + EKF's own EKF map is drawn as a series of its own."""
+
+
+def _with_map_error(summary):
+    """``map_error_mean`` / ``_ci95``: the PF map's error where one ran, else the belief's."""
+    out = summary.copy()
+    passive = out.get("passive_map_error_mean", pd.Series(np.nan, index=out.index)).notna()
+    for stat in ("mean", "ci95"):
+        own = out[f"belief_map_error_{stat}"]
+        out[f"map_error_{stat}"] = out[f"passive_map_error_{stat}"].where(passive, own) if \
+            f"passive_map_error_{stat}" in out else own
+    return out
 DEFAULT_ERROR_RATE = 0.10
 
 
@@ -88,19 +104,20 @@ def _paper_points(axes) -> None:
     from wfmon.paper import FIG3
 
     markers = {f"{c}_{f}" if f else c: m for c, f, _, _, m in METHODS}
-    columns = {"fire_cells_observed": 3, "belief_map_error": 4, "wind_error": 5}
+    columns = {"fire_cells_observed": 3, "map_error": 4, "wind_error": 5}
     first = True
     for method, marker in markers.items():
         points = [p for p in FIG3 if p[0] == method]
         for ax, (y, _) in zip(axes, PANELS):
             xs = [p[2] for p in points]
-            ys = [p[columns[y]] for p in points]
+            # DQN + EKF's PF map is the paper's "EKF + PF" curve; its own EKF map is drawn below
+            ys = [p[6] if y == "map_error" and p[6] is not None else p[columns[y]] for p in points]
             ax.plot(xs, ys, marker=marker, ls=":", color="0.55", mfc="none", ms=7, lw=0.9,
-                    label="paper" if first and y == "belief_map_error" else None, zorder=1)
+                    label="paper" if first and y == "map_error" else None, zorder=1)
         first = False
-    ekf_pf = [p for p in FIG3 if p[6] is not None]
-    axes[1].plot([p[2] for p in ekf_pf], [p[6] for p in ekf_pf], marker="o", ls=":", color="0.55", mfc="none", ms=7,
-                 lw=0.9, zorder=1)
+    ekf_own = [p for p in FIG3 if p[6] is not None]
+    axes[1].plot([p[2] for p in ekf_own], [p[4] for p in ekf_own], marker="o", ls=":", color="0.55", mfc="none",
+                 ms=7, lw=0.9, zorder=1)
 
 
 def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
@@ -108,7 +125,7 @@ def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
 
     With ``paper``, the paper's own points are drawn too, hollow and grey.
     """
-    data = summary[np.isclose(summary.error_rate, DEFAULT_ERROR_RATE)]
+    data = _with_map_error(summary[np.isclose(summary.error_rate, DEFAULT_ERROR_RATE)])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
     for controller, filt, label, colour, marker in METHODS:
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
@@ -119,7 +136,8 @@ def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
                 _errorbar(ax, rows, y, label, colour, marker)
     ekf = data[(data.controller == "dqn") & (data["filter"] == "ekf")]
     if not ekf.empty and ekf["passive_map_error_mean"].notna().any():
-        _errorbar(axes[1], ekf, "passive_map_error", "EKF + PF", "#2e7d32", "o", mfc="white", ls="--")
+        _errorbar(axes[1], ekf, "belief_map_error", "DQN + EKF, EKF's own map", "#2e7d32", "o", mfc="white",
+                  ls="--")
     if paper:
         _paper_points(axes)
     for ax, (_, ylabel) in zip(axes, PANELS):
@@ -135,7 +153,7 @@ def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
 
 def plot_fig6(summary, path: Path, paper: bool = True) -> list[Path]:
     """Fig. 6: the DQN controllers at each observation error rate (with ``paper``, the paper's too, hollow)."""
-    data = summary[summary.controller == "dqn"]
+    data = _with_map_error(summary[summary.controller == "dqn"])
     rates = sorted(data.error_rate.unique())
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
     styles = {"ekf": ("o", "-"), "pf": ("s", "--")}
@@ -147,10 +165,8 @@ def plot_fig6(summary, path: Path, paper: bool = True) -> list[Path]:
                 continue
             colour = cmap(i / max(len(rates) - 1, 1))
             for ax, (y, _) in zip(axes, PANELS):
-                column = "passive_map_error" if (filt == "ekf" and y == "belief_map_error"
-                                                 and rows["passive_map_error_mean"].notna().any()) else y
-                if rows[f"{column}_mean"].notna().any():
-                    _errorbar(ax, rows, column, f"{filt.upper()}, {rate:.0%} error", colour, marker, ls=ls)
+                if rows[f"{y}_mean"].notna().any():
+                    _errorbar(ax, rows, y, f"{filt.upper()}, {rate:.0%} error", colour, marker, ls=ls)
     if paper:
         from wfmon.paper import FIG6
 
@@ -334,9 +350,9 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     """
     import logging
 
-    from wfmon.claims import check_claims, claims_markdown
+    from wfmon.claims import SEED_COUNTS, check_claims, claims_markdown
     from wfmon.harness import gather, summarise
-    from wfmon.paper import comparison_table, fig6_table, paper_summary, profile_table
+    from wfmon.paper import comparison_table, fig6_table, paper_episodes, profile_table
 
     log = logging.getLogger("wfmon")
     folder = Path(folder)
@@ -351,7 +367,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
                     f"({len(groups)} sets)")
     written: list[Path] = []
     tables, claims = [], []
-    paper = check_claims(paper_summary(), "paper")  # the same tests on the paper's own points, beside ours
+    paper = check_claims(paper_episodes(), "paper")  # the same tests on the paper's own points, beside ours
     for values, data in groups:
         suffix, heading, _ = _group_names(keys, values, plain)
         written += plot_fig3(data, out / f"fig3{suffix}")
@@ -361,7 +377,11 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
             table += f"\nFig. 6:\n\n{fig6_table(data)}"
         tables.append((heading, table))
         profile = data.profile.iloc[0]
-        claims.append(f"{heading}:\n\n{claims_markdown(check_claims(data, profile), paper)}\n")
+        mine = episodes[episodes.config_hash.isin(data.config_hash)]
+        flown = mine.groupby("config_hash").seed.nunique().max()
+        for seeds in [n for n in SEED_COUNTS if n < flown] + [None]:
+            count = f"{flown} seeds" if seeds is None else f"the first {seeds} seeds"
+            claims.append(f"{heading}, {count}:\n\n{claims_markdown(check_claims(mine, profile, seeds), paper)}\n")
     with atomic_write(out / "comparison.md") as handle:
         handle.write(tables[0][1] if len(tables) == 1 else "\n".join(f"{h}:\n\n{t}" for h, t in tables))
     written.append(out / "comparison.md")

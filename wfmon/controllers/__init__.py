@@ -1,7 +1,8 @@
 """Controllers: one ``Controller`` protocol, one short module per controller.
 
 ``make_controller`` builds the one a config names: ``random``, ``heuristic``,
-``receding_horizon`` or ``dqn`` (a trained policy file).
+``receding_horizon`` (its coverage objective), ``receding_horizon_reward`` (the
+same search on the DQN's reward) or ``dqn`` (a trained policy file).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ class ControllerKind(enum.StrEnum):
     random = "random"
     heuristic = "heuristic"
     receding_horizon = "receding_horizon"
+    receding_horizon_reward = "receding_horizon_reward"  # the same search on the DQN's reward
     dqn = "dqn"
 
 
@@ -43,6 +45,8 @@ def make_controller(params: ControllerParams, world: World, penalty: PenaltyPara
         return HeuristicController(world, params.heuristic, penalty.over_fire)
     if params.kind == ControllerKind.receding_horizon:
         return RecedingHorizonController(world, params.receding_horizon, penalty, reward)
+    if params.kind == ControllerKind.receding_horizon_reward:
+        return RecedingHorizonController(world, params.receding_horizon, penalty, reward, objective="reward")
     if params.kind == ControllerKind.dqn:
         from wfmon.controllers.dqn import DQNController
 

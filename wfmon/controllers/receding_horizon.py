@@ -1,11 +1,27 @@
 """The receding-horizon baseline (paper Sec. VI): plan T decisions, fly t of them, plan again.
 
-The plan for one aircraft is a sequence of T bank actions. Its value, on the
-current belief held fixed, follows the DQN's reward along the trajectory it
-flies: the cells its camera footprints would cover near the believed fire
-(weighted by how long ago each was last seen, so stale parts of the front pay
-more), less the proximity penalty to the other aircraft's planned poses and
-``lambda`` times the believed-burning cells within 40 m of each pose.
+The plan for one aircraft is a sequence of T bank actions (T = 20 decisions,
+10 s; the first t = 5 are flown). The paper does not state the objective; two
+are implemented, each with the same search:
+
+``receding_horizon`` (coverage): the value of a plan, on the current belief
+held fixed, is the sum over the cells its camera footprints first cover of
+``min(1, (now - last seen) / 30 s)`` for cells within two cells of the
+believed fire (zero elsewhere), so stale parts of the front pay more; less the
+DQN's proximity penalty to the other aircraft's planned poses and ``lambda``
+times the cells ever believed burning within 40 m of each pose.
+
+``receding_horizon_reward`` (the DQN's reward): the same, but a cell's worth
+is the DQN's observation reward expected under the belief's own forecast:
+the probability that covering it at plan step k finds it newly believed
+burning. A cell already in the ever-believed map is worth 0 (the reward pays
+a cell once); one the controller's belief holds burning but the map does not
+yet, 1; any other, the probability that the believed fire ignites it by then,
+``1 - (1 - rho)^m``, with ``rho`` Eq. 2's ignition probability from the
+believed-burning cells in calm air (the belief carries no wind) and ``m`` the
+fire steps (2.5 s each) until step k. Its value is thus the DQN's reward,
+summed over the horizon: expected new cells, less proximity, less ``lambda``
+times the cells flown over.
 
 Plans are optimised by coordinate descent with random restarts: each sweep
 evaluates every single-action flip of the current plan as one batch of
@@ -28,6 +44,7 @@ import numba
 import numpy as np
 
 from wfmon.camera import footprint_masks
+from wfmon.fire import Ignition, ignition_probability, spread_kernel
 from wfmon.controllers.base import DecisionContext, World
 from wfmon.params import check_bounds
 from wfmon.reward import PenaltyParams, RewardParams
@@ -54,6 +71,7 @@ class RecedingHorizonParams:
 def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, over, other, penalty, stamp, tag0):  # pragma: no cover
     """Values ``(C,)`` and poses ``(C, T, 3)`` of candidate plans ``(C, T)`` for one aircraft.
 
+    ``weight`` is ``(K, H*W)``: a cell first covered at plan step k is worth ``weight[min(k, K - 1)]``.
     ``start`` = (x, y, heading, bank); ``kin`` = (substeps, dt, speed, g, bank_step, bank_limit, cell_m);
     ``penalty`` = (lambda, proximity weight, proximity scale). ``stamp`` marks the cells each
     candidate has counted, with tags from ``tag0 + 1``.
@@ -62,6 +80,7 @@ def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, ov
     substeps, dt, speed, g = int(kin[0]), kin[1], kin[2], kin[3]
     step, limit, cell_m = kin[4], kin[5], kin[6]
     size = over.shape[0]
+    last_row = weight.shape[0] - 1
     values = np.zeros(n_cand)
     poses = np.empty((n_cand, horizon, 3))
     for c in range(n_cand):
@@ -79,6 +98,7 @@ def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, ov
                 psi += omega * dt
             poses[c, k, 0], poses[c, k, 1], poses[c, k, 2] = x, y, psi
             j = int(np.round((bank - bank_lo) / step))
+            wk = weight[min(k, last_row)]
             cp, sp = np.cos(psi), np.sin(psi)
             for m in range(counts[j]):
                 dx, dy = templates[j, m, 0], templates[j, m, 1]
@@ -90,7 +110,7 @@ def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, ov
                 if stamp[cell] == tag or blocked[cell]:
                     continue
                 stamp[cell] = tag
-                value += weight[cell]
+                value += wk[cell]
             row, col = int(np.floor(y / cell_m)), int(np.floor(x / cell_m))
             if 0 <= row < size and 0 <= col < size:
                 value -= penalty[0] * over[row, col]
@@ -124,11 +144,19 @@ def _within_radius_counts(mask: np.ndarray, radius_m: float, cell_m: float) -> n
     return out
 
 
+OBJECTIVES = ("coverage", "reward")
+
+
 class RecedingHorizonController:
     name = "receding_horizon"
 
     def __init__(self, world: World, params: RecedingHorizonParams | None = None,
-                 penalty: PenaltyParams | None = None, reward: RewardParams | None = None):
+                 penalty: PenaltyParams | None = None, reward: RewardParams | None = None,
+                 objective: str = "coverage"):
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective={objective!r} must be one of {OBJECTIVES}")
+        self.objective = objective
+        self.name = "receding_horizon" if objective == "coverage" else "receding_horizon_reward"
         self.world = world
         self.params = params or RecedingHorizonParams()
         self.penalty = penalty or PenaltyParams()
@@ -176,19 +204,30 @@ class RecedingHorizonController:
         return actions
 
     def _weights(self, ctx: DecisionContext) -> np.ndarray:
-        """What covering each cell is worth: cells near the believed fire, by staleness."""
+        """``(K, H*W)``: what first covering each cell at plan step k is worth (module docstring)."""
         p = self.params
         fire = ctx.belief if ctx.belief is not None else ctx.ever
+        if self.objective == "reward":
+            return self._reward_weights(ctx, fire) * p.template_stride**2
         near = _dilate(fire, p.front_cells)
         stale = np.clip((ctx.time_s - ctx.last_seen_s) / p.stale_s, 0.0, 1.0)
-        return (near * stale * p.template_stride**2).reshape(-1)
+        return (near * stale * p.template_stride**2).reshape(1, -1)
+
+    def _reward_weights(self, ctx: DecisionContext, believed: np.ndarray) -> np.ndarray:
+        """``(T, H*W)`` the probability that covering a cell at step k finds it newly believed burning."""
+        f, a = self.world.fire, self.world.aircraft
+        kernel = spread_kernel(np.zeros((1, 2)), f.kernel_norm)
+        rho = ignition_probability(believed[None].astype(np.float64), kernel, f.ignition == Ignition.additive)[0]
+        fire_steps = (np.arange(1, self.params.horizon + 1) * a.decision_dt_s / f.step_s)[:, None, None]
+        burning_by = np.maximum(1.0 - (1.0 - rho[None]) ** fire_steps, believed[None])
+        return np.where(ctx.ever[None], 0.0, burning_by).reshape(self.params.horizon, -1)
 
     def plan(self, ctx: DecisionContext) -> np.ndarray:
         """``(N, horizon)`` actions: each aircraft in turn, by coordinate descent with restarts."""
         p, n = self.params, len(ctx.pos_m)
         weight = self._weights(ctx)
         over = _within_radius_counts(ctx.ever, self.reward.over_radius_m, self.world.fire.cell_m)
-        blocked = np.zeros(weight.shape, dtype=bool)
+        blocked = np.zeros(weight.shape[1], dtype=bool)
         penalty = np.array([self.penalty.over_fire, self.reward.proximity_weight, self.reward.proximity_scale_m])
         # The others fly on at their current bank until planned.
         hold = np.tile(np.array([1, 0], dtype=np.int8), p.horizon // 2 + 1)[: p.horizon]
@@ -254,5 +293,5 @@ class RecedingHorizonController:
         """Values (meaningless: nothing is worth covering) and poses of plans flown from aircraft i's pose."""
         start = np.array([*ctx.pos_m[i], ctx.heading_rad[i], ctx.bank_rad[i]])
         size = self.world.fire.size
-        return self._run(plans, start, np.zeros(size * size), np.zeros(size * size, dtype=bool),
+        return self._run(plans, start, np.zeros((1, size * size)), np.zeros(size * size, dtype=bool),
                          np.zeros((size, size)), np.zeros((0, 2)), np.zeros(3))
