@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -191,3 +192,13 @@ def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):
     policy.write_bytes(b"retrained weights")
     assert config_hash(compose_config(overrides)) != first
     assert config_hash(compose_config(["controller=random"])) != first
+
+
+@pytest.mark.parametrize("path", sorted(Path(__file__).parents[1].glob("sweeps/*.yaml")), ids=lambda p: p.name)
+def test_every_sweep_file_composes(path):
+    from wfmon.harness import load_sweep, validate_jobs
+
+    sweep = load_sweep(path)
+    jobs = [job for block in sweep.blocks
+            for job in validate_jobs([*sweep.overrides, *(f"{k}={v}" for k, v in block.items())])]
+    assert jobs and all(cfg.seeds >= 1 for _, cfg in jobs)
