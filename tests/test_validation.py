@@ -73,3 +73,22 @@ def test_train_paper_writes_the_chosen_snapshot_as_the_policy(tmp_path):
     for a, b in zip(snap.state_dict().values(), mine.state_dict().values(), strict=True):
         assert torch.equal(a, b)
     assert len(pd.read_csv(policies / "tiny.validation.csv")) == 6 and (policies / "tiny.validation.png").exists()
+
+
+def test_promote_takes_the_best_validated_training_seed(tmp_path):
+    for seed, best in ((0, 10.0), (1, 30.0)):
+        stem = tmp_path / f"run_s{seed}"
+        stem.with_suffix(".pt").write_bytes(f"policy {seed}".encode())
+        pd.DataFrame({"samples": [100, 200], "return_mean": [best - 5, best], "chosen": [False, True]}).to_csv(
+            tmp_path / f"run_s{seed}.validation_table.csv", index=False)
+        pd.DataFrame({"samples": [100, 200], "seed": [100, 100]}).to_csv(
+            tmp_path / f"run_s{seed}.validation.csv", index=False)
+    out = tmp_path / "run.pt"
+    proc = wfmon("promote", str(tmp_path / "run_s0.pt"), str(tmp_path / "run_s1.pt"), "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert out.read_bytes() == b"policy 1" and "validation return 30.0" in proc.stdout
+    assert (tmp_path / "run.validation_table.csv").exists()
+    (tmp_path / "run_s1.validation_table.csv").unlink()
+    bad = wfmon("promote", str(tmp_path / "run_s0.pt"), str(tmp_path / "run_s1.pt"), "-o", str(out))
+    assert bad.returncode == 2 and "run_s1.validation_table.csv" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1

@@ -188,6 +188,23 @@ def export(
 
 
 @app.command()
+def promote(
+    policies: Annotated[list[Path], typer.Argument(help="Policies of one filter and penalty, one per training seed.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The policy file the sweeps read, e.g. "
+                                                          "results/policies/dqn_ekf_low.pt.")],
+) -> None:
+    """Copy the training seed whose chosen snapshot validated best to OUT (docs/training.md)."""
+    from wfmon.validation import promote as run
+
+    with reported(out):
+        try:
+            best, score = run(policies, out)
+        except ValueError as exc:
+            fail(str(exc))
+    typer.echo(f"{best} (validation return {score:.1f}) -> {out}")
+
+
+@app.command()
 def plot(
     folder: Annotated[Path, typer.Argument(help="A results folder (as written by wfmon evaluate).")],
 ) -> None:

@@ -104,3 +104,47 @@ def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int], dict]
     table = summarise(mine)
     chosen = choose(table)
     return Selection(chosen, snapshots[chosen], table)
+
+
+def promote(policies: list[Path], out: Path) -> tuple[Path, float]:
+    """Copy the policy with the highest validation return among training seeds of one run to ``out``.
+
+    Each policy must be a ``train.validate_every`` run's, with its ``<name>.validation_table.csv`` beside
+    it; the rule is the snapshot rule's, over seeds and snapshots together. The curve and validation
+    files travel with it (``<out stem>.curve.csv`` ...).
+
+    Returns:
+        The chosen policy and its chosen snapshot's mean validation return.
+
+    Raises:
+        ValueError: a policy without its validation table, or tables of different validation seeds (naming it).
+    """
+    import shutil
+
+    from wfmon.files import atomic_write
+
+    scores, seeds = [], None
+    for policy in policies:
+        table_path = policy.with_name(f"{policy.stem}.validation_table.csv")
+        if not table_path.is_file():
+            raise ValueError(f"{policy} has no {table_path.name} beside it: train it with train=paper "
+                             "(train.validate_every)")
+        table = pd.read_csv(table_path)
+        chosen = table[table["chosen"]]
+        if len(chosen) != 1:
+            raise ValueError(f"{table_path} does not mark exactly one chosen snapshot")
+        rows = pd.read_csv(policy.with_name(f"{policy.stem}.validation.csv"))
+        mine = tuple(sorted(set(rows["seed"].astype(int))))
+        if seeds is not None and mine != seeds:
+            raise ValueError(f"{policy} was validated on other seeds than {policies[0]}")
+        seeds = mine
+        scores.append((float(chosen["return_mean"].iloc[0]), policy))
+    best_score = max(score for score, _ in scores)
+    best = next(policy for score, policy in scores if score == best_score)  # ties: the first given
+    for suffix in (".pt", ".curve.csv", ".curve.png", ".validation.csv", ".validation_table.csv",
+                   ".validation.png"):
+        src = best.with_name(best.stem + suffix)
+        if src.exists():
+            with atomic_write(out.with_name(out.stem + suffix), "wb") as handle, open(src, "rb") as source:
+                shutil.copyfileobj(source, handle)
+    return best, best_score
