@@ -33,7 +33,7 @@ def seeded(n=20, seed=0) -> pd.DataFrame:
 
 def test_a_small_paired_lead_is_significant_though_each_ci_is_wide():
     episodes = seeded()
-    ekf, pf = dominance(episodes, "default")
+    pf = dominance(episodes, "default")[1]
     assert pf.holds and "21 of 21" in pf.evidence and "significantly (20 seeds" in pf.evidence
 
 

@@ -5,11 +5,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import torch
+from cli_run import wfmon
+from test_training import TINY, dirs
 
 from wfmon.controllers.dqn import load_policy
 from wfmon.validation import choose, schedule, select_snapshot
-from cli_run import wfmon
-from test_training import TINY, dirs
 
 
 def test_schedule_ends_at_the_run_end():

@@ -15,14 +15,14 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 import wfmon
+from wfmon import validation
 from wfmon.config import Config
 from wfmon.controllers import Controller, World, make_controller
-from wfmon import validation
 from wfmon.controllers.dqn import load_policy, save_policy
 from wfmon.environment import WildfireEnv
 from wfmon.episode import Episode, Trace, run_episode
-from wfmon.filters import FilterChoice, FilterSet, PFParams, make_filters
 from wfmon.files import atomic_write, write_csv
+from wfmon.filters import FilterChoice, FilterSet, PFParams, make_filters
 from wfmon.metrics import EpisodeMetrics
 from wfmon.render import Frame, write_gif
 from wfmon.training import Trainer, TrainResult, fingerprint, make_training_episode

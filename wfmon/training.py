@@ -35,11 +35,11 @@ also leaves its Q-network as a policy file, ``snapshots/<samples>.pt``.
 from __future__ import annotations
 
 import copy
-from collections import deque
 import hashlib
 import math
 import re
 import time
+from collections import deque
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -52,10 +52,10 @@ from torch import nn
 from wfmon.controllers.base import DecisionContext, World
 from wfmon.controllers.dqn import DQNParams, PolicyError, QNetwork, encode_states, save_policy
 from wfmon.environment import WildfireEnv
-from wfmon.errors import first_line
 from wfmon.episode import Episode
-from wfmon.filters import FilterSet
+from wfmon.errors import first_line
 from wfmon.files import atomic_write
+from wfmon.filters import FilterSet
 from wfmon.params import check_bounds
 
 CHECKPOINT_FORMAT = "wfmon-dqn-checkpoint/1"

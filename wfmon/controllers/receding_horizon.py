@@ -44,8 +44,8 @@ import numba
 import numpy as np
 
 from wfmon.camera import footprint_masks
-from wfmon.fire import Ignition, ignition_probability, spread_kernel
 from wfmon.controllers.base import DecisionContext, World
+from wfmon.fire import Ignition, ignition_probability, spread_kernel
 from wfmon.params import check_bounds
 from wfmon.reward import PenaltyParams, RewardParams
 from wfmon.seeding import Stream, rng_for
