@@ -92,3 +92,20 @@ def test_promote_takes_the_best_validated_training_seed(tmp_path):
     bad = wfmon("promote", str(tmp_path / "run_s0.pt"), str(tmp_path / "run_s1.pt"), "-o", str(out))
     assert bad.returncode == 2 and "run_s1.validation_table.csv" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_ablation_pairs_each_run_s_chosen_snapshot_with_the_reference_s(tmp_path):
+    from wfmon.validation import ablation_table
+
+    for name, chosen, shift in (("paper", 200, 0.0), ("double", 100, 5.0)):
+        pd.DataFrame({"samples": [100, 200], "return_mean": [1.0, 2.0],
+                      "chosen": [chosen == 100, chosen == 200]}).to_csv(
+            tmp_path / f"{name}.validation_table.csv", index=False)
+        rows = [{"samples": s, "seed": seed, "return_mean": 10.0 * seed + shift + (s == chosen),
+                 "fire_cells_observed": 1.0, "fire_cells_flown_over": 2.0}
+                for s in (100, 200) for seed in (100, 101, 102)]
+        pd.DataFrame(rows).to_csv(tmp_path / f"{name}.validation.csv", index=False)
+    table = ablation_table({"paper": tmp_path / "paper.pt", "double": tmp_path / "double.pt"}, "paper").set_index("run")
+    assert table.loc["double", "snapshot"] == 100 and table.loc["paper", "snapshot"] == 200
+    assert table.loc["double", "return_vs_reference"] == pytest.approx(5.0)
+    assert table.loc["double", "lo"] == pytest.approx(5.0) and table.loc["paper", "return_vs_reference"] == 0

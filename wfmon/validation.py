@@ -148,3 +148,32 @@ def promote(policies: list[Path], out: Path) -> tuple[Path, float]:
             with atomic_write(out.with_name(out.stem + suffix), "wb") as handle, open(src, "rb") as source:
                 shutil.copyfileobj(source, handle)
     return best, best_score
+
+
+def chosen_rows(policy: Path) -> pd.DataFrame:
+    """A validated policy's per-seed validation rows at its chosen snapshot, indexed by seed."""
+    table = pd.read_csv(policy.with_name(f"{policy.stem}.validation_table.csv"))
+    chosen = int(table.loc[table["chosen"], "samples"].iloc[0])
+    rows = pd.read_csv(policy.with_name(f"{policy.stem}.validation.csv"))
+    return rows[rows["samples"] == chosen].set_index("seed")
+
+
+def ablation_table(policies: dict[str, Path], reference: str) -> pd.DataFrame:
+    """Each validated policy's chosen snapshot against ``reference``'s, paired on the validation seeds.
+
+    Returns one row per policy: its chosen snapshot, mean return, observed and flown-over cells, and the
+    paired difference in return to the reference with its 95 % bootstrap interval and Wilcoxon p.
+    """
+    from wfmon.stats import paired
+
+    base = chosen_rows(policies[reference])
+    out = []
+    for label, policy in policies.items():
+        rows = chosen_rows(policy)
+        common = rows.index.intersection(base.index)
+        d = paired(rows.loc[common, "return_mean"], base.loc[common, "return_mean"])
+        out.append({"run": label, "snapshot": int(rows["samples"].iloc[0]), "seeds": len(rows),
+                    "return": rows["return_mean"].mean(), "observed": rows["fire_cells_observed"].mean(),
+                    "flown_over": rows["fire_cells_flown_over"].mean(),
+                    "return_vs_reference": d.estimate, "lo": d.lo, "hi": d.hi, "p": d.p})
+    return pd.DataFrame(out)
