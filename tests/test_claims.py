@@ -83,3 +83,24 @@ def test_a_claim_without_every_baseline_is_partial():
     assert pf.holds and pf.partial == "only against random (heuristic, receding_horizon not run)"
     assert "holds (partial: only against random" in claims_markdown([pf])
     assert dominance(episodes, "default")[1].partial == ""
+
+
+def test_an_ablation_family_of_dqn_points_gets_its_own_verdicts():
+    from wfmon.claims import ablation_claims
+
+    episodes = seeded()
+    earlier = episodes[episodes.controller.eq("dqn")].assign(controller="dqn_finetune")
+    earlier["fire_cells_observed"] -= 1000  # much worse than the headline policies
+    both = pd.concat([episodes, earlier], ignore_index=True)
+    assert dominance(both, "default")[1].holds  # the headline points are the "dqn" rows alone
+    pf = ablation_claims(both, "default")[1]
+    assert pf.claim.startswith("DQN (finetune) + PF") and not pf.holds
+
+
+def test_the_controller_column_names_the_label():
+    from wfmon.config import load_config
+
+    _, cfg = load_config(["controller=dqn_finetune", "filter=pf", "penalty=low"])
+    assert cfg.controller.results_name == "dqn_finetune"
+    assert cfg.controller.policy == "results/policies/finetune/dqn_pf_low.pt"
+    assert load_config(["controller=receding_horizon_reward"])[1].controller.results_name == "receding_horizon_reward"

@@ -70,7 +70,8 @@ def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: int | None
     data["map_error"] = map_error(data)
     out = {}
     for (controller, filt, penalty), rows in data.groupby(["controller", "filter", "penalty"], sort=True):
-        out[controller, filt if controller == "dqn" else "", penalty] = rows.drop_duplicates("seed").set_index("seed")
+        key = (controller, filt if controller.startswith("dqn") else "", penalty)
+        out[key] = rows.drop_duplicates("seed").set_index("seed")
     return out
 
 
@@ -96,17 +97,22 @@ def _partial(baselines: list[tuple]) -> str:
     return f"only against {', '.join(present)} ({', '.join(missing)} not run)" if missing else ""
 
 
-def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
-    """Claim 1, once per DQN filter, on the first ``seeds`` seeds (all: None)."""
+def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None,
+              family: str = "dqn") -> list[Verdict]:
+    """Claim 1, once per DQN filter, on the first ``seeds`` seeds (all: None).
+
+    ``family``: the DQN points' ``controller`` name: ``dqn``, or an ablation's such as ``dqn_finetune``.
+    """
     points = _points(episodes, profile, BASE_RATE, seeds)
     baselines = [k for k in points if k[0] in BASELINES]
     n = _n_seeds(points)
+    who = "DQN" if family == "dqn" else f"DQN ({family.removeprefix('dqn_')})"
     out = []
     for filt in FILTERS:
-        dqn = [k for k in points if k[0] == "dqn" and k[1] == filt]
-        claim = f"DQN + {filt.upper()} dominates every baseline on every metric"
+        dqn = [k for k in points if k[0] == family and k[1] == filt]
+        claim = f"{who} + {filt.upper()} dominates every baseline on every metric"
         if not dqn or not baselines:
-            out.append(Verdict(claim, None, f"needs DQN + {filt.upper()} and baseline results"))
+            out.append(Verdict(claim, None, f"needs {who} + {filt.upper()} and baseline results"))
             continue
         checked, on_means, significant, misses = 0, 0, 0, []
         for b in baselines:
@@ -193,6 +199,12 @@ def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: in
 def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
     return [*dominance(episodes, profile, seeds), pf_map_better(episodes, profile, seeds),
             noise_robustness(episodes, profile, seeds)]
+
+
+def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
+    """Claim 1 for every other DQN family present (``dqn_<label>``: earlier or ablated policies)."""
+    families = sorted({c for c in episodes.controller.unique() if c.startswith("dqn_")})
+    return [v for family in families for v in dominance(episodes, profile, seeds, family)]
 
 
 def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None) -> str:

@@ -50,7 +50,8 @@ RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "tra
 TRAIN_KEYS = ("dqn",)
 """Config keys only training reads (a dqn job flies its policy file's network, hashed by content): left out too."""
 CORE_KEYS = frozenset({"controller", "controller.kind", "filter", "filter.kind", "penalty", "penalty.name",
-                       "penalty.over_fire", "camera.error_rate", "profile", "profile_name", "controller.policy"})
+                       "penalty.over_fire", "camera.error_rate", "profile", "profile_name", "controller.policy",
+                       "controller.label"})
 """Overrides that the fixed columns already show (an override of one of these is not a column of its own)."""
 
 
@@ -117,7 +118,7 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
     metrics = run_episode(env, make_controller_for(cfg), seed, filters, cfg.reward, cfg.penalty,
                           trace.record if trace is not None else None)
     row = {
-        "controller": str(cfg.controller.kind), "filter": str(cfg.filter.kind), "penalty": cfg.penalty.name,
+        "controller": cfg.controller.results_name, "filter": str(cfg.filter.kind), "penalty": cfg.penalty.name,
         "over_fire": cfg.penalty.over_fire, "error_rate": cfg.camera.error_rate, "profile": cfg.profile_name,
         "seed": seed, **metrics.as_dict(), "wall_time_s": round(time.perf_counter() - start, 3),
         "policy": cfg.controller.policy if str(cfg.controller.kind) == "dqn" else "",

@@ -69,6 +69,8 @@ def plot_validation(table, path: str | os.PathLike, title: str = "") -> Path:
 METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
     ("dqn", "ekf", "DQN + EKF", "#1f4fd1", "o"),
     ("dqn", "pf", "DQN + PF", "#d62728", "s"),
+    ("dqn_finetune", "ekf", "DQN + EKF, earlier policies (fine-tuned)", "#8fa8e8", "o"),
+    ("dqn_finetune", "pf", "DQN + PF, earlier policies (fine-tuned)", "#eb9393", "s"),
     ("receding_horizon", None, "Receding horizon", "#6b6b00", "^"),
     ("receding_horizon_reward", None, "Receding horizon, DQN reward", "#9c6b00", "v"),
     ("heuristic", None, "Heuristic", "black", "*"),
@@ -350,7 +352,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     """
     import logging
 
-    from wfmon.claims import SEED_COUNTS, check_claims, claims_markdown
+    from wfmon.claims import SEED_COUNTS, ablation_claims, check_claims, claims_markdown
     from wfmon.harness import gather, summarise
     from wfmon.paper import comparison_table, fig6_table, paper_episodes, profile_table
 
@@ -382,6 +384,9 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         for seeds in [n for n in SEED_COUNTS if n < flown] + [None]:
             count = f"{flown} seeds" if seeds is None else f"the first {seeds} seeds"
             claims.append(f"{heading}, {count}:\n\n{claims_markdown(check_claims(mine, profile, seeds), paper)}\n")
+            ablations = ablation_claims(mine, profile, seeds)
+            if ablations:
+                claims.append(f"Ablations ({heading}, {count}):\n\n{claims_markdown(ablations)}\n")
     with atomic_write(out / "comparison.md") as handle:
         handle.write(tables[0][1] if len(tables) == 1 else "\n".join(f"{h}:\n\n{t}" for h, t in tables))
     written.append(out / "comparison.md")

@@ -33,6 +33,12 @@ class ControllerParams:
     heuristic: HeuristicParams = field(default_factory=HeuristicParams)
     receding_horizon: RecedingHorizonParams = field(default_factory=RecedingHorizonParams)
     policy: str = ""  # dqn: path of a trained policy (results/policies/*.pt)
+    label: str = ""  # results name the controller <kind>_<label> (dqn_finetune: an ablation's policies)
+
+    @property
+    def results_name(self) -> str:
+        """The ``controller`` column of this controller's episodes."""
+        return f"{self.kind}_{self.label}" if self.label else str(self.kind)
 
 
 def make_controller(params: ControllerParams, world: World, penalty: PenaltyParams, reward: RewardParams) -> Controller:
