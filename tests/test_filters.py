@@ -270,3 +270,6 @@ def test_pf_does_not_resample_before_any_evidence():
     for _ in range(40):  # nor later while nothing is observed
         pf.predict()
     assert len(np.unique(pf.wind, axis=0)) == 40
+    old = ParticleFilter(PFParams(wind_walk_var=0.0, resample_without_evidence=True), FireParams())
+    old.reset(np.random.default_rng(0))
+    assert len(np.unique(old.wind, axis=0)) < 35  # the schedule as it was: hypotheses drawn away at random

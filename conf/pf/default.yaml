@@ -11,5 +11,7 @@ cap_accuracy: true        # ... but never above the camera's 1 - error_rate: 0.6
 likelihood_floor: 2.0e-4  # floor on p(o | particle) before the log
 resample_every: 20        # fire steps between multinomial resamplings
 resample_min_seen: 0      # distinct cells seen before the first resampling (reference: 180)
+resample_without_evidence: false  # true: resample on schedule even while all likelihoods are equal (before the
+                          # first image): wfmon before 2026-12-17, which lost ~14 of the 40 winds that way
 threshold: 0.5            # belief = weighted mean b > threshold
 prune_below: 1.0e-6       # b below this is set to 0, so cells far from any fire cost nothing

@@ -56,6 +56,7 @@ class PFParams:
     likelihood_floor: float = field(default=2e-4, metadata={"gt": 0, "max": 1})
     resample_every: int = field(default=20, metadata={"min": 1})
     resample_min_seen: int = field(default=0, metadata={"min": 0})
+    resample_without_evidence: bool = False  # true: resample on schedule even with all likelihoods equal (as before)
     threshold: float = field(default=0.5, metadata={"min": 0, "max": 1})
     prune_below: float = field(default=1e-6, metadata={"min": 0, "max": 0.01})
 
@@ -215,8 +216,8 @@ class ParticleFilter:
         self.wind += self._rng.normal(0.0, np.sqrt(p.wind_walk_var), size=self.wind.shape)
         np.clip(self.wind, -p.wind_limit, p.wind_limit, out=self.wind)
         self.steps += 1
-        if (self.steps % p.resample_every == 0 and self.loglik.max() > self.loglik.min()
-                and self._seen.sum() >= p.resample_min_seen):
+        evidence = p.resample_without_evidence or self.loglik.max() > self.loglik.min()
+        if self.steps % p.resample_every == 0 and evidence and self._seen.sum() >= p.resample_min_seen:
             self.resample()
 
     def update(self, obs: Observations) -> None:
