@@ -129,21 +129,27 @@ def run_name(cfg: Config) -> str:
     return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}"
 
 
-STABILISERS_OFF = {("double_dqn", False), ("n_step", 1), ("reward_scale", 1.0)}
-"""Left out of a run's fingerprint when off, so that runs started before the options existed resume."""
+LATER_KEYS = {("train", "double_dqn"): False, ("train", "n_step"): 1, ("train", "reward_scale"): 1.0,
+              ("pf", "resample_without_evidence"): False}
+"""Keys added after runs had been started: left out of a run's fingerprint at these values (the stabilisers
+off; the particle filter's resampling waiting for evidence), so that such runs resume. (A particle-filter
+run started before that fix would resume under it: none had been committed.)"""
 
 
 def _training_config(raw: DictConfig) -> str:
     """The parts of the config that shape a training run (not where files go), as YAML."""
-    keep = {k: raw[k] for k in ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
-                                "time_limit_s", "profile_name")}
+    keep = {k: OmegaConf.to_container(raw[k], resolve=True) if OmegaConf.is_config(raw[k]) else raw[k]
+            for k in ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
+                      "time_limit_s", "profile_name")}
     train = OmegaConf.to_container(raw.train, resolve=True)
     # Where files go, how often to save, the thread count, the total length and the validation after the
     # training may change on resume.
     keep["train"] = {k: v for k, v in train.items()
                      if k not in ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples",
-                                  "validate_every", "validation_seeds", "validation_first_seed")
-                     and (k, v) not in STABILISERS_OFF}
+                                  "validate_every", "validation_seeds", "validation_first_seed")}
+    for (group, key), value in LATER_KEYS.items():
+        if keep[group].get(key) == value:
+            del keep[group][key]
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
@@ -213,6 +219,9 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     """
     from wfmon.controllers.dqn import DQNController
     from wfmon.plots import plot_validation
+    from wfmon.runtime import configure
+
+    configure(slot=True, torch_threads=1)  # as an evaluation job: the cores shared, one torch thread per forward
 
     p = cfg.train
     on_disk = sorted(int(f.stem) for f in (run_dir / "snapshots").glob("*.pt") if f.stem.isdigit())
