@@ -54,12 +54,17 @@ class Verdict:
     partial: str = ""  # what a claim was tested against when that is not every baseline of the paper
 
 
-def map_error(episodes: pd.DataFrame) -> pd.Series:
-    """The one map error of every comparison but claim 2: the particle filter's map where one ran."""
-    belief = episodes["belief_map_error"]
-    if "passive_map_error" not in episodes:
+def map_error(frame: pd.DataFrame, suffix: str = "") -> pd.Series:
+    """The one map error of every comparison but claim 2: the particle filter's map where one ran.
+
+    ``suffix``: of a summary's columns (``_mean``, ``_ci95``); the source is chosen by where the passive
+    filter's mean (or the episode's value) exists, so a summary's mean and half-width come from one map.
+    """
+    belief = frame[f"belief_map_error{suffix}"]
+    if f"passive_map_error{suffix}" not in frame:
         return belief
-    return episodes["passive_map_error"].where(episodes["passive_map_error"].notna(), belief)
+    ran = frame[f"passive_map_error{'_mean' if suffix else ''}"].notna()
+    return frame[f"passive_map_error{suffix}"].where(ran, belief)
 
 
 def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: int | None) -> dict[tuple, pd.DataFrame]:
@@ -149,7 +154,7 @@ def _signed(p: Paired, column: str) -> str:
     digits = 3 if column == "wind_error" else 0
     if p.n < 2:
         return f"DQN better by {p.estimate:+.{digits}f} (means)"
-    return f"DQN better by {p.estimate:+.{digits}f} [{p.lo:+.{digits}f}, {p.hi:+.{digits}f}] (paired 95 %)"
+    return f"DQN better by {p.text(digits)} (paired 95 %)"
 
 
 def pf_map_better(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> Verdict:

@@ -5,6 +5,7 @@ Only this module and :mod:`wfmon.cli` know about configs and disks.
 
 from __future__ import annotations
 
+import functools
 import math
 import subprocess
 from dataclasses import dataclass, replace
@@ -202,7 +203,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
         result = TrainResult(trainer.samples, trainer.updates, trainer.episodes, policy, trainer.curve, [], [],
                              trainer.resumed_from)
     result.policy = policy
-    for extra in ("curve.csv", "curve.png", "validation.csv", "validation_table.csv", "validation.png"):  # they travel with the policy
+    for extra in validation.COMPANIONS:
         src = run_dir / extra
         if src.exists():
             with atomic_write(Path(cfg.train.policy_dir) / f"{name}.{extra}", "wb") as handle:
@@ -236,8 +237,12 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     world = make_world(cfg)
     choice = FilterChoice(cfg.filter.kind, passive_pf=False)
 
+    @functools.lru_cache(maxsize=1)  # the seeds of one snapshot come one after another
+    def load(path: Path) -> DQNController:
+        return DQNController.load(path, world)
+
     def fly(path: Path, seed: int) -> dict:
-        controller = DQNController.load(path, world)
+        controller = load(path)
         return run_episode(make_env(cfg), controller, seed, make_filters_for(cfg, choice), cfg.reward,
                            cfg.penalty).as_dict()
 

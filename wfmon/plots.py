@@ -11,7 +11,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
 
 from wfmon.errors import first_line  # noqa: E402
 from wfmon.files import atomic_write  # noqa: E402
@@ -84,14 +83,10 @@ every baseline and DQN + EKF, the paper's "EKF + PF"; the PF's own: DQN + PF), t
 
 
 def _with_map_error(summary):
-    """``map_error_mean`` / ``_ci95``: the PF map's error where one ran, else the belief's."""
-    out = summary.copy()
-    passive = out.get("passive_map_error_mean", pd.Series(np.nan, index=out.index)).notna()
-    for stat in ("mean", "ci95"):
-        own = out[f"belief_map_error_{stat}"]
-        out[f"map_error_{stat}"] = out[f"passive_map_error_{stat}"].where(passive, own) if \
-            f"passive_map_error_{stat}" in out else own
-    return out
+    """``map_error_mean`` / ``_ci95``: the PF map's error where one ran, else the belief's (claims.map_error)."""
+    from wfmon.claims import map_error
+
+    return summary.assign(map_error_mean=map_error(summary, "_mean"), map_error_ci95=map_error(summary, "_ci95"))
 DEFAULT_ERROR_RATE = 0.10
 
 

@@ -37,6 +37,8 @@ from wfmon.stats import t_critical
 
 COLUMNS = ["samples", "seed", "return_mean", "fire_cells_observed", "fire_cells_flown_over", "belief_map_error"]
 RULE = "highest mean validation return; ties to the earlier snapshot"
+COMPANIONS = ("curve.csv", "curve.png", "validation.csv", "validation_table.csv", "validation.png")
+"""The files beside a policy ``<name>.pt`` that go where it goes: ``<name>.curve.csv`` ..."""
 
 
 @dataclass(frozen=True)
@@ -129,20 +131,17 @@ def promote(policies: list[Path], out: Path) -> tuple[Path, float]:
         if not table_path.is_file():
             raise ValueError(f"{policy} has no {table_path.name} beside it: train it with train=paper "
                              "(train.validate_every)")
-        table = pd.read_csv(table_path)
-        chosen = table[table["chosen"]]
+        chosen = pd.read_csv(table_path).query("chosen")
         if len(chosen) != 1:
             raise ValueError(f"{table_path} does not mark exactly one chosen snapshot")
-        rows = pd.read_csv(policy.with_name(f"{policy.stem}.validation.csv"))
-        mine = tuple(sorted(set(rows["seed"].astype(int))))
+        mine = tuple(sorted(chosen_rows(policy).index.astype(int)))
         if seeds is not None and mine != seeds:
             raise ValueError(f"{policy} was validated on other seeds than {policies[0]}")
         seeds = mine
         scores.append((float(chosen["return_mean"].iloc[0]), policy))
     best_score = max(score for score, _ in scores)
     best = next(policy for score, policy in scores if score == best_score)  # ties: the first given
-    for suffix in (".pt", ".curve.csv", ".curve.png", ".validation.csv", ".validation_table.csv",
-                   ".validation.png"):
+    for suffix in (".pt", *(f".{c}" for c in COMPANIONS)):
         src = best.with_name(best.stem + suffix)
         if src.exists():
             with atomic_write(out.with_name(out.stem + suffix), "wb") as handle, open(src, "rb") as source:
