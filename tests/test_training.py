@@ -57,6 +57,39 @@ def test_same_seed_same_first_actions_and_losses(tmp_path):
     assert a.first_actions != c.first_actions
 
 
+@pytest.mark.parametrize("variant", [("filter=ekf",), ("filter=pf",), ("filter=ekf", "train.n_step=3")])
+def test_a_stopped_and_resumed_run_is_the_run_never_stopped(tmp_path, variant):
+    # 300 samples is mid-episode (75 steps of 2 envs x 2 aircraft; a 20 s episode is 80 samples per env), so
+    # the resumed run must fly on the episodes the checkpoint left, fire, filters and random streams included
+    # (and, with n-step returns, the steps waiting for their n rewards).
+    every = ("train.checkpoint_every=300", *variant)
+    whole = trainer(tmp_path / "whole", 3, samples=600, extra=every)
+    whole.run()
+    first = trainer(tmp_path / "parts", 3, samples=300, extra=every)
+    first.run()
+    assert all(e.env.time_s > 0 for e in first._slots)  # the checkpoint was taken with episodes in flight
+    second = trainer(tmp_path / "parts", 3, samples=600, extra=every)
+    assert second.load_checkpoint() and second.samples == 300
+    second.run()
+    without_wall = lambda curve: [{k: v for k, v in row.items() if k != "wall_s"} for row in curve]
+    assert len(whole.curve) > len(first.curve) > 0
+    assert without_wall(second.curve) == without_wall(whole.curve)
+    assert second.updates == whole.updates and second.next_seed == whole.next_seed
+    for a, b in zip(second.q.state_dict().values(), whole.q.state_dict().values()):
+        assert torch.equal(a, b)
+
+
+def test_a_checkpoint_naming_a_foreign_global_in_its_episodes_fails_in_one_line(tmp_path):
+    import pickle
+    first = trainer(tmp_path, 3, samples=120)
+    first.run()
+    blob = torch.load(first.checkpoint_path, weights_only=True)
+    blob["in_flight"] = torch.frombuffer(bytearray(pickle.dumps(([print], []))), dtype=torch.uint8)
+    torch.save(blob, first.checkpoint_path)
+    with pytest.raises(PolicyError, match="builtins.print is not part of a training episode"):
+        trainer(tmp_path, 3, samples=240).load_checkpoint()
+
+
 def test_fine_tuning_starts_from_the_policy_without_a_random_phase(tmp_path):
     first = trainer(tmp_path / "a", 3)
     first.run()

@@ -28,15 +28,19 @@ Checkpoints (networks, optimiser, replay buffer, counters, random states) are
 copied every ``checkpoint_every`` samples and written atomically by a thread
 while training goes on (the run waits only for the copy); they load with
 ``torch.load(..., weights_only=True)``; running the same command again resumes
-from the last one (episodes in flight at the kill start afresh). Each checkpoint
-also leaves its Q-network as a policy file, ``snapshots/<samples>.pt``.
+from the last one. The episodes in flight (world, fire, filters, aircraft, their random streams) are
+saved with it and fly on, so a run stopped and resumed gives, bit for bit, the curve and policy of one
+never stopped (only ``wall_s`` differs). Each checkpoint also leaves its Q-network as a policy file,
+``snapshots/<samples>.pt``.
 """
 
 from __future__ import annotations
 
 import copy
 import hashlib
+import io
 import math
+import pickle
 import re
 import time
 from collections import deque
@@ -222,6 +226,45 @@ def _cloned(state: dict) -> dict:
     return {k: v.detach().clone() for k, v in state.items()}
 
 
+_EPISODE_GLOBALS = {
+    ("collections", "deque"), ("numpy", "dtype"), ("numpy", "ndarray"),
+    ("numpy._core.numeric", "_frombuffer"), ("numpy.core.numeric", "_frombuffer"),
+    ("numpy._core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "_reconstruct"),
+    ("numpy.random._pickle", "__bit_generator_ctor"), ("numpy.random._pickle", "__generator_ctor"),
+    ("numpy.random._pcg64", "PCG64"), ("numpy.random.bit_generator", "SeedSequence"),
+    ("numpy.random.bit_generator", "__pyx_unpickle_SeedSequence"),
+}
+"""What a pickled training episode may name besides wfmon's own classes (arrays and random streams)."""
+
+
+class _EpisodeUnpickler(pickle.Unpickler):
+    """Unpickles the episodes in flight of a checkpoint, and nothing else: wfmon's classes, NumPy arrays and
+    generators, deques. A checkpoint naming any other global (a function to call, another module) fails, as
+    ``torch.load(..., weights_only=True)`` does for the rest of the checkpoint."""
+
+    def find_class(self, module: str, name: str):
+        if (module, name) in _EPISODE_GLOBALS:
+            return super().find_class(module, name)
+        if module == "wfmon" or module.startswith("wfmon."):
+            found = super().find_class(module, name)
+            if isinstance(found, type):
+                return found
+        raise pickle.UnpicklingError(f"{module}.{name} is not part of a training episode")
+
+
+def _pack_in_flight(episodes: list[Episode], windows: list[deque]) -> torch.Tensor:
+    """The episodes in flight and their n-step windows, pickled into a byte tensor (copied at this sample)."""
+    return torch.frombuffer(bytearray(pickle.dumps((episodes, windows), protocol=5)), dtype=torch.uint8)
+
+
+def _unpack_in_flight(packed: torch.Tensor) -> tuple[list[Episode], list[deque]]:
+    episodes, windows = _EpisodeUnpickler(io.BytesIO(packed.numpy().tobytes())).load()
+    if not (isinstance(episodes, list) and isinstance(windows, list)
+            and all(isinstance(e, Episode) for e in episodes)):
+        raise ValueError("the episodes in flight are not a list of episodes")
+    return episodes, windows
+
+
 def _rng_state(rng: np.random.Generator) -> dict:
     return rng.bit_generator.state
 
@@ -262,6 +305,8 @@ class Trainer:
         shape = (3, dqn.image_size, dqn.image_size)
         self.replay = ReplayBuffer(params.replay_size, shape, 5, discounts=params.n_step > 1)
         self._windows: list[deque] = []  # per episode slot, its last n - 1 steps (n-step returns)
+        self._slots: list[Episode] = []  # the episodes in flight, one per slot (saved with each checkpoint)
+        self._resumed_slots: tuple[list[Episode], list[deque]] | None = None  # from the checkpoint, to fly on
         self.samples = self.updates = self.episodes = 0
         self.next_seed = TRAIN_SEED_OFFSET + params.seed * 100_000
         self.curve: list[dict] = []
@@ -318,6 +363,8 @@ class Trainer:
             "losses": self.losses[-1000:], "rng": copy.deepcopy(_rng_state(self.rng)),
             "torch_rng": torch.get_rng_state(),
         }
+        if self._slots:
+            blob["in_flight"] = _pack_in_flight(self._slots, self._windows)
         # Training returns swing (epsilon, the penalty): keep each checkpoint's network as a policy file, so
         # that a snapshot can be chosen on validation seeds rather than taking whichever came last.
         policy = copy.deepcopy(self.policy_network)
@@ -370,9 +417,12 @@ class Trainer:
             self.next_seed, self.curve, self.losses = blob["next_seed"], list(blob["curve"]), list(blob["losses"])
             _set_rng_state(self.rng, blob["rng"])
             torch.set_rng_state(blob["torch_rng"].cpu())
+            if "in_flight" in blob:  # older checkpoints have none: their episodes in flight start afresh
+                self._resumed_slots = _unpack_in_flight(blob["in_flight"])
         except PolicyError:
             raise
-        except (RuntimeError, ValueError, KeyError, TypeError, IndexError) as exc:  # an incomplete or foreign blob
+        except (RuntimeError, ValueError, KeyError, TypeError, IndexError, EOFError,
+                pickle.UnpicklingError, AttributeError, ImportError) as exc:  # an incomplete or foreign blob
             raise PolicyError(f"checkpoint {path} does not match this run: {type(exc).__name__}: "
                               f"{first_line(exc)}") from exc
         self.resumed_from = self.samples
@@ -490,9 +540,15 @@ class Trainer:
         p = self.params
         self._set_workers(self._configure())
         next_share = time.monotonic() + THREAD_CHECK_S
-        episodes = [self.make_episode() for _ in range(p.envs)]
-        self._windows = [deque() for _ in range(p.envs)]
-        states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
+        resumed, self._resumed_slots = self._resumed_slots, None
+        if resumed is not None and len(resumed[0]) == p.envs:  # fly on the episodes the checkpoint left
+            episodes, self._windows = resumed
+            states = [encode_states(e.context(), self.world, self.dqn) for e in episodes]
+        else:
+            episodes = [self.make_episode() for _ in range(p.envs)]
+            self._windows = [deque() for _ in range(p.envs)]
+            states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
+        self._slots = episodes
         n_air = episodes[0].env.n_aircraft
         next_checkpoint = (self.samples // p.checkpoint_every + 1) * p.checkpoint_every
         while self.samples < p.samples:
