@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -122,21 +122,21 @@ hydra:
   overrides:
     hydra:
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
+    - hydra.launcher.n_jobs=1
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/fig3
     - evaluate.skip_missing_policy=true
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=true
-    - controller=dqn
-    - filter=ekf,pf
-    - penalty=off,low,high
+    - controller=receding_horizon,receding_horizon_reward
+    - penalty=off,low,high,max
+    - evaluate.n_jobs=1
     - evaluate.quiet=true
   job:
     name: harness
     chdir: null
-    override_dirname: controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high
+    override_dirname: controller=receding_horizon,receding_horizon_reward,filter.passive_pf=true,penalty=off,low,high,max
     id: ???
     num: ???
     config_name: config
@@ -176,7 +176,7 @@ hydra:
       dqn: default
       reward: default
       penalty: 'off'
-      controller: dqn
+      controller: random
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -265,10 +265,11 @@ pf:
   likelihood_floor: 0.0002
   resample_every: 20
   resample_min_seen: 0
+  resample_without_evidence: false
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: dqn
+  kind: random
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -280,7 +281,8 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+  policy: ''
+  label: ''
 penalty:
   name: 'off'
   over_fire: 0.0
@@ -314,8 +316,15 @@ train:
   eps_decay_samples: 500000
   init_policy: ''
   checkpoint_every: 50000
+  double_dqn: false
+  n_step: 1
+  reward_scale: 1.0
+  validate_every: 0
+  validation_seeds: 20
+  validation_first_seed: 100
   seed: 0
-  threads: 2
+  threads: 0
+  device: cpu
   run_dir: outputs/train
   policy_dir: results/policies
 render:
@@ -325,13 +334,13 @@ render:
   dpi: 80
 evaluate:
   dir: results/paper/fig3
-  n_jobs: 2
+  n_jobs: 1
   trace_seed: 0
   skip_missing_policy: true
   quiet: true
 profile_name: default
 seed: 0
-seeds: 20
+seeds: 100
 first_seed: 0
 time_limit_s: 300.0
 out_dir: outputs/simulate/${now:%Y-%m-%d_%H-%M-%S}

@@ -1,6 +1,7 @@
 - evaluate.dir=results/paper/fig3
 - evaluate.skip_missing_policy=True
-- seeds=20
+- seeds=100
 - filter.passive_pf=True
 - controller=random
+- evaluate.n_jobs=1
 - evaluate.quiet=True
