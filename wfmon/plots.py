@@ -87,6 +87,8 @@ def _with_map_error(summary):
     from wfmon.claims import map_error
 
     return summary.assign(map_error_mean=map_error(summary, "_mean"), map_error_ci95=map_error(summary, "_ci95"))
+
+
 DEFAULT_ERROR_RATE = 0.10
 
 

@@ -305,8 +305,7 @@ class Trainer:
         shape = (3, dqn.image_size, dqn.image_size)
         self.replay = ReplayBuffer(params.replay_size, shape, 5, discounts=params.n_step > 1)
         self._windows: list[deque] = []  # per episode slot, its last n - 1 steps (n-step returns)
-        self._slots: list[Episode] = []  # the episodes in flight, one per slot (saved with each checkpoint)
-        self._resumed_slots: tuple[list[Episode], list[deque]] | None = None  # from the checkpoint, to fly on
+        self._slots: list[Episode] = []  # the episodes in flight, one per slot (saved with, and read from, checkpoints)
         self.samples = self.updates = self.episodes = 0
         self.next_seed = TRAIN_SEED_OFFSET + params.seed * 100_000
         self.curve: list[dict] = []
@@ -418,7 +417,7 @@ class Trainer:
             _set_rng_state(self.rng, blob["rng"])
             torch.set_rng_state(blob["torch_rng"].cpu())
             if "in_flight" in blob:  # older checkpoints have none: their episodes in flight start afresh
-                self._resumed_slots = _unpack_in_flight(blob["in_flight"])
+                self._slots, self._windows = _unpack_in_flight(blob["in_flight"])
         except PolicyError:
             raise
         except (RuntimeError, ValueError, KeyError, TypeError, IndexError, EOFError,
@@ -540,15 +539,13 @@ class Trainer:
         p = self.params
         self._set_workers(self._configure())
         next_share = time.monotonic() + THREAD_CHECK_S
-        resumed, self._resumed_slots = self._resumed_slots, None
-        if resumed is not None and len(resumed[0]) == p.envs:  # fly on the episodes the checkpoint left
-            episodes, self._windows = resumed
-            states = [encode_states(e.context(), self.world, self.dqn) for e in episodes]
+        if len(self._slots) == p.envs:  # fly on the episodes the checkpoint left
+            states = [encode_states(e.context(), self.world, self.dqn) for e in self._slots]
         else:
-            episodes = [self.make_episode() for _ in range(p.envs)]
+            self._slots = [self.make_episode() for _ in range(p.envs)]
             self._windows = [deque() for _ in range(p.envs)]
-            states = [encode_states(self._start(e), self.world, self.dqn) for e in episodes]
-        self._slots = episodes
+            states = [encode_states(self._start(e), self.world, self.dqn) for e in self._slots]
+        episodes = self._slots
         n_air = episodes[0].env.n_aircraft
         next_checkpoint = (self.samples // p.checkpoint_every + 1) * p.checkpoint_every
         while self.samples < p.samples:
