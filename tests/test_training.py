@@ -13,7 +13,7 @@ from wfmon.config import ConfigError, load_config
 from wfmon.controllers.dqn import PolicyError, load_policy, save_policy
 from wfmon.experiment import make_world
 from wfmon.filters import FilterChoice, make_filters
-from wfmon.training import Trainer, TrainParams, make_training_episode
+from wfmon.training import Trainer, TrainParams, _pack_in_flight, make_training_episode
 from cli_run import wfmon
 
 TINY = ["train.learning_starts=64", "train.envs=2", "train.replay_size=2000", "train.batch_size=8",
@@ -80,11 +80,10 @@ def test_a_stopped_and_resumed_run_is_the_run_never_stopped(tmp_path, variant):
 
 
 def test_a_checkpoint_naming_a_foreign_global_in_its_episodes_fails_in_one_line(tmp_path):
-    import pickle
     first = trainer(tmp_path, 3, samples=120)
     first.run()
     blob = torch.load(first.checkpoint_path, weights_only=True)
-    blob["in_flight"] = torch.frombuffer(bytearray(pickle.dumps(([print], []))), dtype=torch.uint8)
+    blob["in_flight"] = _pack_in_flight([print], [])  # the checkpoint's own packing, of a foreign global
     torch.save(blob, first.checkpoint_path)
     with pytest.raises(PolicyError, match="builtins.print is not part of a training episode"):
         trainer(tmp_path, 3, samples=240).load_checkpoint()
