@@ -96,6 +96,22 @@ def test_a_bad_row_is_named_by_file_and_line(tmp_path, edit, message):
     assert str(store.path) in str(err.value) and message in str(err.value)
 
 
+def test_rows_from_before_config_records_are_superseded_by_their_sweep_folders_name(tmp_path):
+    """Rows written before ``configs/`` existed lack a record and, for some, their swept column: the job folder's
+    name (its overrides) says what they flew, so a newer hash of the same job supersedes them."""
+    from wfmon.harness import gather
+
+    job = tmp_path / "controller=random,filter.passive_pf=True,penalty=off"
+    job.mkdir()
+    old = [row(s, "old", **{"filter.passive_pf": None}) for s in (0, 1)]
+    new = [row(s, "new", **{"filter.passive_pf": True}) for s in (0, 1, 2)]
+    pd.DataFrame([*old, *new]).to_csv(job / "episodes.csv", index=False)
+    EpisodeStore(job).register("new", {"config": {"filter": {"passive_pf": True}}})
+    episodes = gather(tmp_path)
+    assert episodes.groupby("config_hash").superseded.all().to_dict() == {"new": False, "old": True}
+    assert episodes["filter.passive_pf"].tolist() == [True] * 5
+
+
 # -- through the CLI ----------------------------------------------------------------------------------------------
 def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(tmp_path):
     """Finding 2: re-evaluating after a retrain used to drop every earlier row of the folder."""

@@ -28,6 +28,7 @@ import hashlib
 import itertools
 import logging
 import os
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -305,13 +306,40 @@ def identity_keys(episodes: pd.DataFrame) -> list[str]:
     return [*CONFIG_COLUMNS, *swept_keys(episodes), "policy"]
 
 
+def folder_overrides(folder: Path) -> dict:
+    """A sweep job folder's overrides, read back from its name (Hydra's ``override_dirname``: ``k=v,k=v``).
+
+    Values are typed as Hydra types them (``True``, ``0.1``, ``off`` a string); ``{}`` for a folder whose name is
+    not such a list (a single run's ``evaluate.dir``).
+    """
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    items = re.split(r",(?=[\w.@+~/-]+=)", folder.name)
+    try:
+        parsed = OverridesParser.create().parse_overrides(items)
+    except HydraException:
+        return {}
+    out = {}
+    for o in parsed:
+        value = o.value()
+        out[o.get_key_element().lstrip("+~")] = str(value) if isinstance(value, (list, dict)) else value
+    return out
+
+
 def _fill_swept(episodes: pd.DataFrame) -> None:
-    """Fill the swept columns a row lacks from its config hash's record."""
+    """Fill the swept columns a row lacks from its config hash's record, else from its job folder's name.
+
+    Rows written before the records existed have neither the record nor, for some, the column; a sweep job's
+    folder is named by its overrides, so that name says what every row in it flew.
+    """
     for key in swept_keys(episodes):
         missing = episodes[key].map(is_missing)
         for (folder, digest), idx in episodes[missing].groupby(["_dir", "config_hash"]).groups.items():
             record = read_registry(Path(folder), digest)
             value = lookup(record, key) if record else None
+            if value is None:
+                value = folder_overrides(Path(folder)).get(key)
             if value is not None:
                 episodes.loc[idx, key] = value
 
