@@ -137,8 +137,8 @@ hydra:
     name: harness
     chdir: null
     override_dirname: controller=receding_horizon_reward,filter.passive_pf=True,penalty=off
-    id: harness_4
-    num: 4
+    id: harness_0
+    num: 0
     config_name: config
     env_set: {}
     env_copy: []

@@ -1,0 +1,8 @@
+- evaluate.dir=results/paper/fig3
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- controller=receding_horizon_reward
+- penalty=max
+- evaluate.n_jobs=1
+- evaluate.quiet=True
