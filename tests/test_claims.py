@@ -8,7 +8,8 @@ from wfmon.paper import FIG3, paper_episodes
 
 
 def test_the_paper_s_own_points_bear_out_its_claims():
-    ekf, pf, pf_map, noise = check_claims(paper_episodes(), "paper")
+    ekf, pf, pf_map, noise, *ours = check_claims(paper_episodes(), "paper")
+    assert [v.holds for v in ours] == [None, None]  # the paper ran no receding_horizon_reward
     assert pf.holds and pf_map.holds and noise.holds
     # Read strictly, one pair fails in the paper too: RH "low" maps 371.1 cells wrong at 1790 flown
     # over; the cheapest DQN + EKF point below it (EKF + PF map) 372.75.
@@ -63,7 +64,7 @@ def test_a_noise_hit_pf_fails_robustness_and_missing_results_are_untested():
     assert verdict.holds is False and "high: PF keeps 47%" in verdict.evidence
     only_baselines = paper_episodes()[lambda d: d.controller != "dqn"]
     verdicts = check_claims(only_baselines, "paper")
-    assert [v.holds for v in verdicts] == [None] * 4
+    assert [v.holds for v in verdicts] == [None] * 6
     assert "not yet tested" in claims_markdown(verdicts)
 
 
@@ -104,3 +105,16 @@ def test_the_controller_column_names_the_label():
     assert cfg.controller.results_name == "dqn_finetune"
     assert cfg.controller.policy == "results/policies/finetune/dqn_pf_low.pt"
     assert load_config(["controller=receding_horizon_reward"])[1].controller.results_name == "receding_horizon_reward"
+
+
+def test_our_extra_baseline_is_a_claim_of_its_own_and_leaves_the_paper_s_count_alone():
+    episodes = seeded()
+    rh = episodes[episodes.controller.eq("receding_horizon")]
+    better = rh.assign(controller="receding_horizon_reward", fire_cells_observed=rh.fire_cells_observed + 2000)
+    verdicts = check_claims(pd.concat([episodes, better], ignore_index=True), "default")
+    pf, extra_pf = verdicts[1], verdicts[5]
+    assert pf.holds and "21 of 21" in pf.evidence  # the paper's three baselines only
+    assert extra_pf.claim == "DQN + PF dominates receding_horizon_reward on every metric"
+    assert extra_pf.holds is False and "of 12 (baseline point, panel) pairs" in extra_pf.evidence
+    table = claims_markdown(verdicts, check_claims(paper_episodes(), "paper"))
+    assert table.count("| not in the paper |") == 2 and "not yet tested" not in table

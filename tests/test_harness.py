@@ -103,7 +103,7 @@ def test_plot_writes_nonempty_figures(tmp_path):
     table = (figures / "comparison.md").read_text()
     assert table.startswith("| method |") and "| random | off | 2 |" in table and "| heuristic | high | 2 |" in table
     claims = (figures / "claims.md").read_text()
-    assert claims.startswith("Profile `default`, 2 seeds:") and claims.count("not yet tested") == 4
+    assert claims.startswith("Profile `default`, 2 seeds:") and claims.count("not yet tested") == 6
 
 
 def test_summarise_groups_by_configuration():

@@ -6,7 +6,9 @@
    dominates it in the sense of :func:`wfmon.stats.dominates`: no more fire
    cells flown over on average, better on the panel's metric on average
    ("on means"), and, for "significant", the paired 95 % interval of the
-   metric's difference excludes zero. Each pair is counted both ways.
+   metric's difference excludes zero. Each pair is counted both ways. The
+   paper's three baselines make the claim; ``receding_horizon_reward``, which
+   the paper did not run, is checked as a claim of its own.
 2. The particle filter's map is better than the EKF's: at each penalty level,
    DQN + PF's map error against DQN + EKF's own EKF map, paired by seed.
 3. With 35 % observation error the PF controller keeps observing fire while the
@@ -103,21 +105,24 @@ def _partial(baselines: list[tuple]) -> str:
 
 
 def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None,
-              family: str = "dqn") -> list[Verdict]:
+              family: str = "dqn", against: tuple[str, ...] = PAPER_BASELINES) -> list[Verdict]:
     """Claim 1, once per DQN filter, on the first ``seeds`` seeds (all: None).
 
     ``family``: the DQN points' ``controller`` name: ``dqn``, or an ablation's such as ``dqn_finetune``.
+    ``against``: the baselines: the paper's three (the claim itself), or others such as
+    ``receding_horizon_reward``, checked as a claim of their own so the paper's count stays the paper's.
     """
     points = _points(episodes, profile, BASE_RATE, seeds)
-    baselines = [k for k in points if k[0] in BASELINES]
+    baselines = [k for k in points if k[0] in against]
     n = _n_seeds(points)
     who = "DQN" if family == "dqn" else f"DQN ({family.removeprefix('dqn_')})"
+    whom = "every baseline" if against == PAPER_BASELINES else " and ".join(against)
     out = []
     for filt in FILTERS:
         dqn = [k for k in points if k[0] == family and k[1] == filt]
-        claim = f"{who} + {filt.upper()} dominates every baseline on every metric"
+        claim = f"{who} + {filt.upper()} dominates {whom} on every metric"
         if not dqn or not baselines:
-            out.append(Verdict(claim, None, f"needs {who} + {filt.upper()} and baseline results"))
+            out.append(Verdict(claim, None, f"needs {who} + {filt.upper()} and {', '.join(against)} results"))
             continue
         checked, on_means, significant, misses = 0, 0, 0, []
         for b in baselines:
@@ -145,7 +150,8 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | Non
         sig = f", {significant} of {checked} significantly ({n} seeds" if n > 1 else " (the paper's means"
         evidence = (f"{on_means} of {checked} (baseline point, panel) pairs dominated on means{sig}; "
                     f"DQN levels {levels})" + ("; not: " + "; ".join(misses) if misses else ""))
-        out.append(Verdict(claim, on_means == checked, evidence, _partial(baselines)))
+        out.append(Verdict(claim, on_means == checked, evidence,
+                           _partial(baselines) if against == PAPER_BASELINES else ""))
     return out
 
 
@@ -202,8 +208,11 @@ def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: in
 
 
 def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
+    """The paper's claims (dominance of its three baselines, the PF map, noise), then dominance of our other
+    baselines (``receding_horizon_reward``), which the paper did not run."""
+    extra = tuple(b for b in BASELINES if b not in PAPER_BASELINES)
     return [*dominance(episodes, profile, seeds), pf_map_better(episodes, profile, seeds),
-            noise_robustness(episodes, profile, seeds)]
+            noise_robustness(episodes, profile, seeds), *dominance(episodes, profile, seeds, against=extra)]
 
 
 def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
@@ -219,6 +228,8 @@ def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None)
     lines = [head, "|---|---|---|" + ("---|" if paper else "")]
     for i, v in enumerate(verdicts):
         here = mark[v.holds] + (f" (partial: {v.partial})" if v.partial and v.holds is not None else "")
-        extra = f" {mark[paper[i].holds]}: {paper[i].evidence} |" if paper else ""
+        theirs = paper[i] if paper else None
+        extra = "" if theirs is None else (" not in the paper |" if theirs.holds is None
+                                           else f" {mark[theirs.holds]}: {theirs.evidence} |")
         lines.append(f"| {v.claim} | {here} | {v.evidence} |{extra}")
     return "\n".join(lines) + "\n"
