@@ -5,18 +5,7 @@ hydra:
     dir: ${evaluate.dir}
     subdir: ${hydra.job.override_dirname}
   launcher:
-    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
-    backend: null
-    prefer: processes
-    require: null
-    verbose: 0
-    timeout: null
-    pre_dispatch: 2*n_jobs
-    batch_size: auto
-    temp_folder: null
-    max_nbytes: null
-    mmap_mode: r
+    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -121,24 +110,23 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/fig3
     - evaluate.skip_missing_policy=True
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=True
     - controller=dqn
     - filter=pf
     - penalty=high
+    - evaluate.n_jobs=1
     - evaluate.quiet=True
   job:
     name: harness
     chdir: null
     override_dirname: controller=dqn,filter.passive_pf=True,filter=pf,penalty=high
-    id: harness_5
-    num: 5
+    id: '0'
+    num: 0
     config_name: config
     env_set: {}
     env_copy: []
@@ -191,6 +179,6 @@ hydra:
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: joblib
+      hydra/launcher: basic
       hydra/output: default
   verbose: false
