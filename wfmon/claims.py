@@ -39,7 +39,7 @@ import pandas as pd
 from wfmon.stats import Paired, dominates, paired, paired_ratio
 
 PAPER_BASELINES = ("random", "heuristic", "receding_horizon")
-BASELINES = (*PAPER_BASELINES, "receding_horizon_reward")
+EXTRA_BASELINES = ("receding_horizon_reward",)  # ours, not the paper's: a dominance claim of their own
 FILTERS = ("ekf", "pf")
 PANELS = (("fire_cells_observed", True, "observed"), ("map_error", False, "map error"),
           ("wind_error", False, "wind error"))
@@ -210,9 +210,8 @@ def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: in
 def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
     """The paper's claims (dominance of its three baselines, the PF map, noise), then dominance of our other
     baselines (``receding_horizon_reward``), which the paper did not run."""
-    extra = tuple(b for b in BASELINES if b not in PAPER_BASELINES)
     return [*dominance(episodes, profile, seeds), pf_map_better(episodes, profile, seeds),
-            noise_robustness(episodes, profile, seeds), *dominance(episodes, profile, seeds, against=extra)]
+            noise_robustness(episodes, profile, seeds), *dominance(episodes, profile, seeds, against=EXTRA_BASELINES)]
 
 
 def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:

@@ -24,6 +24,7 @@ A sweep file (``sweeps/*.yaml``) lists blocks of overrides, each a product::
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import logging
@@ -81,7 +82,7 @@ def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = 
 
     out = {}
     for o in OverridesParser.create().parse_overrides([str(x) for x in overrides]):
-        key = o.get_key_element().lstrip("+~")
+        key = _override_key(o)
         root = key.split("@")[0].split(".")[0]
         if root in RUN_KEYS + TRAIN_KEYS or key in CORE_KEYS or o.is_delete():
             continue
@@ -93,7 +94,17 @@ def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = 
             out[key] = o.get_value_element_as_str()
         else:
             out[key] = OmegaConf.to_container(value, resolve=True) if OmegaConf.is_config(value) else value
-    return {k: (str(v) if isinstance(v, (list, dict)) else v) for k, v in out.items()}
+    return {k: _as_column(v) for k, v in out.items()}
+
+
+def _override_key(override) -> str:
+    """A parsed Hydra override's key, without its ``+``/``~`` prefix."""
+    return override.get_key_element().lstrip("+~")
+
+
+def _as_column(value):
+    """An override's value as a results column holds it (lists and dicts as their text)."""
+    return str(value) if isinstance(value, (list, dict)) else value
 
 
 @dataclass(frozen=True)
@@ -306,11 +317,13 @@ def identity_keys(episodes: pd.DataFrame) -> list[str]:
     return [*CONFIG_COLUMNS, *swept_keys(episodes), "policy"]
 
 
+@functools.lru_cache(maxsize=None)
 def folder_overrides(folder: Path) -> dict:
     """A sweep job folder's overrides, read back from its name (Hydra's ``override_dirname``: ``k=v,k=v``).
 
     Values are typed as Hydra types them (``True``, ``0.1``, ``off`` a string); ``{}`` for a folder whose name is
-    not such a list (a single run's ``evaluate.dir``).
+    not such a list (a single run's ``evaluate.dir``). Cached: ``gather`` asks once per folder and key; callers
+    must not change the dict.
     """
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
@@ -320,11 +333,7 @@ def folder_overrides(folder: Path) -> dict:
         parsed = OverridesParser.create().parse_overrides(items)
     except HydraException:
         return {}
-    out = {}
-    for o in parsed:
-        value = o.value()
-        out[o.get_key_element().lstrip("+~")] = str(value) if isinstance(value, (list, dict)) else value
-    return out
+    return {_override_key(o): _as_column(o.value()) for o in parsed}
 
 
 def _fill_swept(episodes: pd.DataFrame) -> None:
