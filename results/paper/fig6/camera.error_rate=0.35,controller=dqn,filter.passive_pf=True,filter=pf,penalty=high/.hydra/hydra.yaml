@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -122,24 +122,25 @@ hydra:
   overrides:
     hydra:
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
+    - hydra.launcher.n_jobs=1
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/fig6
     - evaluate.skip_missing_policy=True
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=True
     - controller=dqn
     - filter=pf
     - penalty=high
     - camera.error_rate=0.35
+    - evaluate.n_jobs=1
     - evaluate.quiet=True
   job:
     name: harness
     chdir: null
     override_dirname: camera.error_rate=0.35,controller=dqn,filter.passive_pf=True,filter=pf,penalty=high
-    id: harness_23
-    num: 23
+    id: harness_3
+    num: 3
     config_name: config
     env_set: {}
     env_copy: []
