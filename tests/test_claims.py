@@ -45,6 +45,8 @@ def test_a_baseline_that_observes_more_breaks_dominance_and_names_the_best_dqn_p
     pf = dominance(episodes, "default")[1]
     assert not pf.holds and "heuristic off (observed; best DQN point no more flown over: off" in pf.evidence
     assert "(paired 95 %)" in pf.evidence
+    miss = pf.evidence.split("heuristic off (observed;")[1].split(")")[0]
+    assert "DQN worse by +" in miss and "better" not in miss  # a deficit reads as one, with its own sign
 
 
 def test_the_first_20_of_more_seeds_are_checked_alone():

@@ -156,11 +156,12 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | Non
 
 
 def _signed(p: Paired, column: str) -> str:
-    """A paired metric difference, DQN minus baseline in the metric's own direction, with its interval."""
+    """A paired metric difference oriented better-is-positive, worded "DQN better by" or "DQN worse by"."""
     digits = 3 if column == "wind_error" else 0
+    word, q = ("better", p) if p.estimate >= 0 else ("worse", Paired(p.n, -p.estimate, -p.hi, -p.lo, p.p))
     if p.n < 2:
-        return f"DQN better by {p.estimate:+.{digits}f} (means)"
-    return f"DQN better by {p.text(digits)} (paired 95 %)"
+        return f"DQN {word} by {q.estimate:.{digits}f} (means)"
+    return f"DQN {word} by {q.text(digits)} (paired 95 %)"
 
 
 def pf_map_better(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> Verdict:
