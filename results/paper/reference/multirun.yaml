@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -122,7 +122,7 @@ hydra:
   overrides:
     hydra:
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
+    - hydra.launcher.n_jobs=1
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -130,14 +130,14 @@ hydra:
     - seeds=20
     - filter.passive_pf=true
     - profile=reference
-    - controller=dqn
-    - filter=ekf,pf
-    - penalty=off,low,high
+    - controller=receding_horizon,receding_horizon_reward
+    - penalty=off,low,high,max
+    - evaluate.n_jobs=1
     - evaluate.quiet=true
   job:
     name: harness
     chdir: null
-    override_dirname: controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high,profile=reference
+    override_dirname: controller=receding_horizon,receding_horizon_reward,filter.passive_pf=true,penalty=off,low,high,max,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -177,7 +177,7 @@ hydra:
       dqn: default
       reward: default
       penalty: 'off'
-      controller: dqn
+      controller: random
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -266,10 +266,11 @@ pf:
   likelihood_floor: 0.0002
   resample_every: 20
   resample_min_seen: 180
+  resample_without_evidence: false
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: dqn
+  kind: random
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -281,7 +282,8 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+  policy: ''
+  label: ''
 penalty:
   name: 'off'
   over_fire: 0.0
@@ -315,8 +317,15 @@ train:
   eps_decay_samples: 500000
   init_policy: ''
   checkpoint_every: 50000
+  double_dqn: false
+  n_step: 1
+  reward_scale: 1.0
+  validate_every: 0
+  validation_seeds: 20
+  validation_first_seed: 100
   seed: 0
-  threads: 2
+  threads: 0
+  device: cpu
   run_dir: outputs/train
   policy_dir: results/policies
 render:
@@ -326,7 +335,7 @@ render:
   dpi: 80
 evaluate:
   dir: results/paper/reference
-  n_jobs: 2
+  n_jobs: 1
   trace_seed: 0
   skip_missing_policy: true
   quiet: true

@@ -118,6 +118,7 @@ hydra:
     - filter.passive_pf=True
     - profile=reference
     - controller=random
+    - evaluate.n_jobs=1
     - evaluate.quiet=True
   job:
     name: harness
