@@ -130,14 +130,15 @@ hydra:
     - seeds=20
     - filter.passive_pf=true
     - profile=reference
-    - controller=receding_horizon,receding_horizon_reward
-    - penalty=off,low,high,max
+    - controller=dqn
+    - filter=ekf,pf
+    - penalty=off,low,high
     - evaluate.n_jobs=1
     - evaluate.quiet=true
   job:
     name: harness
     chdir: null
-    override_dirname: controller=receding_horizon,receding_horizon_reward,filter.passive_pf=true,penalty=off,low,high,max,profile=reference
+    override_dirname: controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -177,7 +178,7 @@ hydra:
       dqn: default
       reward: default
       penalty: 'off'
-      controller: random
+      controller: dqn
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -270,7 +271,7 @@ pf:
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: random
+  kind: dqn
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -282,7 +283,7 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: ''
+  policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
   label: ''
 penalty:
   name: 'off'

@@ -6,4 +6,5 @@
 - controller=dqn
 - filter=ekf
 - penalty=high
+- evaluate.n_jobs=1
 - evaluate.quiet=True

@@ -69,6 +69,7 @@ pf:
   likelihood_floor: 0.0002
   resample_every: 20
   resample_min_seen: 180
+  resample_without_evidence: false
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
@@ -85,6 +86,7 @@ controller:
     front_cells: 2
     template_stride: 2
   policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+  label: ''
 penalty:
   name: 'off'
   over_fire: 0.0
@@ -118,8 +120,15 @@ train:
   eps_decay_samples: 500000
   init_policy: ''
   checkpoint_every: 50000
+  double_dqn: false
+  n_step: 1
+  reward_scale: 1.0
+  validate_every: 0
+  validation_seeds: 20
+  validation_first_seed: 100
   seed: 0
-  threads: 2
+  threads: 0
+  device: cpu
   run_dir: outputs/train
   policy_dir: results/policies
 render:
@@ -129,7 +138,7 @@ render:
   dpi: 80
 evaluate:
   dir: results/paper/reference
-  n_jobs: 2
+  n_jobs: 1
   trace_seed: 0
   skip_missing_policy: true
   quiet: true

@@ -6,4 +6,5 @@
 - controller=dqn
 - filter=ekf
 - penalty=off
+- evaluate.n_jobs=1
 - evaluate.quiet=True
