@@ -47,6 +47,9 @@ def test_a_baseline_that_observes_more_breaks_dominance_and_names_the_best_dqn_p
     assert "(paired 95 %)" in pf.evidence
     miss = pf.evidence.split("heuristic off (observed;")[1].split(")")[0]
     assert "DQN worse by +" in miss and "better" not in miss  # a deficit reads as one, with its own sign
+    estimate, lo, hi = (float(x) for x in miss.split("by ")[1].replace("[", "").replace("]", "")
+                        .replace(",", "").split()[:3])
+    assert lo <= estimate <= hi  # the interval flipped with it
 
 
 def test_the_first_20_of_more_seeds_are_checked_alone():

@@ -158,7 +158,10 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | Non
 def _signed(p: Paired, column: str) -> str:
     """A paired metric difference oriented better-is-positive, worded "DQN better by" or "DQN worse by"."""
     digits = 3 if column == "wind_error" else 0
-    word, q = ("better", p) if p.estimate >= 0 else ("worse", Paired(p.n, -p.estimate, -p.hi, -p.lo, p.p))
+    if p.estimate == 0:
+        word, q = "no better", p
+    else:
+        word, q = ("better", p) if p.estimate > 0 else ("worse", Paired(p.n, -p.estimate, -p.hi, -p.lo, p.p))
     if p.n < 2:
         return f"DQN {word} by {q.estimate:.{digits}f} (means)"
     return f"DQN {word} by {q.text(digits)} (paired 95 %)"
