@@ -98,9 +98,10 @@ def _n_seeds(points: dict) -> int:
     return max((len(p) for p in points.values()), default=0)
 
 
-def _partial(baselines: list[tuple]) -> str:
+def _partial(baselines: list[tuple], against: tuple[str, ...]) -> str:
+    """Which of the claim's baselines ``against`` have no results ("" when every one ran)."""
     present = sorted({k[0] for k in baselines})
-    missing = [b for b in PAPER_BASELINES if b not in present]
+    missing = [b for b in against if b not in present]
     return f"only against {', '.join(present)} ({', '.join(missing)} not run)" if missing else ""
 
 
@@ -150,18 +151,15 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | Non
         sig = f", {significant} of {checked} significantly ({n} seeds" if n > 1 else " (the paper's means"
         evidence = (f"{on_means} of {checked} (baseline point, panel) pairs dominated on means{sig}; "
                     f"DQN levels {levels})" + ("; not: " + "; ".join(misses) if misses else ""))
-        out.append(Verdict(claim, on_means == checked, evidence,
-                           _partial(baselines) if against == PAPER_BASELINES else ""))
+        out.append(Verdict(claim, on_means == checked, evidence, _partial(baselines, against)))
     return out
 
 
 def _signed(p: Paired, column: str) -> str:
     """A paired metric difference oriented better-is-positive, worded "DQN better by" or "DQN worse by"."""
     digits = 3 if column == "wind_error" else 0
-    if p.estimate == 0:
-        word, q = "no better", p
-    else:
-        word, q = ("better", p) if p.estimate > 0 else ("worse", Paired(p.n, -p.estimate, -p.hi, -p.lo, p.p))
+    word = "better" if p.estimate > 0 else "worse" if p.estimate < 0 else "no better"
+    q = p.negated() if p.estimate < 0 else p
     if p.n < 2:
         return f"DQN {word} by {q.estimate:.{digits}f} (means)"
     return f"DQN {word} by {q.text(digits)} (paired 95 %)"

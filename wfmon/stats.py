@@ -55,6 +55,10 @@ class Paired:
         """The interval excludes zero (for a difference)."""
         return bool(self.lo > 0 or self.hi < 0)
 
+    def negated(self) -> Paired:
+        """The same estimate of the opposite difference (b minus a): sign and interval flipped."""
+        return Paired(self.n, -self.estimate, -self.hi, -self.lo, self.p)
+
     def text(self, digits: int = 0) -> str:
         return f"{self.estimate:+.{digits}f} [{self.lo:+.{digits}f}, {self.hi:+.{digits}f}]"
 
@@ -135,6 +139,6 @@ def dominates(dqn_flown, base_flown, dqn_metric, base_metric, higher_is_better: 
     """
     flown = paired(dqn_flown, base_flown)
     raw = paired(dqn_metric, base_metric)
-    metric = raw if higher_is_better else Paired(raw.n, -raw.estimate, -raw.hi, -raw.lo, raw.p)
+    metric = raw if higher_is_better else raw.negated()
     on_means = bool(flown.estimate <= 0 and metric.estimate > 0)
     return Dominance(flown, metric, on_means, bool(on_means and metric.lo > 0))
