@@ -5,5 +5,5 @@ sweeps:
   - {controller: random}
   - {controller: heuristic, penalty: "off,high"}
   - {controller: "receding_horizon,receding_horizon_reward", penalty: "off,low,high,max"}
-  - {controller: dqn, filter: "ekf,pf", penalty: "off,lambda0.1,lambda0.25,lambda0.5,low,lambda2,high,max"}
+  - {controller: dqn, filter: "ekf,pf", penalty: "off,lambda0.1,lambda0.25,lambda0.5,low,high"}
   - {controller: dqn_finetune, filter: "ekf,pf", penalty: "off,low,high"}   # the earlier policies, an ablation row (results/policies/finetune/)

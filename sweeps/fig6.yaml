@@ -2,4 +2,4 @@ description: The paper's Fig. 6. The DQN controllers (trained at 10 %) at 10, 15
 dir: results/paper/fig6
 overrides: [seeds=100, filter.passive_pf=true]
 sweeps:
-  - {controller: dqn, filter: "ekf,pf", penalty: "off,lambda0.1,lambda0.25,lambda0.5,low,lambda2,high,max", camera.error_rate: "0.10,0.15,0.25,0.35"}
+  - {controller: dqn, filter: "ekf,pf", penalty: "off,lambda0.1,lambda0.25,lambda0.5,low,high", camera.error_rate: "0.10,0.15,0.25,0.35"}
