@@ -1,0 +1,10 @@
+- evaluate.dir=results/paper/fig6
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- controller=dqn
+- filter=pf
+- penalty=lambda0.1
+- camera.error_rate=0.15
+- evaluate.n_jobs=1
+- evaluate.quiet=True
