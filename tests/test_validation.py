@@ -109,3 +109,26 @@ def test_ablation_pairs_each_run_s_chosen_snapshot_with_the_reference_s(tmp_path
     assert table.loc["double", "snapshot"] == 100 and table.loc["paper", "snapshot"] == 200
     assert table.loc["double", "return_vs_reference"] == pytest.approx(5.0)
     assert table.loc["double", "lo"] == pytest.approx(5.0) and table.loc["paper", "return_vs_reference"] == 0
+
+
+def test_the_late_average_scores_a_run_by_its_snapshots_from_late_from_on_not_its_best(tmp_path):
+    from wfmon.validation import ablation_table
+
+    shifts = {"paper": {100: 0.0, 200: 1.0, 300: 3.0}, "spiky": {100: 50.0, 200: -10.0, 300: -20.0}}
+    for name, by_snapshot in shifts.items():
+        best = max(by_snapshot, key=by_snapshot.get)
+        pd.DataFrame({"samples": list(by_snapshot), "return_mean": list(by_snapshot.values()),
+                      "chosen": [s == best for s in by_snapshot]}).to_csv(
+            tmp_path / f"{name}.validation_table.csv", index=False)
+        rows = [{"samples": s, "seed": seed, "return_mean": 10.0 * seed + shift,
+                 "fire_cells_observed": 1.0, "fire_cells_flown_over": 2.0}
+                for s, shift in by_snapshot.items() for seed in (100, 101, 102)]
+        pd.DataFrame(rows).to_csv(tmp_path / f"{name}.validation.csv", index=False)
+    policies = {"paper": tmp_path / "paper.pt", "spiky": tmp_path / "spiky.pt"}
+    table = ablation_table(policies, "paper", late_from=200).set_index("run")
+    assert table.loc["spiky", "return_vs_reference"] == pytest.approx(50.0 - 3.0)  # best against best
+    assert table.loc["spiky", "late_vs_reference"] == pytest.approx(-15.0 - 2.0)  # 200 and 300 only
+    assert table.loc["spiky", "late_hi"] < 0 and table.loc["paper", "late_vs_reference"] == 0
+    assert "late_return" not in ablation_table(policies, "paper").columns
+    with pytest.raises(ValueError, match="paper.validation.csv has no snapshot at or after 400"):
+        ablation_table(policies, "paper", late_from=400)

@@ -157,22 +157,47 @@ def chosen_rows(policy: Path) -> pd.DataFrame:
     return rows[rows["samples"] == chosen].set_index("seed")
 
 
-def ablation_table(policies: dict[str, Path], reference: str) -> pd.DataFrame:
+def late_rows(policy: Path, late_from: int) -> pd.DataFrame:
+    """A validated policy's per-seed validation return averaged over its snapshots at ``late_from`` or later.
+
+    Free of the choice of one snapshot: a run whose return swings from snapshot to snapshot scores its
+    average, not its best. Indexed by seed, with the mean ``return_mean`` and the number of ``snapshots``.
+    """
+    rows = pd.read_csv(policy.with_name(f"{policy.stem}.validation.csv"))
+    late = rows[rows["samples"] >= late_from]
+    if late.empty:
+        raise ValueError(f"{policy.stem}.validation.csv has no snapshot at or after {late_from} samples")
+    return late.groupby("seed").agg(return_mean=("return_mean", "mean"), snapshots=("samples", "nunique"))
+
+
+def ablation_table(policies: dict[str, Path], reference: str, late_from: int | None = None) -> pd.DataFrame:
     """Each validated policy's chosen snapshot against ``reference``'s, paired on the validation seeds.
 
     Returns one row per policy: its chosen snapshot, mean return, observed and flown-over cells, and the
-    paired difference in return to the reference with its 95 % bootstrap interval and Wilcoxon p.
+    paired difference in return to the reference with its 95 % bootstrap interval and Wilcoxon p. With
+    ``late_from`` (for example the sample at which epsilon reaches its floor), also each seed's return
+    averaged over the snapshots from there on (``late_return``), paired the same way (``late_vs_reference``,
+    ``late_lo``, ``late_hi``, ``late_p``): the chosen snapshot is the best of several on these same seeds,
+    the average is not chosen at all.
     """
     from wfmon.stats import paired
 
     base = chosen_rows(policies[reference])
+    late_base = late_rows(policies[reference], late_from) if late_from is not None else None
     out = []
     for label, policy in policies.items():
         rows = chosen_rows(policy)
         common = rows.index.intersection(base.index)
         d = paired(rows.loc[common, "return_mean"], base.loc[common, "return_mean"])
-        out.append({"run": label, "snapshot": int(rows["samples"].iloc[0]), "seeds": len(rows),
-                    "return": rows["return_mean"].mean(), "observed": rows["fire_cells_observed"].mean(),
-                    "flown_over": rows["fire_cells_flown_over"].mean(),
-                    "return_vs_reference": d.estimate, "lo": d.lo, "hi": d.hi, "p": d.p})
+        row = {"run": label, "snapshot": int(rows["samples"].iloc[0]), "seeds": len(rows),
+               "return": rows["return_mean"].mean(), "observed": rows["fire_cells_observed"].mean(),
+               "flown_over": rows["fire_cells_flown_over"].mean(),
+               "return_vs_reference": d.estimate, "lo": d.lo, "hi": d.hi, "p": d.p}
+        if late_base is not None:
+            late = late_rows(policy, late_from)
+            common = late.index.intersection(late_base.index)
+            d = paired(late.loc[common, "return_mean"], late_base.loc[common, "return_mean"])
+            row.update(late_return=late["return_mean"].mean(), late_vs_reference=d.estimate,
+                       late_lo=d.lo, late_hi=d.hi, late_p=d.p)
+        out.append(row)
     return pd.DataFrame(out)
