@@ -157,17 +157,25 @@ def chosen_rows(policy: Path) -> pd.DataFrame:
     return rows[rows["samples"] == chosen].set_index("seed")
 
 
-def late_rows(policy: Path, late_from: int) -> pd.DataFrame:
+def late_returns(policy: Path, late_from: int) -> pd.Series:
     """A validated policy's per-seed validation return averaged over its snapshots at ``late_from`` or later.
 
     Free of the choice of one snapshot: a run whose return swings from snapshot to snapshot scores its
-    average, not its best. Indexed by seed, with the mean ``return_mean`` and the number of ``snapshots``.
+    average, not its best. Indexed by seed.
     """
     rows = pd.read_csv(policy.with_name(f"{policy.stem}.validation.csv"))
     late = rows[rows["samples"] >= late_from]
     if late.empty:
         raise ValueError(f"{policy.stem}.validation.csv has no snapshot at or after {late_from} samples")
-    return late.groupby("seed").agg(return_mean=("return_mean", "mean"), snapshots=("samples", "nunique"))
+    return late.groupby("seed")["return_mean"].mean()
+
+
+def _paired_on_seeds(mine: pd.Series, base: pd.Series):
+    """``paired`` over the seeds both per-seed series have."""
+    from wfmon.stats import paired
+
+    common = mine.index.intersection(base.index)
+    return paired(mine.loc[common], base.loc[common])
 
 
 def ablation_table(policies: dict[str, Path], reference: str, late_from: int | None = None) -> pd.DataFrame:
@@ -180,24 +188,20 @@ def ablation_table(policies: dict[str, Path], reference: str, late_from: int | N
     ``late_lo``, ``late_hi``, ``late_p``): the chosen snapshot is the best of several on these same seeds,
     the average is not chosen at all.
     """
-    from wfmon.stats import paired
-
-    base = chosen_rows(policies[reference])
-    late_base = late_rows(policies[reference], late_from) if late_from is not None else None
+    base = chosen_rows(policies[reference])["return_mean"]
+    late_base = late_returns(policies[reference], late_from) if late_from is not None else None
     out = []
     for label, policy in policies.items():
         rows = chosen_rows(policy)
-        common = rows.index.intersection(base.index)
-        d = paired(rows.loc[common, "return_mean"], base.loc[common, "return_mean"])
+        d = _paired_on_seeds(rows["return_mean"], base)
         row = {"run": label, "snapshot": int(rows["samples"].iloc[0]), "seeds": len(rows),
                "return": rows["return_mean"].mean(), "observed": rows["fire_cells_observed"].mean(),
                "flown_over": rows["fire_cells_flown_over"].mean(),
                "return_vs_reference": d.estimate, "lo": d.lo, "hi": d.hi, "p": d.p}
         if late_base is not None:
-            late = late_rows(policy, late_from)
-            common = late.index.intersection(late_base.index)
-            d = paired(late.loc[common, "return_mean"], late_base.loc[common, "return_mean"])
-            row.update(late_return=late["return_mean"].mean(), late_vs_reference=d.estimate,
+            late = late_returns(policy, late_from)
+            d = _paired_on_seeds(late, late_base)
+            row.update(late_return=late.mean(), late_vs_reference=d.estimate,
                        late_lo=d.lo, late_hi=d.hi, late_p=d.p)
         out.append(row)
     return pd.DataFrame(out)
