@@ -14,6 +14,7 @@ defaults:
   - penalty: "off"
   - reward: default
   - dqn: default
+  - fire_model: null            # a fire model of your own instead of wfmon's (docs/extending.md): fire_model=my_fire
   - train: default
   - profile: default
   - override hydra/job_logging: wfmon   # conf/hydra/job_logging/wfmon.yaml: one line per record, and a log file

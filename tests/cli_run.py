@@ -6,9 +6,9 @@ import sys
 COMMAND = [sys.executable, "-m", "wfmon.app.cli"]
 
 
-def wfmon(*args: str, timeout: int = 300, cwd=None) -> subprocess.CompletedProcess:
-    """Run ``wfmon ARGS`` to its end; stdout and stderr captured as text."""
-    return subprocess.run([*COMMAND, *args], capture_output=True, text=True, timeout=timeout, cwd=cwd)
+def wfmon(*args: str, timeout: int = 300, cwd=None, env=None) -> subprocess.CompletedProcess:
+    """Run ``wfmon ARGS`` to its end; stdout and stderr captured as text (``env``: its environment)."""
+    return subprocess.run([*COMMAND, *args], capture_output=True, text=True, timeout=timeout, cwd=cwd, env=env)
 
 
 def start(*args: str, **popen) -> subprocess.Popen:

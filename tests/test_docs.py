@@ -100,7 +100,7 @@ def bad_links(page: Path) -> list[str]:
 @cache
 def python_files() -> dict[str, list[Path]]:
     by_name: dict[str, list[Path]] = {}
-    for folder in ("wfmon", "tests", "conf"):
+    for folder in ("wfmon", "tests", "conf", "examples"):
         for path in (ROOT / folder).rglob("*.py"):
             by_name.setdefault(path.name, []).append(path)
     return by_name
@@ -189,7 +189,7 @@ def bad_code_names(page: Path) -> list[str]:
                 elif test and test not in top_level_names(target):
                     bad.append(f"{rel(page)}: `{m.group(0)}`: {path} defines no {test}")
             elif path not in python_files():
-                bad.append(f"{rel(page)}: `{path}`: no file of that name in wfmon/, tests/ or conf/")
+                bad.append(f"{rel(page)}: `{path}`: no file of that name in wfmon/, tests/, conf/ or examples/")
         for m in FROM_IMPORT.finditer(code):
             module = m.group(1)
             if (why := bad_module(module)) is not None:

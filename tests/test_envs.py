@@ -72,16 +72,21 @@ def test_infos_hold_no_nan_and_leave_out_unmeasured_metrics(env_filter):
     assert nan_paths(info) == [] and "metrics" in info
 
 
-def test_agents_follow_the_aircraft_count_and_end_together():
-    env = WildfireParallelEnv(overrides=[*SHORT, "aircraft.count=3"])
+@pytest.mark.parametrize("count", [1, 3, 8])
+def test_agents_follow_the_aircraft_count_and_end_together(count):
+    env = WildfireParallelEnv(filter="pf", overrides=[*SHORT, f"aircraft.count={count}"])
     obs, infos = env.reset(seed=0)
-    assert env.agents == ["aircraft_0", "aircraft_1", "aircraft_2"] and set(obs) == set(env.agents)
+    assert env.agents == [f"aircraft_{i}" for i in range(count)] and set(obs) == set(env.agents)
+    assert all(env.observation_space(a).contains(obs[a]) for a in env.agents)
     steps = 0
     while env.agents:
         _, rewards, terminated, truncated, infos = env.step({a: 1 for a in env.agents})
         steps += 1
     assert steps == 16 and all(truncated.values()) and not any(terminated.values())
     assert set(infos["aircraft_0"]["metrics"]) >= {"fire_cells_flown_over", "fire_cells_observed", "belief_map_error"}
+    single = WildfireSurveillanceEnv(overrides=[*SHORT, f"aircraft.count={count}"])  # the others: the heuristic
+    single.reset(seed=0)
+    assert single.core.n_aircraft == count and single.step(1)[0]["scalars"].shape == (5,)
 
 
 def heuristic_metrics(seed: int, env_filter: str):
@@ -139,8 +144,8 @@ def test_bad_arguments_name_themselves():
         WildfireSurveillanceEnv(other="dqn", other_policy="missing.pt")
     with pytest.raises(ValueError, match="render_mode='human'"):
         WildfireParallelEnv(render_mode="human")
-    with pytest.raises(ValueError, match="aircraft.count=1"):
-        WildfireSurveillanceEnv(overrides=["aircraft.count=1"])
+    with pytest.raises(ConfigError, match="aircraft.count=0 must be >= 1"):
+        WildfireSurveillanceEnv(overrides=["aircraft.count=0"])
 
 
 def sb3_dqn(seed: int):

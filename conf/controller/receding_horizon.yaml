@@ -1,5 +1,9 @@
 # Plan `horizon` decisions on the belief held fixed, fly `execute`, re-plan
 # (paper Sec. VI): coordinate descent with random restarts, aircraft in turn.
+defaults:
+  - base_controller   # the schema of the built-in controllers (wfmon.control.ControllerParams)
+  - _self_
+
 kind: receding_horizon
 receding_horizon:
   horizon: 20

@@ -78,6 +78,27 @@ METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
     ("heuristic", None, "Heuristic", OKABE_ITO["black"], "*"),
     ("random", None, "Random", OKABE_ITO["grey"], "D"),
 ]
+OTHER_STYLES = [("#882255", "P"), ("#44AA99", "X"), ("#999933", "h"), ("#332288", "p"), ("#AA4499", "d"),
+                ("#117733", "<"), ("#88CCEE", ">"), ("#DDCC77", "H")]
+"""Colours (Tol's muted palette) and markers of the controllers :data:`METHODS` does not list (plug-ins)."""
+
+
+def fig3_methods(data) -> list[tuple]:
+    """:data:`METHODS`, then every other controller in ``data`` (a plug-in's), each in a style of its own
+    (one series per filter where a controller flew with several)."""
+    known = {m[0] for m in METHODS}
+    others = sorted({(str(c), str(f)) for c, f in zip(data.controller, data["filter"]) if c not in known})
+    several = {c for c, _ in others if sum(c == o for o, _ in others) > 1}
+    extra = []
+    for c, f in others:
+        if c not in several and any(e[0] == c for e in extra):
+            continue
+        colour, marker = OTHER_STYLES[len(extra) % len(OTHER_STYLES)]
+        label = f"{method_label(c)} + {f.upper()}" if c in several else method_label(c)
+        extra.append((c, f if c in several else None, label, colour, marker))
+    return METHODS + extra
+
+
 X_LABEL = "Fire cells flown over\n(burning cells within 40 m of an aircraft, every 0.5 s, summed)"
 PANELS = [("fire_cells_observed", "Fire cells observed\n(distinct cells seen while burning)"),
           ("map_error", "Belief map error, PF map\n(cells wrong at the end: Hamming distance)"),
@@ -234,7 +255,7 @@ def fig3_figure(summary, paper: bool = True) -> Figure:
     fig = Figure(figsize=(15, 6.4), layout="constrained")
     axes = fig.subplots(1, 3)
     cut = 0
-    for controller, filt, label, colour, marker in METHODS:
+    for controller, filt, label, colour, marker in fig3_methods(data):
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
         if rows.empty:
             continue
@@ -409,3 +430,54 @@ def _save(fig, path: Path) -> list[Path]:
     return written
 
 
+
+
+SCALING_KEYS = {"aircraft.count": "Number of aircraft"}
+"""Swept keys with a figure of their own (:func:`scaling_figure`): each metric against the key's value."""
+SCALING_PANELS = [PANELS[0], PANELS[1], ("fire_cells_flown_over", X_LABEL)]
+
+
+def scaling_figure(summary, key: str) -> Figure:
+    """Fire cells observed, the map error and the cells flown over against a swept number (``aircraft.count``),
+    one line per controller (and filter) at each penalty, with 95 % t intervals."""
+    data = _with_map_error(summary.assign(_x=summary[key].astype(float)))
+    bars = _with_bars(data)
+    fig = Figure(figsize=(15, 5.6), layout="constrained")
+    axes = fig.subplots(1, 3)
+    cut = 0
+    penalties = sorted(data.penalty.astype(str).unique())
+    for controller, filt, label, colour, marker in fig3_methods(data):
+        rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
+        for penalty in penalties:
+            line = rows[rows.penalty.astype(str) == penalty].sort_values("_x")
+            if line.empty:
+                continue
+            name = label if len(penalties) == 1 else f"{label}, {_penalty_text(penalty)}"
+            for ax, (y, _) in zip(axes, SCALING_PANELS):
+                lo, hi, c = _interval(line, y) if bars else (None, None, 0)
+                cut += c
+                ax.errorbar(line["_x"], line[f"{y}_mean"], yerr=None if lo is None else [lo, hi], color=colour,
+                            marker=marker, ms=6, capsize=2, lw=1.3, label=name)
+    ticks = sorted(data["_x"].unique())
+    for letter, ax, (_, ylabel) in zip("abc", axes, SCALING_PANELS):
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+        ax.minorticks_off()
+        ax.set_xlabel(SCALING_KEYS.get(key, key), fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax.set_title(f"({letter})", loc="left", fontweight="bold", fontsize=10)
+    if not bars:
+        fig.text(0.5, 0.5, f"only {int(data['n'].min())} seed(s) per point:\ntoo few for confidence intervals",
+                 ha="center", va="center", fontsize=16, color=OKABE_ITO["vermillion"], alpha=0.55, rotation=12)
+    _legend_below(fig, axes)
+    title = _caption(f"{SCALING_KEYS.get(key, key)}", data, bars, cut, paper=False, reason="")
+    fig.suptitle(title.replace("; labels: over-fire penalty", f"; penalty {penalties[0]}" if len(penalties) == 1
+                               else ""), fontsize=9)
+    return fig
+
+
+def plot_scaling(summary, key: str, path: Path) -> list[Path]:
+    """:func:`scaling_figure`, saved as ``path.png`` and ``path.pdf``."""
+    return _save(scaling_figure(summary, key), path)

@@ -25,7 +25,8 @@ LAYOUT_PASSES = 2
 """Passes of constrained layout before the GIF's layout is frozen. Measured on the four-panel figure: the second
 pass moves the panels by 2e-4 of the figure (a third of a pixel), the third by 1e-8."""
 # Okabe and Ito's colour-blind-safe palette throughout; the fire's three states also differ in lightness.
-AIRCRAFT_COLOURS = ["#56B4E9", "#CC79A7", "#F0E442", "#FFFFFF"]  # sky blue, reddish purple, yellow, white
+AIRCRAFT_COLOURS = ["#56B4E9", "#CC79A7", "#F0E442", "#FFFFFF",  # sky blue, reddish purple, yellow, white,
+                    "#000000", "#EE3377", "#0072B2", "#BBBBBB"]  # black, magenta, blue, light grey: 8 aircraft
 FIRE_STATES = ("unburnt (fuel left)", "burning", "burnt out")
 FIRE_CMAP = ListedColormap(["#009E73", "#E69F00", "#3e2723"])  # bluish green, orange, dark brown
 _PLANE = MplPath(

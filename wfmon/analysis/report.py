@@ -17,9 +17,11 @@ import pandas as pd
 from wfmon.analysis.claims import SEED_COUNTS, ablation_claims, check_claims, claims_markdown
 from wfmon.analysis.figures import (
     METHODS,
+    SCALING_KEYS,
     plot_belief_maps,
     plot_fig3,
     plot_fig6,
+    plot_scaling,
     plot_trajectories,
 )
 from wfmon.analysis.paper import comparison_table, fig6_table, paper_episodes, profile_table
@@ -146,6 +148,9 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
             table += f"\nFig. 6:\n\n{fig6_table(data)}"
         tables.append((heading, table))
         claims += _claims(episodes[episodes.config_hash.isin(data.config_hash)], data.profile.iloc[0], heading, paper)
+    for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
+        if key in summary and summary[key].nunique() > 1:
+            written += plot_scaling(summary, key, out / key.replace(".", "_"))
     written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
     written += _plot_seed_runs(episodes, keys, plain, out)
     return written

@@ -13,13 +13,19 @@ from __future__ import annotations
 
 import subprocess
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 import wfmon
+from wfmon.app import plugins
 from wfmon.app.config import Config
-from wfmon.belief import FilterChoice, FilterSet, make_filters
+from wfmon.app.plugins import Plugin
+from wfmon.belief import EKFBelief, FilterChoice, FilterKind, FilterSet, make_filters
 from wfmon.control import Controller, make_controller
 from wfmon.learn.episodes import make_training_episode
+from wfmon.sim.fire import FireModel, FireParams
 from wfmon.sim.world import WildfireEnv
 from wfmon.task.decision import World
 from wfmon.task.episode import Episode
@@ -27,7 +33,32 @@ from wfmon.task.episode import Episode
 
 def make_env(cfg: Config) -> WildfireEnv:
     """The world a config describes."""
-    return WildfireEnv(cfg.fire, cfg.aircraft, cfg.camera, time_limit_s=cfg.time_limit_s)
+    return WildfireEnv(cfg.fire, cfg.aircraft, cfg.camera, time_limit_s=cfg.time_limit_s,
+                       fire_model=fire_model_for(cfg))
+
+
+CONTROLLER_METHODS = ("reset", "act")
+"""What a controller plug-in's object must have (:class:`wfmon.task.decision.Controller`)."""
+FILTER_METHODS = ("reset", "predict", "update", "burn_probability", "belief", "wind_estimate")
+"""What a filter plug-in's object must have (:class:`wfmon.belief.BeliefFilter`)."""
+FIRE_METHODS = ("step", "burned", "near_edge", "burning", "fuel", "wind", "steps")
+"""What a fire model plug-in's object must have (:class:`wfmon.sim.fire.FireModel`)."""
+
+
+class PluginFire:
+    """A ``fire_model`` plug-in's factory, as the world calls it: ``(params, rng)`` -> a fresh fire (a class,
+    not a closure, so that a training episode holding one pickles into its checkpoint)."""
+
+    def __init__(self, spec: Plugin):
+        self.spec = spec
+
+    def __call__(self, params: FireParams, rng: np.random.Generator) -> FireModel:
+        return plugins.build(self.spec, FIRE_METHODS, params=params, rng=rng)
+
+
+def fire_model_for(cfg: Config) -> Callable[[FireParams, np.random.Generator], FireModel] | None:
+    """The fire of a ``fire_model`` plug-in, built afresh at each episode's start (None: wfmon's own)."""
+    return None if cfg.fire_model is None else PluginFire(cfg.fire_model)
 
 
 def make_world(cfg: Config) -> World:
@@ -35,28 +66,60 @@ def make_world(cfg: Config) -> World:
     return World(cfg.fire, cfg.aircraft, cfg.camera)
 
 
-def make_filters_for(cfg: Config, choice: FilterChoice | None = None) -> FilterSet:
-    """The belief, passive and reward filters a config asks for (``choice``: instead of ``cfg.filter``)."""
-    return make_filters(choice or cfg.filter, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf,
-                        error_rate=cfg.camera.error_rate)
+def make_filters_for(cfg: Config, choice: FilterChoice | Plugin | None = None) -> FilterSet:
+    """The belief, passive and reward filters a config asks for (``choice``: instead of ``cfg.filter``).
+
+    A filter plug-in makes the belief map; the reward's EKF runs beside it (as beside the particle filter), and
+    the particle filter too when it asks for ``passive_pf``."""
+    choice = choice or cfg.filter
+    if not isinstance(choice, Plugin):
+        return make_filters(choice, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf, error_rate=cfg.camera.error_rate)
+    belief = plugins.build(choice, FILTER_METHODS, fire=cfg.fire, error_rate=cfg.camera.error_rate,
+                           aircraft=cfg.aircraft, camera=cfg.camera)
+    passive = make_filters(FilterChoice(FilterKind.none, choice.passive_pf), cfg.ekf, cfg.pf, cfg.fire,
+                           error_rate=cfg.camera.error_rate).passive
+    return FilterSet(belief, passive, EKFBelief(cfg.reward_ekf, cfg.fire))
+
+
+def filter_choice(cfg: Config, passive_pf: bool) -> FilterChoice | Plugin:
+    """The config's belief filter, with or without the particle filter beside it."""
+    return replace(cfg.filter, passive_pf=passive_pf)
 
 
 def make_controller_for(cfg: Config) -> Controller:
-    """The controller a config names (a ``dqn`` loads its policy file)."""
+    """The controller a config names (a ``dqn`` loads its policy file; a plug-in is built by its ``_target_``,
+    offered ``world``, ``penalty`` and ``reward``)."""
+    if isinstance(cfg.controller, Plugin):
+        return plugins.build(cfg.controller, CONTROLLER_METHODS, world=make_world(cfg), penalty=cfg.penalty,
+                             reward=cfg.reward)
     return make_controller(cfg.controller, make_world(cfg), cfg.penalty, cfg.reward)
 
 
-def training_filters(cfg: Config) -> FilterChoice:
+def training_filters(cfg: Config) -> FilterChoice | Plugin:
     """The filters a training run flies: the config's belief filter, no passive particle filter (it only
     measures the wind)."""
-    return FilterChoice(cfg.filter.kind, passive_pf=False)
+    return filter_choice(cfg, passive_pf=False)
 
 
 def make_training_episodes(cfg: Config) -> Callable[[], Episode]:
     """A factory of fresh training episodes (each with its own world and belief filter, the reward and penalty)."""
     choice = training_filters(cfg)
     return make_training_episode(make_world(cfg), lambda: make_filters_for(cfg, choice), cfg.reward, cfg.penalty,
-                                 cfg.time_limit_s)
+                                 cfg.time_limit_s, fire_model=fire_model_for(cfg))
+
+
+def check_plugins(cfg: Config) -> None:
+    """Build each plug-in a config names once, so that one that fails does so before any episode flies.
+
+    Raises:
+        PluginError: one line naming the key and the target.
+    """
+    if isinstance(cfg.controller, Plugin):
+        make_controller_for(cfg)
+    if isinstance(cfg.filter, Plugin):
+        make_filters_for(cfg)
+    if cfg.fire_model is not None:
+        fire_model_for(cfg)(cfg.fire, np.random.default_rng(0))
 
 
 def code_version() -> str:

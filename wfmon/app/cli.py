@@ -124,9 +124,14 @@ def simulate(
 
 @app.command(context_settings=OVERRIDES, epilog=overrides_help((
         "wfmon train filter=pf penalty=low train=paper train.seed=1 train.name=dqn_pf_low_s1",
-        "wfmon train --cfg job train=paper   (the composed config; nothing trains)")))
+        "wfmon train --cfg job train=paper   (the composed config; nothing trains)",
+        "wfmon train -m train.seed=0,1,2 filter=ekf,pf   (six runs, dqn_<filter>_off_s<seed>; "
+        "hydra/launcher=submitit_slurm on a cluster)")))
 def train(
     overrides: Overrides = None,
+    multirun: Annotated[bool, typer.Option("--multirun", "-m", help="One training per combination of "
+                                           "comma-separated overrides, on a Hydra launcher (joblib here; "
+                                           "hydra/launcher=submitit_slurm on a cluster).")] = False,
     quiet: Quiet = False,
     verbose: Verbose = False,
 ) -> None:
@@ -134,7 +139,11 @@ def train(
     from wfmon.app.train import run_name
     from wfmon.app.train import train as run
 
-    setup_logging(level_for(quiet, verbose))
+    level = level_for(quiet, verbose)
+    setup_logging(level)
+    if multirun:
+        _train_multirun(_hydra_args(overrides), level, quiet)
+        return
     raw, cfg = _load(_hydra_args(overrides))
     _RESUME["hint"] = (f"the last checkpoint in {Path(cfg.train.run_dir) / run_name(cfg)} is kept; "
                        f"rerun the same command to resume from it")
@@ -148,6 +157,49 @@ def train(
         typer.echo(f"mean return of the last {len(last)} episodes: {sum(last) / len(last):.1f}")
     typer.echo(f"curve: {run_dir / 'curve.csv'}, {run_dir / 'curve.png'}")
     typer.echo(f"policy: {policy}")
+
+
+def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
+    """``wfmon train --multirun``: every job checked first (its config, a run name of its own, no policy it would
+    replace), then one Hydra job per training, each resuming from its checkpoint if it has one."""
+    from wfmon.app.config import compose_config, register_schemas, to_params
+    from wfmon.app.evaluate import SEARCHPATH, expand
+    from wfmon.app.train import multirun_name, swept_keys, train_task
+    from wfmon.runtime import usable_cores
+
+    overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
+    jobs, names = [], {}
+    with reported("the config", "read"):
+        for job in expand(overrides):
+            plain = [o for o in job if not o.startswith(("hydra.", "hydra/")) or o.startswith(SEARCHPATH)]
+            cfg = to_params(compose_config(plain))
+            name = multirun_name(cfg, swept_keys(plain))
+            if name in names:
+                fail(f"two jobs would train {name} ({' '.join(names[name])} and {' '.join(plain)}): set "
+                     f"train.name per job, or sweep train.seed")
+            policy = Path(cfg.train.policy_dir) / f"{name}.pt"
+            if policy.exists() and not cfg.train.overwrite:
+                fail(f"{policy}: a policy of this name exists; train.overwrite=true replaces it")
+            names[name] = plain
+            jobs.append((job, cfg, name))
+    if hydra_args.shows:
+        for i, (job, _, name) in enumerate(jobs):
+            typer.echo(f"# job {i + 1} of {len(jobs)}: {name}")
+            with reported("the config", "read"):
+                show(HydraArgs(hydra_args.flags, job))
+        return
+    register_schemas()
+    run_dir = Path(jobs[0][1].train.run_dir)
+    # Hydra's job folders (its .hydra configs, the job logs, submitit's files): one per launch, one per job.
+    args = [*overrides, f"hydra.sweep.dir={run_dir / 'multirun'}/${{now:%Y-%m-%d_%H-%M-%S}}",
+            "hydra.sweep.subdir=${hydra.job.num}"]
+    if not any(a.startswith("hydra/launcher=") for a in args):
+        args += ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={min(len(jobs), usable_cores())}"]
+    _RESUME["hint"] = f"each run's last checkpoint in {run_dir} is kept; rerun the same command to resume"
+    with reported(run_dir):
+        run_hydra(train_task, args, multirun=True)
+    for _, cfg, name in jobs:
+        typer.echo(f"policy: {Path(cfg.train.policy_dir) / f'{name}.pt'}")
 
 
 @app.command(context_settings=OVERRIDES, epilog=overrides_help((

@@ -13,8 +13,9 @@ from typing import Any
 
 from hydra import compose, initialize_config_module
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 
+from wfmon.app.plugins import is_plugin, plugin_from
 from wfmon.belief import EKFParams, FilterChoice, PFParams
 from wfmon.control import ControllerParams
 from wfmon.control.features import DQNParams
@@ -67,13 +68,14 @@ class Config:
     fire: FireParams = field(default_factory=FireParams)
     aircraft: AircraftParams = field(default_factory=AircraftParams)
     camera: CameraParams = field(default_factory=CameraParams)
-    filter: FilterChoice = field(default_factory=FilterChoice)
+    filter: Any = field(default_factory=FilterChoice)  # FilterChoice | Plugin (OmegaConf takes no unions)
     ekf: EKFParams = field(default_factory=EKFParams)
     reward_ekf: EKFParams = field(default_factory=EKFParams.reference)
     pf: PFParams = field(default_factory=PFParams)
-    controller: ControllerParams = field(default_factory=ControllerParams)
+    controller: Any = field(default_factory=ControllerParams)  # ControllerParams | Plugin
     penalty: PenaltyParams = field(default_factory=PenaltyParams)
     reward: RewardParams = field(default_factory=RewardParams)
+    fire_model: Any = None  # Plugin | None: a fire of the user's own in the world (its _target_); None: wfmon's
     dqn: DQNParams = field(default_factory=DQNParams)
     train: TrainParams = field(default_factory=TrainParams)
     render: RenderParams = field(default_factory=RenderParams)
@@ -89,6 +91,12 @@ class Config:
         check_bounds(self)
 
 
+PLUGGABLE = {"controller": ControllerParams, "filter": FilterChoice}
+"""Config groups whose option may name a ``_target_`` instead of a built-in kind, and the schema of the built-in
+options (each of their YAML files lists it first in its defaults, as ``base_controller``)."""
+OPTIONAL_PLUGINS = ("fire_model",)
+"""Top-level keys that are null unless a plug-in is chosen (``fire_model=my_fire``)."""
+
 RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
 """Top-level config keys left out of an evaluation's config hash: how or where a command runs, and what only a
 training reads (``train``)."""
@@ -97,7 +105,7 @@ TRAIN_KEYS = ("dqn",)
 EVALUATION_ONLY_KEYS = ("controller",)
 """Top-level keys only an evaluation reads (a training learns its own controller)."""
 TRAINING_CONFIG_KEYS = ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
-                        "time_limit_s", "profile_name")
+                        "time_limit_s", "profile_name", "fire_model")
 """What a training run is, besides its ``train`` keys (:func:`wfmon.app.train.training_config`), in the order its
 fingerprint was first taken: every top-level key but :data:`RUN_KEYS` and :data:`EVALUATION_ONLY_KEYS`.
 An evaluation is every key but :data:`RUN_KEYS` and :data:`TRAIN_KEYS` (:func:`wfmon.app.evaluate.config_hash`).
@@ -109,9 +117,38 @@ TRAIN_RUN_SUBKEYS = ("run_dir", "policy_dir", "checkpoint_every", "threads", "de
 total length and the validation after the training may change on resume."""
 
 
+LATER_KEYS = {("fire_model",): None}
+"""Keys added after results were stored, left out of a job's config hash and a training's fingerprint at these
+values, so that those results keep their hash and those runs resume."""
+
+
+def drop_later_keys(config: dict, later: dict[tuple[str, ...], Any] = LATER_KEYS) -> dict:
+    """``config`` (a plain dict, changed in place) without the :data:`LATER_KEYS` at their first values."""
+    for path, value in later.items():
+        *parents, last = path
+        node = config
+        for part in parents:
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        if isinstance(node, dict) and last in node and node[last] == value:
+            del node[last]
+    return config
+
+
 def register_schemas() -> None:
-    """Make ``base_config`` available to the defaults list of ``conf/config.yaml``."""
-    ConfigStore.instance().store(name="base_config", node=Config)
+    """Make ``base_config`` available to the defaults list of ``conf/config.yaml``, and each pluggable group's
+    schema (``base_controller``, ``base_filter``) to its built-in options.
+
+    In ``base_config`` the pluggable groups are left open (any node), so that an option with a ``_target_`` and
+    its own keys merges; a built-in option takes its group's schema from its defaults list, so that its keys
+    and their types are checked as the schema's (and :func:`to_params` checks any other node against it)."""
+    store = ConfigStore.instance()
+    node = OmegaConf.structured(Config)
+    for key, schema in PLUGGABLE.items():
+        node[key] = MISSING
+        store.store(group=key, name=f"base_{key}", node=schema)
+    for key in OPTIONAL_PLUGINS:
+        node[key] = None
+    store.store(name="base_config", node=node)
 
 
 def _one_line(exc: BaseException | None) -> str:
@@ -155,7 +192,12 @@ def to_params(cfg: DictConfig) -> Config:
     for f in dataclasses.fields(Config):
         node = cfg[f.name]
         try:
+            if f.name in PLUGGABLE or f.name in OPTIONAL_PLUGINS:
+                values[f.name] = _pluggable(node, f.name)
+                continue
             values[f.name] = OmegaConf.to_object(node) if isinstance(node, DictConfig) else node
+        except UserError as exc:  # a plug-in's: already one line naming its key
+            raise ConfigError(str(exc)) from exc
         except ValueError as exc:
             raise ConfigError(f"{_key_path(node, f.name, str(exc))}{str(exc).partition('=')[1]}"
                               f"{str(exc).partition('=')[2]}") from exc
@@ -169,6 +211,25 @@ def to_params(cfg: DictConfig) -> Config:
 
     check_memory(params)  # a config too big for the machine fails here, not in numpy or in swap
     return params
+
+
+def _pluggable(node: Any, key: str) -> Any:
+    """A pluggable group's value: a :class:`Plugin` for a node with ``_target_``, else its built-in schema's
+    dataclass (a node of the user's own without ``_target_`` is checked against the schema here)."""
+    if node is None and key in OPTIONAL_PLUGINS:
+        return None
+    container = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
+    if is_plugin(container):
+        return plugin_from(container, key)
+    if key in OPTIONAL_PLUGINS:
+        raise ConfigError(f"{key}: a {key} option must name a _target_ (docs/extending.md)")
+    schema = PLUGGABLE[key]
+    if isinstance(node, DictConfig) and OmegaConf.get_type(node) is schema:
+        return OmegaConf.to_object(node)
+    try:
+        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
+    except Exception as exc:
+        raise ConfigError(f"{key}: {_one_line(exc)}") from exc
 
 
 def _key_path(node: Any, prefix: str, message: str) -> str:

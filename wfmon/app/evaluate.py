@@ -38,8 +38,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from wfmon.analysis.results import as_column, override_key
 from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
-from wfmon.app.config import RUN_KEYS, TRAIN_KEYS, Config, ConfigError, compose_config, to_params
-from wfmon.errors import HarnessError, JobFailed, first_line
+from wfmon.app.config import RUN_KEYS, TRAIN_KEYS, Config, ConfigError, compose_config, drop_later_keys, to_params
+from wfmon.errors import HarnessError, JobFailed, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 
 log = logging.getLogger(__name__)
@@ -62,7 +62,7 @@ def config_hash(raw: DictConfig) -> str:
 def evaluated_config(raw: DictConfig, enum_to_str: bool = False) -> dict:
     """The resolved config without the keys that say how or where to run (``enum_to_str``: plain values only)."""
     resolved = OmegaConf.to_container(raw, resolve=True, enum_to_str=enum_to_str)
-    return {k: v for k, v in resolved.items() if k not in RUN_KEYS + TRAIN_KEYS}
+    return drop_later_keys({k: v for k, v in resolved.items() if k not in RUN_KEYS + TRAIN_KEYS})
 
 
 def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = None) -> dict:
@@ -356,12 +356,20 @@ def expand(overrides: list[str]) -> list[list[str]]:
     return [list(combo) for combo in itertools.product(*axes)]
 
 
+SEARCHPATH = "hydra.searchpath="
+"""The one Hydra override that changes what a job is: where config groups are looked up (plug-ins' configs)."""
+
+
 def validate_jobs(overrides: list[str]) -> list[tuple[list[str], Config]]:
     """Compose and check every job of a (multi)run before anything starts; one-line errors."""
+    from wfmon.app.build import check_plugins
+
     jobs = []
     for job in expand(overrides):
-        plain = [o for o in job if not o.startswith(("hydra.", "hydra/"))]
-        jobs.append((job, to_params(compose_config(plain))))
+        plain = [o for o in job if not o.startswith(("hydra.", "hydra/")) or o.startswith(SEARCHPATH)]
+        cfg = to_params(compose_config(plain))
+        check_plugins(cfg)
+        jobs.append((job, cfg))
     return jobs
 
 
@@ -394,10 +402,12 @@ def evaluate_task(raw: DictConfig) -> None:
         side_by_side = hc.mode == RunMode.MULTIRUN and "joblib" in str(hc.launcher.get("_target_", ""))
         label = hc.job.override_dirname or "evaluate"
         choices = {k: v for k, v in hc.runtime.choices.items() if not str(k).startswith("hydra")}
+        searchpath = [o for o in hc.overrides.hydra if o.startswith(SEARCHPATH)]  # verify recomposes with it
         evaluate_job(raw, cfg, out, 1 if side_by_side else cfg.evaluate.n_jobs, label,
                      side_by_side=_launcher_jobs(hc) if side_by_side else 1,
-                     show_progress=not cfg.evaluate.quiet, overrides=list(hc.overrides.task), choices=choices)
-    except (ConfigError, HarnessError, PolicyError) as exc:
+                     show_progress=not cfg.evaluate.quiet, overrides=[*searchpath, *hc.overrides.task],
+                     choices=choices)
+    except (UserError, PolicyError) as exc:  # a config, results folder, policy file or plug-in
         raise JobFailed(str(exc)) from None
     except OSError as exc:
         from wfmon.errors import os_error_message

@@ -72,7 +72,8 @@ def split_hydra_args(args: list[str]) -> HydraArgs:
         elif word in _ALONE:
             out.flags.append(_ALONE[word])
         elif word in ("-m", "--multirun"):  # wfmon evaluate's own option: here, on another command
-            raise UserError(f"{word}: only `wfmon evaluate` sweeps; run this command once per config")
+            raise UserError(f"{word}: only `wfmon evaluate` and `wfmon train` sweep; run this command once per "
+                            "config")
         elif word.startswith("-"):
             raise UserError(f"unknown option {word!r}; config overrides look like key=value "
                             "(Hydra's flags: --cfg, --package, --resolve, --info, --shell-completion)")

@@ -19,7 +19,8 @@ from wfmon.app.build import (
     make_world,
     training_filters,
 )
-from wfmon.app.config import TRAIN_RUN_SUBKEYS, TRAINING_CONFIG_KEYS, Config
+from wfmon.app.config import LATER_KEYS as CONFIG_LATER_KEYS
+from wfmon.app.config import TRAIN_RUN_SUBKEYS, TRAINING_CONFIG_KEYS, Config, drop_later_keys
 from wfmon.app.monitor import CURVE_COLUMNS, TrainingMonitor
 from wfmon.control.dqn import DQNController, load_policy, save_policy
 from wfmon.files import atomic_write, write_csv
@@ -37,6 +38,41 @@ def run_name(cfg: Config) -> str:
     return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}"
 
 
+def multirun_name(cfg: Config, swept: set[str]) -> str:
+    """A job's run name in ``wfmon train --multirun``: :func:`run_name`, with ``_s<seed>`` when the seed is swept
+    and no ``train.name`` is given (so that ``train.seed=0,1,2`` trains three runs, not one three times)."""
+    if cfg.train.name or "train.seed" not in swept:
+        return run_name(cfg)
+    return f"{run_name(cfg)}_s{cfg.train.seed}"
+
+
+def swept_keys(overrides: list[str]) -> set[str]:
+    """The keys a job's overrides set (``train.seed=1`` -> ``train.seed``)."""
+    return {str(o).lstrip("+~").partition("=")[0] for o in overrides}
+
+
+def train_task(raw: DictConfig) -> None:
+    """The Hydra job of ``wfmon train --multirun``: one training, resumed from its checkpoint if it has one (as
+    when SLURM requeues it). A user error ends the job as :class:`~wfmon.errors.JobFailed` (one line)."""
+    from hydra.core.hydra_config import HydraConfig
+
+    from wfmon.app.config import to_params
+    from wfmon.errors import JobFailed, UserError, os_error_message
+
+    hc = HydraConfig.get()
+    side_by_side = "joblib" in str(hc.launcher.get("_target_", ""))
+    try:
+        cfg = to_params(raw)
+        name = multirun_name(cfg, swept_keys(list(hc.overrides.task)))
+        raw.train.name = cfg.train.name = name
+        result, run_dir, policy = train(raw, cfg, show_progress=not side_by_side and not raw.evaluate.quiet)
+    except UserError as exc:
+        raise JobFailed(str(exc)) from None
+    except OSError as exc:
+        raise JobFailed(os_error_message(exc, raw.train.run_dir)) from None
+    log.info(f"{name}: {result.samples} samples, {result.episodes} episodes; policy: {policy}")
+
+
 LATER_KEYS = {("train", "double_dqn"): False, ("train", "n_step"): 1, ("train", "reward_scale"): 1.0,
               ("pf", "resample_without_evidence"): False}
 """Keys added after runs had been started: left out of a run's fingerprint at these values (the stabilisers
@@ -52,9 +88,7 @@ def training_config(raw: DictConfig) -> str:
     # Where files go, how often to save, the thread count, the total length and the validation after the
     # training may change on resume.
     keep["train"] = {k: v for k, v in train.items() if k not in TRAIN_RUN_SUBKEYS}
-    for (group, key), value in LATER_KEYS.items():
-        if keep[group].get(key) == value:
-            del keep[group][key]
+    drop_later_keys(keep, {**LATER_KEYS, **CONFIG_LATER_KEYS})
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 

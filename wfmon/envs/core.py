@@ -14,9 +14,9 @@ import numpy as np
 from gymnasium import spaces
 
 from wfmon.analysis.render import FIRE_CMAP, fire_state_image
-from wfmon.app.build import make_env, make_filters_for, make_world
+from wfmon.app.build import filter_choice, make_env, make_filters_for, make_world
 from wfmon.app.config import Config, ConfigError, load_config
-from wfmon.belief import FilterChoice, FilterKind
+from wfmon.belief import FilterKind
 from wfmon.control.features import N_CHANNELS, N_SCALARS, encode_states
 from wfmon.task.episode import Episode
 
@@ -79,7 +79,7 @@ class SurveillanceCore:
     def __init__(self, cfg: Config, passive_pf: bool = False):
         self.cfg = cfg
         self.world = make_world(cfg)
-        self.filter_choice = FilterChoice(cfg.filter.kind, passive_pf=passive_pf)  # make_filters: only beside an EKF
+        self.filter_choice = filter_choice(cfg, passive_pf)  # make_filters: only beside an EKF or a plug-in
         self.n_aircraft = cfg.aircraft.count
         self.episode: Episode | None = None
         self.seed: int | None = None

@@ -22,7 +22,9 @@ class WildfireSurveillanceEnv(gym.Env):
     aircraft are flown by ``other``, a wfmon controller that sees the same belief
     map: ``"heuristic"`` (default), ``"random"``, ``"receding_horizon"``, or
     ``"dqn"`` (``other_policy``, by default the committed policy of the same
-    filter and penalty, ``results/policies/dqn_<filter>_<penalty>.pt``).
+    filter and penalty, ``results/policies/dqn_<filter>_<penalty>.pt``). With
+    ``overrides=["aircraft.count=1"]`` aircraft 0 flies alone; with more, each
+    other aircraft is ``other``'s.
 
     ``terminated``: the fire reached the grid's edge or burnt out; ``truncated``:
     the flight time limit passed. The final ``info["metrics"]`` holds the
@@ -45,8 +47,6 @@ class WildfireSurveillanceEnv(gym.Env):
         self.render_mode = check_render_mode(render_mode)
         extra = [f"controller={other}"] + ([f"controller.policy={other_policy}"] if other_policy else [])
         cfg = env_config(filter, penalty, [*extra, *overrides])
-        if cfg.aircraft.count < 2:
-            raise ValueError(f"aircraft.count={cfg.aircraft.count}: the single-agent env needs another aircraft")
         self.core = SurveillanceCore(cfg, passive_pf)
         self.other = make_controller_for(cfg)
         self.observation_space = observation_space(cfg)

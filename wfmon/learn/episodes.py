@@ -74,11 +74,12 @@ class EpisodeBatch:
 
 
 def make_training_episode(world: World, make_filters: Callable[[], FilterSet], reward, penalty,
-                          time_limit_s: float) -> Callable[[], Episode]:
-    """A factory of fresh episodes (each with its own env and filters)."""
+                          time_limit_s: float, fire_model: Callable | None = None) -> Callable[[], Episode]:
+    """A factory of fresh episodes (each with its own env and filters; ``fire_model``: the world's, as
+    :class:`~wfmon.sim.world.WildfireEnv` takes it)."""
 
     def build() -> Episode:
-        env = WildfireEnv(world.fire, world.aircraft, world.camera, time_limit_s=time_limit_s)
+        env = WildfireEnv(world.fire, world.aircraft, world.camera, time_limit_s=time_limit_s, fire_model=fire_model)
         return Episode(env, make_filters(), reward, penalty)
 
     return build

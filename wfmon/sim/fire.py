@@ -17,6 +17,7 @@ import copy
 import enum
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numba
 import numpy as np
@@ -59,6 +60,11 @@ class FireParams:
             raise ValueError(f"kernel_norm={self.kernel_norm} must exceed 1 + 2 wind_max so that P(s, s') < 1")
         if self.start_block > self.size:
             raise ValueError(f"start_block={self.start_block} is larger than size={self.size}")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(rows, cols)`` of the grid: rows run north (y), columns east (x)."""
+        return self.size, self.size
 
     @property
     def start_span(self) -> tuple[int, int]:
@@ -268,6 +274,37 @@ def _ignite(burning, factors, additive, acc, count, box, cand, prob, uniform):  
     return ignited
 
 
+class FireModel(Protocol):
+    """What the world reads of its fire: wfmon's :class:`Fire`, or a plug-in's (``fire_model=...``).
+
+    The world builds one at each episode's start by calling the model's factory as ``factory(params, rng)``
+    (``params``: :class:`FireParams`; ``rng``: the episode's fire stream, the only randomness it may use, so
+    that a seed gives the same fire whatever the aircraft do). Arrays are batched as wfmon's own, with a batch
+    of one: ``[0, row, col]`` is cell ``(row, col)``, row ``y // cell_m``, column ``x // cell_m``.
+
+    Attributes:
+        burning: ``(1, H, W)`` bool, the cells burning now (what the cameras see).
+        fuel: ``(1, H, W)`` fuel left, in fire steps of burning (drawn in the GIF).
+        wind: ``(1, 2)`` the wind ``(wx, wy)`` the particle filter's estimate is scored against (zeros if none).
+        steps: fire steps taken since the episode started.
+    """
+
+    burning: np.ndarray
+    fuel: np.ndarray
+    wind: np.ndarray
+    steps: int
+
+    def step(self, rng: np.random.Generator) -> int:
+        """Advance one fire step (``params.step_s`` seconds of simulated time); returns the cells newly lit."""
+
+    def burned(self) -> np.ndarray:
+        """``(1, H, W)`` bool: the cells that have burned at some time (burning now or burnt out)."""
+
+    def near_edge(self) -> np.ndarray:
+        """``(1,)`` bool: whether fire burns within ``params.edge_margin`` cells of the grid's edge (the episode
+        then ends)."""
+
+
 class Fire:
     """A batch of stochastic wildfires (paper Sec. II-A).
 
@@ -311,7 +348,7 @@ class Fire:
 
     @classmethod
     def sample(cls, params: FireParams, rng: np.random.Generator, batch: int = 1,
-               wind: np.ndarray | None = None) -> Fire:
+               wind: np.ndarray | None = None, fuel: np.ndarray | None = None) -> Fire:
         """Draw wind and fuel, light the start block and run the pre-steps (docs/model.md "Wildfire").
 
         Args:
@@ -319,14 +356,19 @@ class Fire:
             rng: the only source of randomness.
             batch: number of fires B.
             wind: ``(B, 2)`` or ``(2,)`` to fix the wind instead of drawing it.
+            fuel: ``(B, H, W)`` or ``(H, W)`` initial fuel (fire steps of burning; 0: nothing to burn) instead of
+                drawing it from ``[fuel_min, fuel_max]``.
         """
         drawn = rng.uniform(-params.wind_max, params.wind_max, size=(batch, 2))
         wind = drawn if wind is None else np.broadcast_to(np.asarray(wind, dtype=float), (batch, 2))
-        shape = (batch, params.size, params.size)
-        fuel = rng.integers(params.fuel_min, params.fuel_max + 1, size=shape, dtype=np.int8)
+        shape = (batch, *params.shape)
+        if fuel is None:
+            fuel = rng.integers(params.fuel_min, params.fuel_max + 1, size=shape, dtype=np.int8)
+        else:
+            fuel = np.array(np.broadcast_to(np.asarray(fuel, dtype=np.int8), shape))
         burning = np.zeros(shape, dtype=bool)
         lo, hi = params.start_span
-        burning[:, lo:hi, lo:hi] = True
+        burning[:, lo:hi, lo:hi] = fuel[:, lo:hi, lo:hi] > 0
         fire = cls(params, wind, fuel, burning)
         for _ in range(params.pre_steps):
             fire.step(rng)

@@ -6,12 +6,14 @@ manner of PettingZoo's ``*_base.py`` modules; the CLI and the harness wrap it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from wfmon.seeding import Stream, rng_for
 from wfmon.sim.aircraft import AircraftParams, AircraftState, apply_actions, fly
 from wfmon.sim.camera import CameraParams, CameraRig, Observations
-from wfmon.sim.fire import Fire, FireParams
+from wfmon.sim.fire import Fire, FireModel, FireParams
 
 
 class WildfireEnv:
@@ -54,6 +56,7 @@ class WildfireEnv:
         aircraft: AircraftParams | None = None,
         camera: CameraParams | None = None,
         time_limit_s: float = 300.0,
+        fire_model: Callable[[FireParams, np.random.Generator], FireModel] | None = None,
     ):
         self.fire_params = fire or FireParams()
         self.aircraft_params = aircraft or AircraftParams()
@@ -68,7 +71,8 @@ class WildfireEnv:
             raise ValueError(f"fire step_s={self.fire_params.step_s} is not a whole number of integration_dt_s={dt}")
         self._fire_every = round(ratio)
         self._limit_ticks = int(np.floor(time_limit_s / dt + 1e-9))
-        self.fire: Fire | None = None
+        self.fire_model = fire_model  # called (params, rng) at each reset; None: Fire.sample
+        self.fire: FireModel | None = None
         self.aircraft: AircraftState | None = None
 
     @property
@@ -84,7 +88,7 @@ class WildfireEnv:
         """Start a new episode; returns the first images."""
         self._fire_rng = rng_for(seed, Stream.FIRE)
         self._noise_rng = rng_for(seed, Stream.NOISE)
-        self.fire = Fire.sample(self.fire_params, self._fire_rng)
+        self.fire = (self.fire_model or Fire.sample)(self.fire_params, self._fire_rng)
         self.aircraft = AircraftState.sample(self.aircraft_params, self.fire_params.centre_m,
                                              rng_for(seed, Stream.POSES))
         self._ticks = 0

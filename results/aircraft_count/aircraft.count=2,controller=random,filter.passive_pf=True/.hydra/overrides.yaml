@@ -1,0 +1,6 @@
+- evaluate.dir=results/aircraft_count
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=True
+- controller=random
+- aircraft.count=2

@@ -1,0 +1,7 @@
+- evaluate.dir=results/aircraft_count
+- evaluate.skip_missing_policy=True
+- seeds=20
+- filter.passive_pf=True
+- controller=dqn
+- filter=ekf
+- aircraft.count=4

@@ -1,0 +1,106 @@
+"""Plug-ins by ``_target_``: the out-of-tree examples under examples/plugins/ run through the commands, beside
+the built-in pieces, without anything in wfmon/ knowing them; a bad plug-in fails in one line."""
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from cli_run import wfmon
+
+from wfmon.app.build import make_controller_for, make_env, make_filters_for
+from wfmon.app.config import load_config
+from wfmon.task.episode import run_episode
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "plugins"
+SEARCHPATH = f"hydra.searchpath=[file://{EXAMPLES / 'conf'}]"
+
+
+@pytest.fixture
+def examples_importable(monkeypatch):
+    """The examples' modules importable, here and in the worker processes (as PYTHONPATH would make them)."""
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(EXAMPLES), os.environ.get("PYTHONPATH", "")]))
+
+
+@pytest.mark.slow
+def test_out_of_tree_controller_sweeps_beside_the_built_ins_through_evaluate_export_plot_and_verify(tmp_path, cli):
+    sweep = tmp_path / "fig3_frontier.yaml"
+    sweep.write_text(f"dir: {tmp_path / 'fig3'}\n"
+                     f"overrides: ['{SEARCHPATH}', seeds=5, time_limit_s=20, filter.passive_pf=true]\n"
+                     "sweeps:\n  - {controller: heuristic, penalty: 'off,high'}\n"
+                     "  - {controller: frontier, penalty: 'off,high'}\n")
+    env = {**os.environ, "PYTHONPATH": str(EXAMPLES)}  # a user's own package, outside wfmon/
+    run = wfmon("evaluate", "-q", "--sweep", str(sweep), env=env, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "results:" in run.stdout and "20 new" in run.stdout
+    sys.path.insert(0, str(EXAMPLES))
+    try:
+        assert cli("export", tmp_path / "fig3", "-o", tmp_path / "all.csv").returncode == 0
+        episodes = pd.read_csv(tmp_path / "all.csv")
+        assert episodes.groupby(["controller", "penalty"]).seed.nunique().to_dict() == {
+            ("frontier", "high"): 5, ("frontier", "off"): 5, ("heuristic", "high"): 5, ("heuristic", "off"): 5}
+        assert cli("plot", tmp_path / "fig3").returncode == 0
+        assert (tmp_path / "fig3" / "figures" / "fig3.png").stat().st_size > 0
+        from wfmon.analysis.figures import fig3_figure
+        from wfmon.analysis.results import gather, summarise
+
+        fig = fig3_figure(summarise(gather(tmp_path / "fig3").drop(columns="_dir")))
+        labels = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+        assert "Frontier" in labels and "Heuristic" in labels
+        checked = cli("verify", tmp_path / "fig3", "--seeds", "1")  # recomposed from the stored overrides
+        assert checked.returncode == 0 and "differ" not in checked.stdout.replace("0 differ", ""), checked.stdout
+    finally:
+        sys.path.remove(str(EXAMPLES))
+
+
+def test_filter_and_fire_model_plugins_fly_and_name_their_results(examples_importable, tmp_path, cli):
+    from calm_fire import calm_fire
+    from last_seen_filter import LastSeenFilter
+
+    _, cfg = load_config([SEARCHPATH, "filter=last_seen", "fire_model=calm", "controller=frontier",
+                          "time_limit_s=10"])
+    env, filters = make_env(cfg), make_filters_for(cfg)
+    assert isinstance(filters.belief, LastSeenFilter) and filters.passive is not None  # passive_pf: true
+    metrics = run_episode(env, make_controller_for(cfg), 3, filters, cfg.reward, cfg.penalty)
+    assert np.abs(env.fire.wind).max() <= 0.25 * cfg.fire.wind_max  # the plug-in's fire flew
+    patchy = calm_fire(cfg.fire, np.random.default_rng(0))  # fuel in patches: neighbours alike
+    assert np.corrcoef(patchy.fuel[0, :, :-1].ravel(), patchy.fuel[0, :, 1:].ravel())[0, 1] > 0.5
+    assert np.isfinite(metrics.belief_map_error) and metrics.fire_cells_observed > 0
+    out = tmp_path / "run"
+    run = cli("evaluate", "-q", SEARCHPATH, "filter=last_seen", "fire_model=calm", "seeds=2", "time_limit_s=10",
+              "evaluate.n_jobs=1", f"evaluate.dir={out}")
+    assert run.returncode == 0, run.stderr
+    rows = pd.read_csv(next(out.rglob("episodes.csv")))
+    assert set(rows["filter"]) == {"last_seen"} and len(rows) == 2
+
+
+@pytest.mark.parametrize("override, message", [
+    ("controller._target_=no_such_pkg.Planner",
+     "controller._target_=no_such_pkg.Planner: cannot import it (No module named 'no_such_pkg')"),
+    ("controller._target_=frontier_planner.NoSuchPlanner", "controller._target_=frontier_planner.NoSuchPlanner: "
+                                                          "cannot import it"),
+    ("controller._target_=builtins.dict", "controller._target_=builtins.dict built a dict without reset, act"),
+    ("+controller.no_such_arg=1", "controller._target_=frontier_planner.FrontierPlanner: building it failed: "
+                                  "TypeError"),
+    ("controller.gain=-1", "building it failed: ValueError: gain=-1 must be > 0"),
+    ("controller.name=a/b", "controller.name='a/b' must be letters"),
+])
+def test_a_bad_plugin_is_one_line_naming_its_key(examples_importable, cli, tmp_path, override, message):
+    run = cli("evaluate", SEARCHPATH, "controller=frontier", override, "seeds=1", f"evaluate.dir={tmp_path}")
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], run.stderr
+    assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_a_fire_model_option_without_a_target_and_a_bad_aircraft_count_are_one_line(examples_importable, cli,
+                                                                                   tmp_path):
+    (tmp_path / "conf" / "fire_model").mkdir(parents=True)
+    (tmp_path / "conf" / "fire_model" / "plain.yaml").write_text("wind_scale: 0.5\n")
+    run = cli("evaluate", f"hydra.searchpath=[file://{tmp_path / 'conf'}]", "fire_model=plain", "seeds=1")
+    assert run.returncode == 2 and "fire_model: a fire_model option must name a _target_" in run.stderr
+    run = cli("evaluate", "aircraft.count=0", "seeds=1")
+    assert run.returncode == 2 and "aircraft.count=0 must be >= 1" in run.stderr

@@ -1,0 +1,158 @@
+"""Plug-ins: a controller, belief filter or fire model built from its config's ``_target_``.
+
+A config node with a ``_target_`` key names an importable callable (a class, or a function that returns the
+object), in the manner of ``hydra.utils.instantiate``; the node's other keys are its keyword arguments, except
+the ones wfmon reads itself (:data:`RESERVED`). wfmon adds what the piece needs to know of the run (the grid,
+the aircraft, the penalty, ...) as further keyword arguments, each only when the callable's signature names it
+(or takes ``**kwargs``), so that a plug-in asks for what it uses. docs/extending.md walks through one.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from wfmon.errors import UserError, first_line
+
+RESERVED = ("_target_", "name", "passive_pf")
+"""Keys of a plug-in's node that wfmon reads and does not pass on: ``name`` (its results column; default: the
+target's last part in snake case) and, for a filter, ``passive_pf`` (a particle filter beside it for the wind)."""
+
+
+class PluginError(UserError):
+    """A ``_target_`` that does not import, does not build, or builds something without the protocol's methods."""
+
+
+@dataclass(frozen=True)
+class Plugin:
+    """A piece a config builds by ``_target_``.
+
+    Attributes:
+        key: the config key it sits under (``controller``), for messages.
+        target: the dotted path of the callable.
+        kwargs: the node's keys but :data:`RESERVED`, passed to it.
+        name: what results call it (their ``controller`` or ``filter`` column).
+        passive_pf: a filter plug-in: run the particle filter beside it for its wind estimate.
+    """
+
+    key: str
+    target: str
+    kwargs: dict = field(default_factory=dict, hash=False)
+    name: str = ""
+    passive_pf: bool = False
+
+    @property
+    def kind(self) -> str:
+        """The name, where a built-in piece has its kind."""
+        return self.name
+
+    @property
+    def results_name(self) -> str:
+        return self.name
+
+    @property
+    def policy(self) -> str:
+        """No DQN policy file (the evaluate command asks every controller)."""
+        return ""
+
+    def __str__(self) -> str:
+        return self.name
+
+
+def snake_case(name: str) -> str:
+    """``FrontierPlanner`` -> ``frontier_planner``."""
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", name).lower()
+
+
+def is_plugin(node: Any) -> bool:
+    """Whether a config node (a dict) names a ``_target_``."""
+    return isinstance(node, dict) and "_target_" in node
+
+
+def plugin_from(node: dict, key: str) -> Plugin:
+    """The plug-in a config node describes; its target must import.
+
+    Raises:
+        PluginError: ``key._target_`` is not a dotted path to something importable, or ``name`` is not a string.
+    """
+    target = node["_target_"]
+    if not isinstance(target, str) or not target.strip():
+        raise PluginError(f"{key}._target_={target!r} must be the dotted path of a class or function")
+    resolve_target(target, key)
+    name = node.get("name") or snake_case(target.rpartition(".")[2])
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.\-]+", name):
+        raise PluginError(f"{key}.name={name!r} must be letters, digits, '_', '-' or '.' (it names results)")
+    passive = node.get("passive_pf", False)
+    if not isinstance(passive, bool):
+        raise PluginError(f"{key}.passive_pf={passive!r} must be true or false")
+    kwargs = {k: v for k, v in node.items() if k not in RESERVED}
+    return Plugin(key, target, kwargs, name, passive)
+
+
+def resolve_target(target: str, key: str) -> Any:
+    """The object a dotted path names (``pkg.module.Class`` or ``pkg.module.Class.method``).
+
+    Raises:
+        PluginError: naming the key and why it does not import (the module missing, or the attribute).
+    """
+    parts = target.split(".")
+    reason = f"no module {parts[0]!r}"
+    for i in range(len(parts), 0, -1):  # the longest prefix that imports is the module
+        module_name = ".".join(parts[:i])
+        try:
+            obj = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name is not None and not module_name.startswith(exc.name):  # it imports, but not what it needs
+                reason = f"{module_name}: {first_line(exc)}"
+                break
+            reason = first_line(exc)
+            continue
+        except Exception as exc:  # the module itself fails on import
+            reason = f"importing {module_name} failed: {type(exc).__name__}: {first_line(exc)}"
+            break
+        try:
+            for attr in parts[i:]:
+                obj = getattr(obj, attr)
+            return obj
+        except AttributeError:
+            reason = f"module {module_name} has no {'.'.join(parts[i:])}"
+            break
+    raise PluginError(f"{key}._target_={target}: cannot import it ({reason}); is its package installed or on "
+                      f"PYTHONPATH?")
+
+
+def build(plugin: Plugin, methods: tuple[str, ...], **context: Any) -> Any:
+    """Call the plug-in's target with its keyword arguments and those of ``context`` its signature accepts, and
+    check that what it returns has ``methods``.
+
+    Raises:
+        PluginError: the call fails on its arguments, or the object lacks one of ``methods``.
+    """
+    from hydra.utils import instantiate
+
+    target = resolve_target(plugin.target, plugin.key)
+    offered = {k: v for k, v in context.items() if k not in plugin.kwargs and _accepts(target, k)}
+    try:
+        kwargs = instantiate(plugin.kwargs, _convert_="all")  # a nested _target_ is built too
+        obj = target(**kwargs, **offered)  # wfmon's objects passed as they are, not as configs
+    except Exception as exc:
+        cause = exc.__cause__ or exc
+        raise PluginError(f"{plugin.key}._target_={plugin.target}: building it failed: "
+                          f"{type(cause).__name__}: {first_line(cause)}") from None
+    missing = [m for m in methods if not hasattr(obj, m)]
+    if missing:
+        raise PluginError(f"{plugin.key}._target_={plugin.target} built a {type(obj).__name__} without "
+                          f"{', '.join(missing)} (docs/extending.md lists what a {plugin.key} needs)")
+    return obj
+
+
+def _accepts(target: Any, name: str) -> bool:
+    """Whether calling ``target`` can take keyword ``name``."""
+    try:
+        params = inspect.signature(target).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in params or any(p.kind == p.VAR_KEYWORD for p in params.values())
