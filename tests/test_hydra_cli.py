@@ -83,7 +83,7 @@ def test_shell_completion_installs_and_completes_groups_options_and_keys(cli, mo
     assert cli().stdout.split() == ["controller=receding_horizon", "controller=receding_horizon_reward"]
     monkeypatch.setenv("COMP_WORDS", "wfmon train fire.wind")
     monkeypatch.setenv("COMP_CWORD", "2")
-    assert cli().stdout.split() == ["fire.wind_max="]
+    assert cli().stdout.split() == ["fire.wind_field=", "fire.wind_max="]  # every key that starts so
     monkeypatch.setenv("COMP_WORDS", "wfmon ev")
     monkeypatch.setenv("COMP_CWORD", "1")
     assert cli().stdout.split() == ["evaluate"]

@@ -11,3 +11,6 @@ start_block: 5         # burning block at the centre
 pre_steps: 30          # fire steps before the aircraft start
 step_s: 2.5            # simulated seconds per fire step
 edge_margin: 6         # the episode ends when fire burns within this many cells of the edge
+width: 0               # columns (east); 0: size, a square grid (size is then the rows, north)
+fuel_map: ""           # a file of each cell's initial fuel (.npy, or .tif with the maps extra); shape (size, width)
+wind_field: ""         # a known wind (wx, wy) at each cell added to the drawn wind: .npy (size, width, 2) or module.function(x_m, y_m)

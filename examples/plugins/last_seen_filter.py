@@ -39,8 +39,7 @@ class LastSeenFilter:
     def reset(self, rng: np.random.Generator) -> None:
         """The prior: the start block burns, every other cell with probability ``prior``."""
         self.p = np.full(self.fire.shape, self.prior)
-        lo, hi = self.fire.start_span
-        self.p[lo:hi, lo:hi] = 1.0
+        self.p[self.fire.start_cells] = 1.0
 
     def predict(self) -> None:
         """No fire model: the map stays as it was until the next image."""

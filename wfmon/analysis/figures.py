@@ -113,6 +113,10 @@ NEUTRAL_KEYS = frozenset({"filter.passive_pf", "controller.policy", "controller.
 """Swept keys that leave the simulated setting the paper's (which maps are kept, which policy file flies)."""
 
 
+OTHER_LABELS = {"sb3": "Stable-Baselines3 model"}
+"""Names of controllers outside :data:`METHODS` that do not read well capitalised."""
+
+
 def method_label(controller: str, filt: str | None = None) -> str:
     """A controller's name as the figures print it (``receding_horizon`` -> ``Receding horizon``; a report's
     ``dqn + pf`` -> ``DQN + PF``)."""
@@ -121,7 +125,7 @@ def method_label(controller: str, filt: str | None = None) -> str:
     for c, f, label, _, _ in METHODS:
         if c == controller and (f is None or f == filt):
             return label
-    return controller.replace("_", " ").capitalize()
+    return OTHER_LABELS.get(controller, controller.replace("_", " ").capitalize())
 
 
 def _with_map_error(summary):
@@ -196,12 +200,14 @@ def _caption(title: str, data, bars: bool, cut: int, paper: bool, reason: str, p
     return f"{title}: means, {n}; {bar_text}; labels: over-fire penalty{paper_text}"
 
 
-def _finish(fig, axes, data, bars: bool) -> None:
-    for letter, ax, (_, ylabel) in zip("abc", axes, PANELS):
-        ax.set_xlabel(X_LABEL, fontsize=8)
+def _finish(fig, axes, data, bars: bool, panels: list = PANELS, x_label: str = X_LABEL) -> None:
+    """Each panel's labels, zero-based axes (x too when it is linear), letter and grid; the few-seeds warning."""
+    for letter, ax, (_, ylabel) in zip("abc", axes, panels):
+        ax.set_xlabel(x_label, fontsize=8)
         ax.set_ylabel(ylabel, fontsize=8)
         ax.set_ylim(bottom=0)
-        ax.set_xlim(left=0)
+        if ax.get_xscale() == "linear":
+            ax.set_xlim(left=0)
         ax.grid(alpha=0.3)
         ax.set_title(f"({letter})", loc="left", fontweight="bold", fontsize=10)
     if not bars:
@@ -326,7 +332,14 @@ def plot_fig6(summary, path: Path, paper: bool = True) -> list[Path]:
     return _save(fig6_figure(summary, paper), path)
 
 
-def _draw_flights(ax, trace, extent_m: float = 1000.0) -> None:
+def map_extent(maps) -> tuple[float, float, float, float]:
+    """``(0, x, 0, y)`` metres of a seed's maps (``cell_m`` stored with them; 10 m in files from before)."""
+    rows, cols = np.shape(maps["burning"])
+    cell_m = float(maps["cell_m"]) if "cell_m" in maps else 10.0
+    return 0.0, cols * cell_m, 0.0, rows * cell_m
+
+
+def _draw_flights(ax, trace, extent: tuple[float, float, float, float] = (0.0, 1000.0, 0.0, 1000.0)) -> None:
     """Each aircraft's path and a dot where it ended, on a panel with metre axes."""
     from wfmon.analysis.render import AIRCRAFT_COLOURS
 
@@ -334,11 +347,10 @@ def _draw_flights(ax, trace, extent_m: float = 1000.0) -> None:
         colour = AIRCRAFT_COLOURS[int(i) % len(AIRCRAFT_COLOURS)]
         ax.plot(rows.x_m, rows.y_m, color=colour, lw=1.2, label=f"aircraft {int(i) + 1}")
         ax.plot(rows.x_m.iloc[-1], rows.y_m.iloc[-1], "o", color=colour, mec="black", mew=0.5)
-    ax.set_xlim(0, extent_m)
-    ax.set_ylim(0, extent_m)
-    ticks = [0, extent_m / 2, extent_m]
-    ax.set_xticks(ticks)
-    ax.set_yticks(ticks)
+    ax.set_xlim(0, extent[1])
+    ax.set_ylim(0, extent[3])
+    ax.set_xticks([0, extent[1] / 2, extent[1]])
+    ax.set_yticks([0, extent[3] / 2, extent[3]])
     ax.tick_params(labelsize=7)
     ax.set_xlabel("East (m)", fontsize=8)
     ax.set_ylabel("North (m)", fontsize=8)
@@ -372,9 +384,9 @@ def plot_trajectories(jobs: list[tuple[str, tuple]], path: Path, title: str) -> 
     for ax, (label, run) in zip(axes[0], jobs):
         trace_path, trace, maps = run
         state = np.where(maps["burning"], 1, np.where(maps["ever_burned"], 2, 0))
-        ax.imshow(state, cmap=FIRE_CMAP, vmin=0, vmax=2, origin="lower", extent=(0, 1000, 0, 1000),
+        ax.imshow(state, cmap=FIRE_CMAP, vmin=0, vmax=2, origin="lower", extent=map_extent(maps),
                   interpolation="nearest")
-        _draw_flights(ax, trace)
+        _draw_flights(ax, trace, map_extent(maps))
         aircraft = max(aircraft, trace.aircraft.nunique())
         ax.set_title(f"{method_label(label)}, {_seed_name(trace_path)}", fontsize=9)
     _key(fig, list(zip(FIRE_STATES, FIRE_CMAP.colors, strict=True)), aircraft)
@@ -402,12 +414,12 @@ def plot_belief_maps(jobs: dict[tuple[str, float], tuple], path: Path, title: st
         if "belief" not in maps:
             ax.set_axis_off()
             continue
-        extent = (0, 1000, 0, 1000)
+        extent = map_extent(maps)
         ax.imshow(maps["belief"], cmap="Oranges", vmin=0, vmax=1.4, origin="lower", extent=extent,
                   interpolation="nearest")
         ax.contour(maps["ever_burned"].astype(float), levels=[0.5], colors="k", linewidths=0.8, origin="lower",
                    extent=extent)
-        _draw_flights(ax, trace)
+        _draw_flights(ax, trace, extent)
         aircraft = max(aircraft, trace.aircraft.nunique())
     _key(fig, [("believed burning at the end", matplotlib.colormaps["Oranges"](1 / 1.4)),
                ("believed not burning", matplotlib.colormaps["Oranges"](0.0))], aircraft,
@@ -459,18 +471,11 @@ def scaling_figure(summary, key: str) -> Figure:
                 ax.errorbar(line["_x"], line[f"{y}_mean"], yerr=None if lo is None else [lo, hi], color=colour,
                             marker=marker, ms=6, capsize=2, lw=1.3, label=name)
     ticks = sorted(data["_x"].unique())
-    for letter, ax, (_, ylabel) in zip("abc", axes, SCALING_PANELS):
+    for ax in axes:  # counts that double: 1, 2, 4, 8 evenly spaced
         ax.set_xscale("log", base=2)
         ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
         ax.minorticks_off()
-        ax.set_xlabel(SCALING_KEYS.get(key, key), fontsize=8)
-        ax.set_ylabel(ylabel, fontsize=8)
-        ax.set_ylim(bottom=0)
-        ax.grid(alpha=0.3)
-        ax.set_title(f"({letter})", loc="left", fontweight="bold", fontsize=10)
-    if not bars:
-        fig.text(0.5, 0.5, f"only {int(data['n'].min())} seed(s) per point:\ntoo few for confidence intervals",
-                 ha="center", va="center", fontsize=16, color=OKABE_ITO["vermillion"], alpha=0.55, rotation=12)
+    _finish(fig, axes, data, bars, SCALING_PANELS, SCALING_KEYS.get(key, key))
     _legend_below(fig, axes)
     title = _caption(f"{SCALING_KEYS.get(key, key)}", data, bars, cut, paper=False, reason="")
     fig.suptitle(title.replace("; labels: over-fire penalty", f"; penalty {penalties[0]}" if len(penalties) == 1

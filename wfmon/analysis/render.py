@@ -127,21 +127,27 @@ def _footprint_overlay(seen: Sequence[np.ndarray], shape: tuple[int, int]) -> np
     return rgba
 
 
-def _map_panel(ax, title: str, first: Frame, extent_m: float) -> tuple:
+def _extent(extent_m: float | tuple[float, float]) -> tuple[float, float, float, float]:
+    """``(0, x, 0, y)`` of a grid ``extent_m`` metres on a side, or ``(x, y)`` metres."""
+    x, y = (extent_m, extent_m) if np.isscalar(extent_m) else extent_m
+    return 0.0, float(x), 0.0, float(y)
+
+
+def _map_panel(ax, title: str, first: Frame, extent_m: float | tuple[float, float]) -> tuple:
     """A map panel's title, axes, the cameras' footprint overlay and each aircraft's trail and marker."""
     ax.set_title(title, fontsize=9)
     ax.set_xlabel("East (m)")
     ax.set_ylabel("North (m)")
     overlay = ax.imshow(_footprint_overlay(first.seen, first.burning.shape), origin="lower",
-                        extent=(0, extent_m, 0, extent_m), interpolation="nearest")
+                        extent=_extent(extent_m), interpolation="nearest")
     trails, planes = [], []
     for i in range(len(first.pos_m)):
         colour = AIRCRAFT_COLOURS[i % len(AIRCRAFT_COLOURS)]
         (trail,) = ax.plot([], [], color=colour, lw=1.0, alpha=0.8)
         trails.append((i, trail))
         planes.append((i, ax.scatter([0], [0], s=320, color=colour, edgecolors="white", linewidths=0.6, zorder=5)))
-    ax.set_xlim(0, extent_m)
-    ax.set_ylim(0, extent_m)
+    ax.set_xlim(0, _extent(extent_m)[1])
+    ax.set_ylim(0, _extent(extent_m)[3])
     return overlay, trails, planes
 
 
@@ -161,8 +167,8 @@ class _Animation:
     _static_axes: list = field(default_factory=list)  # the colour bar's
 
     @classmethod
-    def draw(cls, first: Frame, extent_m: float, fuel_max: int) -> _Animation:
-        extent = (0, extent_m, 0, extent_m)
+    def draw(cls, first: Frame, extent_m: float | tuple[float, float], fuel_max: int) -> _Animation:
+        extent = _extent(extent_m)
         has_belief, has_wind = first.belief is not None, first.particle_wind is not None
         n_panels = 2 + has_belief + has_wind
         fig = Figure(figsize=(4.6 * n_panels + 0.6, 5.0), constrained_layout=True)
@@ -270,7 +276,7 @@ def _gif_frame(rgba: np.ndarray):
 def write_gif(
     frames: Sequence[Frame],
     path: str | os.PathLike,
-    extent_m: float,
+    extent_m: float | tuple[float, float],
     fuel_max: int = 20,
     fps: int = 8,
     dpi: int = 80,
@@ -281,7 +287,7 @@ def write_gif(
     Args:
         frames: the recorded frames, in time order.
         path: the GIF to write.
-        extent_m: the grid's side in metres.
+        extent_m: the grid's side in metres, or its ``(x, y)`` extent.
         fuel_max: top of the fuel colour scale.
         fps, dpi: animation speed and resolution.
         progress: called after each frame.

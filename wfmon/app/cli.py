@@ -349,6 +349,20 @@ def promote(
     typer.echo(f"{best} (validation return {score:.1f}) -> {out}")
 
 
+@app.command("export-policy")
+def export_policy(
+    policy: Annotated[Path, typer.Argument(help="A policy file (results/policies/*.pt).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The folder for the exported files.")] = Path("."),
+) -> None:
+    """Write a DQN policy as files other tools load without wfmon: a state_dict, a torch.export program and a
+    JSON description of its inputs and outputs."""
+    from wfmon.control.dqn import export_policy as export_files
+
+    with reported(out):
+        for path in export_files(policy, out):
+            typer.echo(f"wrote {path}")
+
+
 @app.command()
 def plot(
     folder: Annotated[Path, typer.Argument(help="A results folder (as written by wfmon evaluate).")],

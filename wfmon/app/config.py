@@ -117,7 +117,7 @@ TRAIN_RUN_SUBKEYS = ("run_dir", "policy_dir", "checkpoint_every", "threads", "de
 total length and the validation after the training may change on resume."""
 
 
-LATER_KEYS = {("fire_model",): None}
+LATER_KEYS = {("fire_model",): None, ("fire", "width"): 0, ("fire", "fuel_map"): "", ("fire", "wind_field"): ""}
 """Keys added after results were stored, left out of a job's config hash and a training's fingerprint at these
 values, so that those results keep their hash and those runs resume."""
 
@@ -189,8 +189,13 @@ def to_params(cfg: DictConfig) -> Config:
             or the keys of a config too big for the machine (:func:`wfmon.app.resources.check_memory`).
     """
     values: dict[str, Any] = {}
+    top = {f.name for f in dataclasses.fields(Config)}
+    unknown = [k for k in cfg if k not in top and k != "hydra"]
+    if unknown:
+        raise ConfigError(f"{unknown[0]}: not a key of wfmon's config (wfmon --help lists the groups)")
     for f in dataclasses.fields(Config):
         node = cfg[f.name]
+        _check_known_keys(node, f.name)
         try:
             if f.name in PLUGGABLE or f.name in OPTIONAL_PLUGINS:
                 values[f.name] = _pluggable(node, f.name)
@@ -211,6 +216,24 @@ def to_params(cfg: DictConfig) -> Config:
 
     check_memory(params)  # a config too big for the machine fails here, not in numpy or in swap
     return params
+
+
+def _check_known_keys(node: Any, prefix: str) -> None:
+    """A key added with ``+`` to a typed node (``+fire.bogus=1``) is an error, as a key set without ``+`` is.
+
+    Raises:
+        ConfigError: ``+fire.bogus: fire has no key bogus``.
+    """
+    if not isinstance(node, DictConfig):
+        return
+    schema = OmegaConf.get_type(node)
+    if not dataclasses.is_dataclass(schema):
+        return  # a plug-in's node: its keys are its constructor's
+    names = {f.name for f in dataclasses.fields(schema)}
+    for key in node:
+        if key not in names:
+            raise ConfigError(f"{prefix}.{key}: {prefix} has no key {key!r} (its keys: {', '.join(sorted(names))})")
+        _check_known_keys(node._get_node(key), f"{prefix}.{key}")
 
 
 def _pluggable(node: Any, key: str) -> Any:

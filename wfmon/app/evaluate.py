@@ -56,6 +56,10 @@ def config_hash(raw: DictConfig) -> str:
     policy = Path(str(what.get("controller", {}).get("policy", "")))
     if what.get("controller", {}).get("kind") == "dqn" and policy.is_file():
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
+    if "_target_" in what.get("controller", {}):  # a plug-in's files (an SB3 model) by their bytes too
+        for key, value in sorted(what["controller"].items()):
+            if isinstance(value, str) and value and Path(value).is_file():
+                what[f"controller_{key}_sha256"] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
     return hashlib.sha256(OmegaConf.to_yaml(OmegaConf.create(what)).encode()).hexdigest()[:12]
 
 
@@ -120,7 +124,8 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
     }
     if trace is None:
         return row, None, None
-    maps = {"burning": env.burning.copy(), "ever_burned": env.fire.burned()[0]}
+    maps = {"burning": env.burning.copy(), "ever_burned": env.fire.burned()[0],
+            "cell_m": np.float64(cfg.fire.cell_m)}  # the figures' metre axes
     for role in ("belief", "passive"):
         f = getattr(filters, role)
         if f is not None:

@@ -89,6 +89,9 @@ def plugin_from(node: dict, key: str) -> Plugin:
     if not isinstance(passive, bool):
         raise PluginError(f"{key}.passive_pf={passive!r} must be true or false")
     kwargs = {k: v for k, v in node.items() if k not in RESERVED}
+    unset = [k for k, v in kwargs.items() if v == "???"]
+    if unset:
+        raise PluginError(f"{key}.{unset[0]} must be set: {key}.{unset[0]}=...")
     return Plugin(key, target, kwargs, name, passive)
 
 
@@ -138,6 +141,8 @@ def build(plugin: Plugin, methods: tuple[str, ...], **context: Any) -> Any:
     try:
         kwargs = instantiate(plugin.kwargs, _convert_="all")  # a nested _target_ is built too
         obj = target(**kwargs, **offered)  # wfmon's objects passed as they are, not as configs
+    except UserError:  # already one line naming its key (a missing model file)
+        raise
     except Exception as exc:
         cause = exc.__cause__ or exc
         raise PluginError(f"{plugin.key}._target_={plugin.target}: building it failed: "

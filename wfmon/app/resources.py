@@ -88,11 +88,17 @@ def particle_bytes_per_cell(particles: int, fuel_max: int) -> int:
     return particles * (2 * 8 + 4 * (fuel_max + 1)) + PF_BYTES_PER_CELL
 
 
+WIND_FIELD_BYTES_PER_CELL = 3 * 25 * 8
+"""A wind field's per-cell kernels in the fire: the kernels while they are built, the factors and inverses."""
+
+
 def grid_bytes_per_cell(cfg: Config) -> int:
     """Per cell: the fire and the filters that :func:`wfmon.belief.make_filters` builds for ``cfg``."""
     kind = cfg.filter.kind
     pf = particle_bytes_per_cell(cfg.pf.particles, cfg.fire.fuel_max)
     total = FIRE_BYTES_PER_CELL + EPISODE_BYTES_PER_CELL
+    if cfg.fire.wind_field:  # a 5 x 5 kernel per cell, its factors and their inverses (float64)
+        total += WIND_FIELD_BYTES_PER_CELL
     if kind == FilterKind.pf:
         return total + pf + EKF_BYTES_PER_CELL  # the belief PF and the reward's EKF
     if cfg.filter.passive_pf:  # beside the EKF, or alone with no belief filter
@@ -113,7 +119,7 @@ def frame_bytes(cfg: Config, decisions: int) -> int:
         return 0
     every = max(1, round(Fraction(cfg.render.frame_every_s) / Fraction(cfg.aircraft.decision_dt_s)))
     frames = decisions // every + 1
-    cells = cfg.fire.size**2
+    cells = cfg.fire.shape[0] * cfg.fire.shape[1]
     trail = 16 * cfg.aircraft.count * every * frames * (frames + 1) // 2  # frame k holds k * every positions
     return frames * (3 * cells + FRAME_BYTES) + trail
 
@@ -125,7 +131,7 @@ def estimate(cfg: Config) -> MemoryEstimate:
     # The trace is counted whatever evaluate.trace_seed says: wfmon simulate always keeps one.
     return MemoryEstimate(
         process=PROCESS_BYTES,
-        grid=grid_bytes_per_cell(cfg) * cfg.fire.size**2,
+        grid=grid_bytes_per_cell(cfg) * cfg.fire.shape[0] * cfg.fire.shape[1],
         decisions=decisions * per_decision + frame_bytes(cfg, decisions),
         workers=cfg.evaluate.n_jobs,
     )
@@ -220,7 +226,7 @@ def _drivers(cfg: Config, est: MemoryEstimate) -> str:
     """The keys behind the larger parts of a worker's estimate, as ``key=value`` (the workers if neither)."""
     keys = []
     if est.grid * 4 >= est.per_worker:
-        keys.append(f"fire.size={cfg.fire.size}")
+        keys.append(f"fire.size={cfg.fire.size}" + (f", fire.width={cfg.fire.width}" if cfg.fire.width else ""))
         if cfg.filter.kind == FilterKind.pf or cfg.filter.passive_pf:
             keys.append(f"pf.particles={cfg.pf.particles}")
     if est.decisions * 4 >= est.per_worker:

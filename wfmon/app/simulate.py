@@ -75,7 +75,7 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
     gif = None
     if cfg.render.gif:
         with tqdm(total=len(frames), desc="render", unit="frame", disable=not show_progress, leave=False) as rbar:
-            gif = gif_writer(frames, out_dir / "episode.gif", extent_m=cfg.fire.size * cfg.fire.cell_m,
+            gif = gif_writer(frames, out_dir / "episode.gif", extent_m=cfg.fire.extent_m,
                             fuel_max=cfg.fire.fuel_max, fps=cfg.render.fps, dpi=cfg.render.dpi,
                             progress=lambda: rbar.update(1))
     return SimulateResult(out_dir, trace_csv, gif, env.decisions, int(env.burning.sum()), metrics)

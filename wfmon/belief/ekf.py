@@ -76,7 +76,7 @@ class EKFBelief:
     def __init__(self, params: EKFParams, fire: FireParams):
         self.params = params
         self.fire_params = fire
-        self.mu = np.empty((fire.size, fire.size))
+        self.mu = np.empty(fire.shape)
         self.sigma = np.empty_like(self.mu)
         self.reset()
 
@@ -84,8 +84,7 @@ class EKFBelief:
         """Prior: mu0 everywhere (mu0_start_block on the start block), variance sigma0."""
         p, f = self.params, self.fire_params
         self.mu.fill(p.mu0)
-        lo, hi = f.start_span
-        self.mu[lo:hi, lo:hi] = p.mu0_start_block
+        self.mu[f.start_cells] = p.mu0_start_block
         self.sigma.fill(p.sigma0)
 
     def predict(self) -> None:

@@ -176,15 +176,15 @@ class ParticleFilter:
     def __init__(self, params: PFParams, fire: FireParams):
         self.params = params
         self.fire_params = fire
-        n, size = params.particles, fire.size
-        self.b = np.zeros((n, size, size))
-        self.fuel = np.zeros((n, size, size, fire.fuel_max + 1), dtype=np.float32)
+        n, (rows, cols) = params.particles, fire.shape
+        self.b = np.zeros((n, rows, cols))
+        self.fuel = np.zeros((n, rows, cols, fire.fuel_max + 1), dtype=np.float32)
         self.wind = np.zeros((n, 2))
         self.loglik = np.zeros(n)
         self._box = np.zeros((n, 4), dtype=np.int64)
         self._slot = np.arange(n)  # particle p lives in row _slot[p] of b, fuel and _box
-        self._scratch = np.empty((numba.config.NUMBA_NUM_THREADS, size + 2 * RADIUS, size + 2 * RADIUS))
-        self._seen = np.zeros(size * size, dtype=bool)
+        self._scratch = np.empty((numba.config.NUMBA_NUM_THREADS, rows + 2 * RADIUS, cols + 2 * RADIUS))
+        self._seen = np.zeros(rows * cols, dtype=bool)
         self._rng = np.random.default_rng(0)
         self.steps = 0
 
@@ -200,11 +200,16 @@ class ParticleFilter:
         drawn = rng.uniform(-p.wind_init_max, p.wind_init_max, size=self.wind.shape)
         self.wind[:] = drawn if wind is None else wind
         self.fuel.fill(0.0)
-        self.fuel[..., f.fuel_min : f.fuel_max + 1] = 1.0 / (f.fuel_max - f.fuel_min + 1)
+        known = f.initial_fuel()  # a fuel map is known terrain: each cell's fuel, for certain
+        if known is None:
+            self.fuel[..., f.fuel_min : f.fuel_max + 1] = 1.0 / (f.fuel_max - f.fuel_min + 1)
+        else:
+            rows, cols = np.indices(known.shape)
+            self.fuel[:, rows, cols, known] = 1.0
         self.b.fill(0.0)
-        lo, hi = f.start_span
-        self.b[:, lo:hi, lo:hi] = 1.0
-        self._box[:] = (lo, hi - 1, lo, hi - 1)
+        (lo, hi), (c_lo, c_hi) = f.start_span, f.start_cols
+        self.b[:, lo:hi, c_lo:c_hi] = 1.0 if known is None else (known[lo:hi, c_lo:c_hi] > 0)
+        self._box[:] = (lo, hi - 1, c_lo, c_hi - 1)
         self._slot[:] = np.arange(len(self._slot))
         self.loglik.fill(0.0)
         self._seen.fill(False)

@@ -10,6 +10,7 @@ place (the same values, one buffer fewer per layer).
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import asdict
 from pathlib import Path
@@ -130,3 +131,57 @@ class DQNController:
 
     def act(self, ctx: DecisionContext) -> np.ndarray:
         return self.q_values(ctx).argmax(1)
+
+
+EXPORT_FORMAT = "wfmon-dqn-export/1"
+
+
+def describe_policy(params: DQNParams, meta: dict) -> dict:
+    """What a reader of an exported policy needs to feed it: inputs, outputs and how the network was built."""
+    return {
+        "format": EXPORT_FORMAT,
+        "network": asdict(params),
+        "inputs": {
+            "images": {"shape": ["B", 3, params.image_size, params.image_size], "dtype": "uint8",
+                       "meaning": "the belief map around the aircraft, a view_m square centred on it and rotated "
+                                  "to its heading (rows: forward, columns: to the left), max-pooled to "
+                                  f"{params.view_m / params.image_size:g} m a pixel; channels: believed burning, "
+                                  "time since last seen / stale_scale_s (capped at 1), ever believed burning; "
+                                  "0 outside the grid; 255 = 1.0",
+                       "view_m": params.view_m, "stale_scale_s": params.stale_scale_s},
+            "scalars": {"shape": ["B", 5], "dtype": "float32",
+                        "meaning": ["distance to the nearest other aircraft / 1000 m (capped at 1; 1 alone)",
+                                    "its bearing relative to our heading / pi",
+                                    "its heading relative to ours / pi", "our bank / bank limit",
+                                    "its bank / bank limit"]},
+        },
+        "outputs": {"shape": ["B", 2], "meaning": "Q values of action 0 (bank -5 deg) and 1 (bank +5 deg); "
+                                                  "the policy takes the argmax"},
+        "meta": {k: v for k, v in meta.items() if isinstance(v, (str, int, float, bool))},
+    }
+
+
+def export_policy(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
+    """A policy file as three files others load without wfmon: ``<name>.state_dict.pt`` (plain tensors,
+    ``torch.load(..., weights_only=True)``), ``<name>.pt2`` (the network as a ``torch.export`` program, any batch
+    size: ``torch.export.load(path).module()(images, scalars)``) and ``<name>.json`` (the inputs, outputs and
+    network). TorchScript is not written: this torch deprecates it for ``torch.export``.
+
+    Raises:
+        PolicyError: the policy file is missing, unreadable or not a policy.
+    """
+    network, params, meta = load_policy(path)
+    out, name = Path(out_dir), Path(path).stem
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / f"{name}.state_dict.pt", out / f"{name}.pt2", out / f"{name}.json"]
+    with atomic_write(written[0], "wb") as handle:
+        torch.save(network.state_dict(), handle)
+    images = torch.zeros((2, 3, params.image_size, params.image_size), dtype=torch.uint8)
+    batch = torch.export.Dim("batch", min=1, max=65536)
+    network.to(memory_format=torch.contiguous_format)  # plain weights: a reader on any device loads them whole
+    program = torch.export.export(network, (images, torch.zeros((2, 5))), dynamic_shapes=({0: batch}, {0: batch}))
+    with atomic_write(written[1], "wb") as handle:
+        torch.export.save(program, handle)
+    with atomic_write(written[2]) as handle:
+        json.dump(describe_policy(params, meta), handle, indent=1)
+    return written

@@ -36,8 +36,8 @@ class HeuristicController:
         self.params = params or HeuristicParams()
         self.standoff_m = self.params.standoff_m if over_fire_penalty > 0 else 0.0
         f = world.fire
-        centres = (np.arange(f.size) + 0.5) * f.cell_m
-        self._x, self._y = np.meshgrid(centres, centres)
+        rows, cols = f.shape
+        self._x, self._y = np.meshgrid((np.arange(cols) + 0.5) * f.cell_m, (np.arange(rows) + 0.5) * f.cell_m)
 
     def reset(self, seed: int) -> None:
         """Deterministic: nothing to reset."""

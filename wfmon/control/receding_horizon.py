@@ -81,7 +81,7 @@ def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, ov
     n_cand, horizon = plans.shape
     substeps, dt, speed, g = int(kin[0]), kin[1], kin[2], kin[3]
     step, limit, cell_m = kin[4], kin[5], kin[6]
-    size = over.shape[0]
+    n_rows, n_cols = over.shape[0], over.shape[1]
     last_row = weight.shape[0] - 1
     values = np.zeros(n_cand)
     poses = np.empty((n_cand, horizon, 3))
@@ -102,15 +102,15 @@ def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, ov
                 dx, dy = templates[j, m, 0], templates[j, m, 1]
                 col = int(np.floor((x + dx * cp - dy * sp) / cell_m))
                 row = int(np.floor((y + dx * sp + dy * cp) / cell_m))
-                if row < 0 or row >= size or col < 0 or col >= size:
+                if row < 0 or row >= n_rows or col < 0 or col >= n_cols:
                     continue
-                cell = row * size + col
+                cell = row * n_cols + col
                 if stamp[cell] == tag or blocked[cell]:
                     continue
                 stamp[cell] = tag
                 value += wk[cell]
             row, col = int(np.floor(y / cell_m)), int(np.floor(x / cell_m))
-            if 0 <= row < size and 0 <= col < size:
+            if 0 <= row < n_rows and 0 <= col < n_cols:
                 value -= penalty[0] * over[row, col]
             if other.shape[0] > 0:
                 rho = np.sqrt((x - other[k, 0]) ** 2 + (y - other[k, 1]) ** 2)
@@ -122,10 +122,10 @@ def _evaluate(plans, start, kin, templates, counts, bank_lo, weight, blocked, ov
 def _dilate(mask: np.ndarray, radius: int) -> np.ndarray:
     out = mask.copy()
     padded = np.pad(mask, radius)
-    n = mask.shape[0]
+    rows, cols = mask.shape
     for i in range(2 * radius + 1):
         for j in range(2 * radius + 1):
-            out |= padded[i : i + n, j : j + n]
+            out |= padded[i : i + rows, j : j + cols]
     return out
 
 
@@ -133,12 +133,12 @@ def _within_radius_counts(mask: np.ndarray, radius_m: float, cell_m: float) -> n
     """For each cell, how many ``mask`` cells have centres within ``radius_m`` of its centre."""
     reach = int(radius_m // cell_m)
     padded = np.pad(mask.astype(np.int32), reach)
-    n = mask.shape[0]
+    rows, cols = mask.shape
     out = np.zeros(mask.shape, dtype=np.float64)
     for i in range(-reach, reach + 1):
         for j in range(-reach, reach + 1):
             if (i * i + j * j) * cell_m**2 <= radius_m**2:
-                out += padded[reach + i : reach + i + n, reach + j : reach + j + n]
+                out += padded[reach + i : reach + i + rows, reach + j : reach + j + cols]
     return out
 
 
@@ -163,7 +163,7 @@ class RecedingHorizonController:
         self._kin = np.array([a.substeps, a.integration_dt_s, a.speed_m_s, a.gravity_m_s2,
                               np.deg2rad(a.bank_step_deg), np.deg2rad(a.bank_limit_deg), f.cell_m])
         self._templates, self._counts, self._bank_lo = self._footprint_templates()
-        self._stamp = np.zeros(f.size * f.size, dtype=np.int64)
+        self._stamp = np.zeros(f.shape[0] * f.shape[1], dtype=np.int64)
         self._tag = 0
         self._rng = np.random.default_rng(0)
         self.sweep_values: list[list[float]] = []
@@ -173,11 +173,12 @@ class RecedingHorizonController:
         a, f, stride = self.world.aircraft, self.world.fire, self.params.template_stride
         n = int(round(a.bank_limit_deg / a.bank_step_deg))
         banks = np.deg2rad(np.arange(-n, n + 1) * a.bank_step_deg)
-        centre = f.size * f.cell_m / 2
+        side = max(f.shape)  # a square frame around the aircraft, whatever the grid's shape
+        centre = side * f.cell_m / 2
         offsets = []
         for bank in banks:
             covered = footprint_masks(centre, centre, 0.0, bank, True, a.altitude_m, params=self.world.camera,
-                                      size=f.size, cell_m=f.cell_m).any(0)
+                                      size=side, cell_m=f.cell_m).any(0)
             rows, cols = np.nonzero(covered)
             keep = (rows % stride == 0) & (cols % stride == 0)
             xy = (np.stack([cols[keep], rows[keep]], 1) + 0.5) * f.cell_m - centre
@@ -290,6 +291,6 @@ class RecedingHorizonController:
     def _rollout(self, ctx: DecisionContext, i: int, plans: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Values (meaningless: nothing is worth covering) and poses of plans flown from aircraft i's pose."""
         start = np.array([*ctx.pos_m[i], ctx.heading_rad[i], ctx.bank_rad[i]])
-        size = self.world.fire.size
-        return self._run(plans, start, np.zeros((1, size * size)), np.zeros(size * size, dtype=bool),
-                         np.zeros((size, size)), np.zeros((0, 2)), np.zeros(3))
+        rows, cols = self.world.fire.shape
+        return self._run(plans, start, np.zeros((1, rows * cols)), np.zeros(rows * cols, dtype=bool),
+                         np.zeros((rows, cols)), np.zeros((0, 2)), np.zeros(3))

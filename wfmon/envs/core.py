@@ -131,9 +131,9 @@ class SurveillanceCore:
         env = self.episode.env
         state = fire_state_image(env.burning, env.fire.fuel[0])
         rgb = (FIRE_CMAP(state)[..., :3] * 255).astype(np.uint8)  # integer states index the colour list
-        size = self.cfg.fire.size
+        rows, cols = self.cfg.fire.shape
         cells = np.floor(env.aircraft.pos_m / self.cfg.fire.cell_m).astype(int)
         for col, row in cells:
-            if 0 <= row < size and 0 <= col < size:
+            if 0 <= row < rows and 0 <= col < cols:
                 rgb[max(row - 1, 0) : row + 2, max(col - 1, 0) : col + 2] = 255
         return rgb[::-1].copy()  # row 0 is the south edge

@@ -15,13 +15,17 @@ from __future__ import annotations
 
 import copy
 import enum
+import functools
+import importlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Protocol
 
 import numba
 import numpy as np
 
+from wfmon.errors import first_line
 from wfmon.params import check_bounds
 
 RADIUS = 2
@@ -37,7 +41,16 @@ class Ignition(enum.StrEnum):
 
 @dataclass
 class FireParams:
-    """Constants of the fire model (docs/model.md "Wildfire")."""
+    """Constants of the fire model (docs/model.md "Wildfire").
+
+    The grid is ``size`` rows (north) by ``width`` columns (east; 0: ``size``, a square). ``fuel_map`` names a
+    file of the initial fuel of every cell (:func:`load_fuel_map`: a NumPy ``.npy`` array, or a GeoTIFF with
+    the ``maps`` extra), in fire steps of burning, 0 for a cell with nothing to burn; its shape must be the
+    grid's. Without one, each cell's fuel is drawn from ``[fuel_min, fuel_max]``. ``wind_field`` adds a known
+    wind ``(wx, wy)`` at each cell to each fire's drawn wind (:func:`load_wind_field`: a ``.npy`` array of
+    ``(H, W, 2)`` or a function of position), in the units of Eq. 1's wind: a cell's spread kernel is
+    ``max(0, 1 + sgn(dx) wx + sgn(dy) wy) / (|d|^2 kernel_norm)`` with that cell's wind.
+    """
 
     size: int = field(default=100, metadata={"min": 2 * RADIUS + 1})
     cell_m: float = field(default=10.0, metadata={"gt": 0})
@@ -51,32 +64,178 @@ class FireParams:
     pre_steps: int = field(default=30, metadata={"min": 0})
     step_s: float = field(default=2.5, metadata={"gt": 0})
     edge_margin: int = field(default=6, metadata={"min": 0})
+    width: int = field(default=0, metadata={"min": 0})
+    fuel_map: str = ""
+    wind_field: str = ""
 
     def __post_init__(self) -> None:
         check_bounds(self)
+        if 0 < self.width < 2 * RADIUS + 1:
+            raise ValueError(f"width={self.width} must be 0 (square) or >= {2 * RADIUS + 1}")
         if self.fuel_min > self.fuel_max:
             raise ValueError(f"fuel_min={self.fuel_min} is above fuel_max={self.fuel_max}")
         if 1.0 + 2.0 * self.wind_max >= self.kernel_norm:
             raise ValueError(f"kernel_norm={self.kernel_norm} must exceed 1 + 2 wind_max so that P(s, s') < 1")
-        if self.start_block > self.size:
-            raise ValueError(f"start_block={self.start_block} is larger than size={self.size}")
+        if self.wind_field:
+            strongest = float(np.abs(self.wind()).max())
+            if 1.0 + 2.0 * (self.wind_max + strongest) >= self.kernel_norm:
+                raise ValueError(f"wind_field={self.wind_field} reaches {strongest:.3g}: with wind_max={self.wind_max} "
+                                 f"the wind passes (kernel_norm - 1) / 2 = {(self.kernel_norm - 1) / 2:.3g}, and "
+                                 f"P(s, s') would reach 1")
+        if self.start_block > min(self.shape):
+            raise ValueError(f"start_block={self.start_block} is larger than the grid ({self.shape[0]} x "
+                             f"{self.shape[1]} cells)")
+        if self.fuel_map:
+            fuel = load_fuel_map(self.fuel_map, self.fuel_max)
+            if fuel.shape != self.shape:
+                raise ValueError(f"fuel_map={self.fuel_map} is {fuel.shape[0]} x {fuel.shape[1]} cells but the grid "
+                                 f"is {self.shape[0]} x {self.shape[1]}: set fire.size={fuel.shape[0]} "
+                                 f"fire.width={fuel.shape[1]}")
 
     @property
     def shape(self) -> tuple[int, int]:
         """``(rows, cols)`` of the grid: rows run north (y), columns east (x)."""
-        return self.size, self.size
+        return self.size, self.width or self.size
 
     @property
     def start_span(self) -> tuple[int, int]:
-        """The first and one-past-last row (and column) of the start block, ``start_block`` cells square at the
-        grid's centre: the fire, and the filters' priors, light the same cells."""
+        """The first and one-past-last row of the start block, ``start_block`` cells square at the grid's centre
+        (:attr:`start_cols`: its columns): the fire, and the filters' priors, light the same cells."""
         lo = self.size // 2 - self.start_block // 2
         return lo, lo + self.start_block
 
     @property
+    def start_cols(self) -> tuple[int, int]:
+        """The first and one-past-last column of the start block."""
+        lo = self.shape[1] // 2 - self.start_block // 2
+        return lo, lo + self.start_block
+
+    @property
+    def start_cells(self) -> tuple[slice, slice]:
+        """The start block as ``(rows, cols)`` slices of a ``(H, W)`` map."""
+        return slice(*self.start_span), slice(*self.start_cols)
+
+    @property
     def centre_m(self) -> np.ndarray:
-        """The centre of the start block, in metres: the middle of cell (size/2, size/2)."""
-        return np.full(2, (self.size // 2 + 0.5) * self.cell_m)
+        """The centre of the start block, ``(x, y)`` in metres: the middle of cell (rows/2, cols/2)."""
+        rows, cols = self.shape
+        return np.array([(cols // 2 + 0.5) * self.cell_m, (rows // 2 + 0.5) * self.cell_m])
+
+    @property
+    def extent_m(self) -> tuple[float, float]:
+        """``(x, y)`` extent of the grid in metres."""
+        rows, cols = self.shape
+        return cols * self.cell_m, rows * self.cell_m
+
+    def wind(self) -> np.ndarray | None:
+        """``(H, W, 2)`` the ``wind_field`` added to each fire's drawn wind at every cell, or None."""
+        return load_wind_field(self.wind_field, self.shape, self.cell_m) if self.wind_field else None
+
+    def initial_fuel(self) -> np.ndarray | None:
+        """``(H, W)`` int8 fuel of the ``fuel_map``, or None to draw it."""
+        return load_fuel_map(self.fuel_map, self.fuel_max) if self.fuel_map else None
+
+
+@functools.lru_cache(maxsize=8)
+def _read_fuel_map(path: str, mtime_ns: int, fuel_max: int) -> np.ndarray:
+    file = Path(path)
+    suffix = file.suffix.lower()
+    if suffix == ".npy":
+        try:
+            data = np.load(file, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"fuel_map={path}: not a NumPy .npy array ({first_line(exc)})") from None
+    elif suffix in (".tif", ".tiff"):
+        try:
+            import rasterio
+        except ImportError:
+            raise ValueError(f"fuel_map={path}: a GeoTIFF needs rasterio (pip install 'wfmon[maps]'), or save "
+                             f"the band as .npy") from None
+        try:
+            with rasterio.open(file) as src:
+                data = src.read(1, masked=True).filled(0)  # nodata: nothing to burn
+                if src.transform.e < 0:  # north up: the file's first row is the north edge, wfmon's the south
+                    data = data[::-1]
+        except Exception as exc:  # rasterio raises its own RasterioIOError and others
+            raise ValueError(f"fuel_map={path}: cannot read it as a GeoTIFF ({first_line(exc)})") from None
+    else:
+        raise ValueError(f"fuel_map={path}: use a .npy array or a .tif GeoTIFF")
+    if data.ndim != 2:
+        raise ValueError(f"fuel_map={path} has shape {data.shape}: it must be 2-D, (rows, cols)")
+    if not np.issubdtype(data.dtype, np.number) or np.issubdtype(data.dtype, np.complexfloating):
+        raise ValueError(f"fuel_map={path} holds {data.dtype}, not numbers")
+    values = data.astype(float)
+    if not np.isfinite(values).all():
+        bad = np.argwhere(~np.isfinite(values))[0]
+        raise ValueError(f"fuel_map={path} has NaN or infinite fuel (first at row {bad[0]}, col {bad[1]})")
+    if values.min() < 0 or values.max() > fuel_max:
+        raise ValueError(f"fuel_map={path} has fuel from {values.min():g} to {values.max():g}: it must be in "
+                         f"[0, fire.fuel_max={fuel_max}] (fire steps of burning)")
+    if (values != np.round(values)).any():
+        raise ValueError(f"fuel_map={path} has fractional fuel: it counts whole fire steps of burning")
+    fuel = values.astype(np.int8)
+    fuel.flags.writeable = False
+    return fuel
+
+
+@functools.lru_cache(maxsize=8)
+def _wind_field(spec: str, mtime_ns: int, shape: tuple[int, int], cell_m: float) -> np.ndarray:
+    if spec.endswith(".npy"):
+        try:
+            data = np.load(spec, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"wind_field={spec}: not a NumPy .npy array ({first_line(exc)})") from None
+    else:  # a function of position: module.function(x_m, y_m) -> (wx, wy)
+        module, _, name = spec.rpartition(".")
+        try:
+            function = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError, ValueError) as exc:
+            raise ValueError(f"wind_field={spec}: neither a .npy file nor an importable function "
+                             f"({first_line(exc)})") from None
+        rows, cols = np.indices(shape)
+        try:
+            wx, wy = function((cols + 0.5) * cell_m, (rows + 0.5) * cell_m)
+            data = np.stack(np.broadcast_arrays(np.asarray(wx, dtype=float), np.asarray(wy, dtype=float)), -1)
+        except Exception as exc:
+            raise ValueError(f"wind_field={spec}: calling it on the cell centres failed: {type(exc).__name__}: "
+                             f"{first_line(exc)}") from None
+    if data.shape != (*shape, 2):
+        raise ValueError(f"wind_field={spec} has shape {data.shape}; the grid needs ({shape[0]}, {shape[1]}, 2): "
+                         f"(wx, wy) at each cell")
+    values = np.asarray(data, dtype=float)
+    if not np.isfinite(values).all():
+        bad = np.argwhere(~np.isfinite(values).all(-1))[0]
+        raise ValueError(f"wind_field={spec} has NaN or infinite wind (first at row {bad[0]}, col {bad[1]})")
+    values.flags.writeable = False
+    return values
+
+
+def load_wind_field(spec: str, shape: tuple[int, int], cell_m: float) -> np.ndarray:
+    """``(H, W, 2)`` wind ``(wx, wy)`` at every cell: a ``.npy`` array, or ``module.function`` called on the
+    cell centres' ``(x_m, y_m)`` arrays (each ``(H, W)``, metres) returning ``(wx, wy)``. Read once.
+
+    Raises:
+        ValueError: ``wind_field=SPEC`` and what is wrong (missing, not importable, wrong shape, NaN).
+    """
+    if spec.endswith(".npy"):
+        file = Path(spec)
+        if not file.is_file():
+            raise ValueError(f"wind_field={spec}: no such file")
+        return _wind_field(str(file), file.stat().st_mtime_ns, tuple(shape), float(cell_m))
+    return _wind_field(spec, 0, tuple(shape), float(cell_m))
+
+
+def load_fuel_map(path: str, fuel_max: int = 127) -> np.ndarray:
+    """``(H, W)`` int8 initial fuel from a ``.npy`` array or a GeoTIFF's first band (nodata: 0), read once.
+
+    Raises:
+        ValueError: ``fuel_map=PATH`` and what is wrong: missing, unreadable, not 2-D, NaN, outside
+            ``[0, fuel_max]`` or fractional.
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise ValueError(f"fuel_map={path}: no such file")
+    return _read_fuel_map(str(file), file.stat().st_mtime_ns, fuel_max)
 
 
 def spread_kernel(wind: np.ndarray, norm: float = 22.0) -> np.ndarray:
@@ -186,8 +345,9 @@ def _leave(acc, count, inverse, r, c, additive):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _light(burning, factors, additive, acc, count, box):  # pragma: no cover - compiled
-    """Fill the accumulators and bounding boxes from a burning map."""
+def _light(burning, factors, cell_kernel, additive, acc, count, box):  # pragma: no cover - compiled
+    """Fill the accumulators and bounding boxes from a burning map (``factors[b, cell_kernel[r, c]]``: cell
+    (r, c)'s 5 x 5 factors in fire b)."""
     n_batch, n_rows, n_cols = burning.shape
     for b in range(n_batch):
         acc[b] = 0.0 if additive else 1.0
@@ -196,14 +356,14 @@ def _light(burning, factors, additive, acc, count, box):  # pragma: no cover - c
         for r in range(n_rows):
             for c in range(n_cols):
                 if burning[b, r, c]:
-                    _enter(acc[b], count[b], factors[b], r, c, additive)
+                    _enter(acc[b], count[b], factors[b, cell_kernel[r, c]], r, c, additive)
                     r0, r1 = min(r0, r), max(r1, r)
                     c0, c1 = min(c0, c), max(c1, c)
         box[b, 0], box[b, 1], box[b, 2], box[b, 3] = r0, r1, c0, c1
 
 
 @numba.njit(cache=True, nogil=True)
-def _spread_and_burn(burning, fuel, inverse, additive, burn_rate, acc, count, box, cand, prob,
+def _spread_and_burn(burning, fuel, inverse, cell_kernel, additive, burn_rate, acc, count, box, cand, prob,
                      counts):  # pragma: no cover
     """The cells that may ignite with their Eq. 2 probabilities; then Eq. 1 in place.
 
@@ -251,14 +411,15 @@ def _spread_and_burn(burning, fuel, inverse, additive, burn_rate, acc, count, bo
                         prob[n] = p
                         n += 1
         for k in range(n_out):
-            _leave(near, reach, inverse[b], out_r[k], out_c[k], additive)
+            _leave(near, reach, inverse[b, cell_kernel[out_r[k], out_c[k]]], out_r[k], out_c[k], additive)
         box[b, 0], box[b, 1], box[b, 2], box[b, 3] = nr0, nr1, nc0, nc1
         counts[b] = n - start
     return n
 
 
 @numba.njit(cache=True, nogil=True)
-def _ignite(burning, factors, additive, acc, count, box, cand, prob, uniform):  # pragma: no cover - compiled
+def _ignite(burning, factors, cell_kernel, additive, acc, count, box, cand, prob,
+            uniform):  # pragma: no cover - compiled
     """Light the candidates whose uniform draw falls below their probability."""
     _, n_rows, n_cols = burning.shape
     ignited = 0
@@ -267,7 +428,7 @@ def _ignite(burning, factors, additive, acc, count, box, cand, prob, uniform):  
             b, rc = divmod(cand[k], n_rows * n_cols)
             r, c = divmod(rc, n_cols)
             burning[b, r, c] = True
-            _enter(acc[b], count[b], factors[b], r, c, additive)
+            _enter(acc[b], count[b], factors[b, cell_kernel[r, c]], r, c, additive)
             box[b, 0], box[b, 1] = min(box[b, 0], r), max(box[b, 1], r)
             box[b, 2], box[b, 3] = min(box[b, 2], c), max(box[b, 3], c)
             ignited += 1
@@ -330,18 +491,27 @@ class Fire:
             raise ValueError("fuel and burning must be (B, H, W) and wind (B, 2)")
         self.kernel = spread_kernel(self.wind, params.kernel_norm)
         self._additive = params.ignition == Ignition.additive
-        # Each burning cell's Eq. 2 factors, and what undoes them when it goes out.
-        self._factors = self.kernel if self._additive else 1.0 - self.kernel
-        if self.kernel.max() >= 1.0:
-            raise ValueError("the wind is too strong for the kernel: P(s, s') must stay below 1")
-        self._inverse = -self.kernel if self._additive else 1.0 / self._factors
-        self.steps = 0
+        # Each burning cell's Eq. 2 factors, and what undoes them when it goes out: one 5 x 5 kernel per fire
+        # (cell_kernel all 0), or with a wind field one per fire and cell (cell_kernel[r, c] = r * W + c).
         n_batch, n_rows, n_cols = self.fuel.shape
+        field = params.wind()
+        if field is None:
+            cells = self.kernel[:, None]
+            self._cell_kernel = np.zeros((n_rows, n_cols), dtype=np.int64)
+        else:
+            winds = self.wind[:, None, :] + field.reshape(1, -1, 2)
+            cells = spread_kernel(winds.reshape(-1, 2), params.kernel_norm).reshape(n_batch, -1, 5, 5)
+            self._cell_kernel = np.arange(n_rows * n_cols, dtype=np.int64).reshape(n_rows, n_cols)
+        self._factors = cells if self._additive else 1.0 - cells
+        if cells.max() >= 1.0:
+            raise ValueError("the wind is too strong for the kernel: P(s, s') must stay below 1")
+        self._inverse = -cells if self._additive else 1.0 / self._factors
+        self.steps = 0
         padded = (n_batch, n_rows + 2 * RADIUS, n_cols + 2 * RADIUS)
         self._acc = np.empty(padded)
         self._count = np.empty(padded, dtype=np.int16)
         self._box = np.empty((n_batch, 4), dtype=np.int64)
-        _light(self.burning, self._factors, self._additive, self._acc, self._count, self._box)
+        _light(self.burning, self._factors, self._cell_kernel, self._additive, self._acc, self._count, self._box)
         self._cand = np.empty(self.fuel.size, dtype=np.int64)
         self._prob = np.empty(self.fuel.size)
         self._counts = np.zeros(n_batch, dtype=np.int64)
@@ -357,18 +527,19 @@ class Fire:
             batch: number of fires B.
             wind: ``(B, 2)`` or ``(2,)`` to fix the wind instead of drawing it.
             fuel: ``(B, H, W)`` or ``(H, W)`` initial fuel (fire steps of burning; 0: nothing to burn) instead of
-                drawing it from ``[fuel_min, fuel_max]``.
+                ``params.fuel_map``'s or a draw from ``[fuel_min, fuel_max]``.
         """
         drawn = rng.uniform(-params.wind_max, params.wind_max, size=(batch, 2))
         wind = drawn if wind is None else np.broadcast_to(np.asarray(wind, dtype=float), (batch, 2))
         shape = (batch, *params.shape)
+        fuel = params.initial_fuel() if fuel is None else fuel
         if fuel is None:
             fuel = rng.integers(params.fuel_min, params.fuel_max + 1, size=shape, dtype=np.int8)
         else:
             fuel = np.array(np.broadcast_to(np.asarray(fuel, dtype=np.int8), shape))
         burning = np.zeros(shape, dtype=bool)
-        lo, hi = params.start_span
-        burning[:, lo:hi, lo:hi] = fuel[:, lo:hi, lo:hi] > 0
+        rows, cols = params.start_cells
+        burning[:, rows, cols] = fuel[:, rows, cols] > 0
         fire = cls(params, wind, fuel, burning)
         for _ in range(params.pre_steps):
             fire.step(rng)
@@ -384,7 +555,7 @@ class Fire:
         """
         self.steps += 1
         n = _spread_and_burn(
-            self.burning, self.fuel, self._inverse, self._additive, self.params.burn_rate,
+            self.burning, self.fuel, self._inverse, self._cell_kernel, self._additive, self.params.burn_rate,
             self._acc, self._count, self._box, self._cand, self._prob, self._counts,
         )
         # float32 uniforms: half the cost, and a resolution (2^-24) far below any P.
@@ -392,8 +563,8 @@ class Fire:
             uniform = rng.random(n, dtype=np.float32)
         else:
             uniform = np.concatenate([g.random(k, dtype=np.float32) for g, k in zip(rng, self._counts, strict=True)])
-        return _ignite(self.burning, self._factors, self._additive, self._acc, self._count, self._box,
-                       self._cand, self._prob, uniform)
+        return _ignite(self.burning, self._factors, self._cell_kernel, self._additive, self._acc, self._count,
+                       self._box, self._cand, self._prob, uniform)
 
     _STATE = ("wind", "fuel", "initial_fuel", "burning", "kernel", "_factors", "_inverse", "_acc", "_count", "_box")
     _WORK = ("_cand", "_prob", "_counts")

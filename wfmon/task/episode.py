@@ -28,7 +28,7 @@ class Episode:
         self.env = env
         self.filters = filters or FilterSet()
         f = env.fire_params
-        self.tracker = BeliefTracker(f.size, f.cell_m, reward or RewardParams(), penalty or PenaltyParams())
+        self.tracker = BeliefTracker(f.shape, f.cell_m, reward or RewardParams(), penalty or PenaltyParams())
         self.metrics: MetricsRecorder | None = None
         self.returns = np.zeros(env.n_aircraft)
         self.last_rewards = np.zeros(env.n_aircraft)

@@ -88,8 +88,8 @@ class MetricsRecorder:
         self.env = env
         dt = env.aircraft_params.decision_dt_s
         self._sample_every = max(1, round(SAMPLE_PERIOD_S / dt))
-        size = env.fire_params.size
-        self._observed = np.zeros(size * size, dtype=bool)
+        rows, cols = env.fire_params.shape
+        self._observed = np.zeros(rows * cols, dtype=bool)
         self._flown_over = 0
         self._map_errors: list[int] = []
         self._passive_errors: list[int] = []

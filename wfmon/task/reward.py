@@ -77,11 +77,12 @@ class BeliefTracker:
         last_seen_s: ``(H, W)`` time each cell was last in an image (-inf: never).
     """
 
-    def __init__(self, size: int, cell_m: float, reward: RewardParams, penalty: PenaltyParams):
+    def __init__(self, shape: tuple[int, int] | int, cell_m: float, reward: RewardParams, penalty: PenaltyParams):
         self.reward, self.penalty, self.cell_m = reward, penalty, cell_m
-        self.ever = np.zeros((size, size), dtype=bool)
-        self.last_seen_s = np.full((size, size), -np.inf)
-        self._stamp = np.zeros(size * size, dtype=np.int64)
+        shape = (shape, shape) if isinstance(shape, int) else tuple(shape)  # an int: a square grid
+        self.ever = np.zeros(shape, dtype=bool)
+        self.last_seen_s = np.full(shape, -np.inf)
+        self._stamp = np.zeros(shape[0] * shape[1], dtype=np.int64)
 
     def reset(self, belief: np.ndarray | None, obs: Observations, time_s: float) -> None:
         """The first images: they fill the maps but earn nothing."""
