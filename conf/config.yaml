@@ -15,6 +15,7 @@ defaults:
   - reward: default
   - dqn: default
   - fire_model: null            # a fire model of your own instead of wfmon's (docs/extending.md): fire_model=my_fire
+  - reward_model: null          # a reward of your own instead of the paper's (docs/extending.md): reward_model=my_reward
   - train: default
   - profile: default
   - override hydra/job_logging: wfmon   # conf/hydra/job_logging/wfmon.yaml: one line per record, and a log file

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from cli_run import wfmon
+from tiny import TINY, dirs
 
 from wfmon.app.build import make_controller_for, make_env, make_filters_for
 from wfmon.app.config import load_config
@@ -104,3 +105,35 @@ def test_a_fire_model_option_without_a_target_and_a_bad_aircraft_count_are_one_l
     assert run.returncode == 2 and "fire_model: a fire_model option must name a _target_" in run.stderr
     run = cli("evaluate", "aircraft.count=0", "seeds=1")
     assert run.returncode == 2 and "aircraft.count=0 must be >= 1" in run.stderr
+
+
+def test_a_reward_plugin_is_the_paper_reward_at_zero_weight_and_penalises_crowding_above(examples_importable):
+    from wfmon.envs import WildfireParallelEnv
+
+    def rewards(*overrides):
+        env = WildfireParallelEnv(filter="ekf", overrides=[SEARCHPATH, "time_limit_s=15", "aircraft.count=3",
+                                                           *overrides])
+        env.reset(seed=2)
+        out = []
+        while env.agents:
+            _, r, *_ = env.step({a: 1 for a in env.agents})
+            out.append([r[a] for a in sorted(r)])
+        return np.array(out)
+
+    paper = rewards()
+    assert np.array_equal(rewards("reward_model=separation", "reward_model.separation_weight=0"), paper)
+    crowded = rewards("reward_model=separation", "reward_model.min_separation_m=5000")  # always within reach
+    assert (crowded < paper).all()
+
+
+def test_a_dqn_trains_on_plugins_resumes_and_the_reward_objective_refuses_one(examples_importable, cli, tmp_path):
+    plugins = [SEARCHPATH, "reward_model=separation", "filter=last_seen", "train.checkpoint_every=50"]
+    run = cli("train", "-q", *plugins, "train.samples=100", *TINY, *dirs(tmp_path))
+    assert run.returncode == 0, run.stderr
+    assert (tmp_path / "policies" / "tiny.pt").is_file()
+    # The checkpoint holds the plug-ins' objects (the filter, the reward): the run's own packages may be read.
+    run = cli("train", *plugins, "train.samples=150", "train.overwrite=true", *TINY, *dirs(tmp_path))
+    assert run.returncode == 0 and "resumed at 100 samples" in run.stdout, run.stderr
+    run = cli("evaluate", SEARCHPATH, "reward_model=separation", "controller=receding_horizon_reward", "seeds=1",
+              f"evaluate.dir={tmp_path / 'out'}")
+    assert run.returncode == 2 and "plans on the paper's reward" in run.stderr and len(run.stderr.splitlines()) == 1

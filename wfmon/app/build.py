@@ -29,6 +29,7 @@ from wfmon.sim.fire import FireModel, FireParams
 from wfmon.sim.world import WildfireEnv
 from wfmon.task.decision import World
 from wfmon.task.episode import Episode
+from wfmon.task.reward import RewardFunction
 
 
 def make_env(cfg: Config) -> WildfireEnv:
@@ -54,6 +55,19 @@ class PluginFire:
 
     def __call__(self, params: FireParams, rng: np.random.Generator) -> FireModel:
         return plugins.build(self.spec, FIRE_METHODS, params=params, rng=rng)
+
+
+REWARD_METHODS = ("__call__",)
+"""What a reward plug-in's object must have (:class:`wfmon.task.reward.RewardFunction`)."""
+
+
+def reward_fn_for(cfg: Config) -> RewardFunction | None:
+    """A ``reward_model`` plug-in's reward, built for one episode's use (offered ``reward``, ``penalty`` and
+    ``world``), or None for the paper's."""
+    if cfg.reward_model is None:
+        return None
+    return plugins.build(cfg.reward_model, REWARD_METHODS, reward=cfg.reward, penalty=cfg.penalty,
+                         world=make_world(cfg))
 
 
 def fire_model_for(cfg: Config) -> Callable[[FireParams, np.random.Generator], FireModel] | None:
@@ -92,6 +106,9 @@ def make_controller_for(cfg: Config) -> Controller:
     if isinstance(cfg.controller, Plugin):
         return plugins.build(cfg.controller, CONTROLLER_METHODS, world=make_world(cfg), penalty=cfg.penalty,
                              reward=cfg.reward)
+    if cfg.reward_model is not None and str(cfg.controller.kind) == "receding_horizon_reward":
+        raise plugins.PluginError(f"controller=receding_horizon_reward plans on the paper's reward; with "
+                                  f"reward_model={cfg.reward_model.name} use controller=receding_horizon")
     return make_controller(cfg.controller, make_world(cfg), cfg.penalty, cfg.reward)
 
 
@@ -105,7 +122,7 @@ def make_training_episodes(cfg: Config) -> Callable[[], Episode]:
     """A factory of fresh training episodes (each with its own world and belief filter, the reward and penalty)."""
     choice = training_filters(cfg)
     return make_training_episode(make_world(cfg), lambda: make_filters_for(cfg, choice), cfg.reward, cfg.penalty,
-                                 cfg.time_limit_s, fire_model=fire_model_for(cfg))
+                                 cfg.time_limit_s, fire_model=fire_model_for(cfg), reward_fn=reward_fn_for(cfg))
 
 
 def check_plugins(cfg: Config) -> None:
@@ -120,6 +137,9 @@ def check_plugins(cfg: Config) -> None:
         make_filters_for(cfg)
     if cfg.fire_model is not None:
         fire_model_for(cfg)(cfg.fire, np.random.default_rng(0))
+    if cfg.reward_model is not None:
+        reward_fn_for(cfg)
+        make_controller_for(cfg)  # the receding horizon's reward objective refuses a reward of one's own
 
 
 def code_version() -> str:

@@ -75,6 +75,7 @@ class Config:
     controller: Any = field(default_factory=ControllerParams)  # ControllerParams | Plugin
     penalty: PenaltyParams = field(default_factory=PenaltyParams)
     reward: RewardParams = field(default_factory=RewardParams)
+    reward_model: Any = None  # Plugin | None: a reward of the user's own (its _target_); None: the paper's
     fire_model: Any = None  # Plugin | None: a fire of the user's own in the world (its _target_); None: wfmon's
     dqn: DQNParams = field(default_factory=DQNParams)
     train: TrainParams = field(default_factory=TrainParams)
@@ -94,7 +95,7 @@ class Config:
 PLUGGABLE = {"controller": ControllerParams, "filter": FilterChoice}
 """Config groups whose option may name a ``_target_`` instead of a built-in kind, and the schema of the built-in
 options (each of their YAML files lists it first in its defaults, as ``base_controller``)."""
-OPTIONAL_PLUGINS = ("fire_model",)
+OPTIONAL_PLUGINS = ("fire_model", "reward_model")
 """Top-level keys that are null unless a plug-in is chosen (``fire_model=my_fire``)."""
 
 RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
@@ -105,7 +106,7 @@ TRAIN_KEYS = ("dqn",)
 EVALUATION_ONLY_KEYS = ("controller",)
 """Top-level keys only an evaluation reads (a training learns its own controller)."""
 TRAINING_CONFIG_KEYS = ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
-                        "time_limit_s", "profile_name", "fire_model")
+                        "time_limit_s", "profile_name", "fire_model", "reward_model")
 """What a training run is, besides its ``train`` keys (:func:`wfmon.app.train.training_config`), in the order its
 fingerprint was first taken: every top-level key but :data:`RUN_KEYS` and :data:`EVALUATION_ONLY_KEYS`.
 An evaluation is every key but :data:`RUN_KEYS` and :data:`TRAIN_KEYS` (:func:`wfmon.app.evaluate.config_hash`).
@@ -117,7 +118,8 @@ TRAIN_RUN_SUBKEYS = ("run_dir", "policy_dir", "checkpoint_every", "threads", "de
 total length and the validation after the training may change on resume."""
 
 
-LATER_KEYS = {("fire_model",): None, ("fire", "width"): 0, ("fire", "fuel_map"): "", ("fire", "wind_field"): ""}
+LATER_KEYS = {("fire_model",): None, ("reward_model",): None, ("fire", "width"): 0, ("fire", "fuel_map"): "",
+              ("fire", "wind_field"): ""}
 """Keys added after results were stored, left out of a job's config hash and a training's fingerprint at these
 values, so that those results keep their hash and those runs resume."""
 

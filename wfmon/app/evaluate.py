@@ -108,14 +108,14 @@ class Job:
 
 def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.DataFrame | None, dict | None]:
     """Fly one episode of a config; the CSV row, and for the trace seed its trace and final maps."""
-    from wfmon.app.build import make_controller_for, make_env, make_filters_for
+    from wfmon.app.build import make_controller_for, make_env, make_filters_for, reward_fn_for
     from wfmon.task.episode import Trace, run_episode
 
     start = time.perf_counter()
     env, filters = make_env(cfg), make_filters_for(cfg)
     trace = Trace() if keep_trace else None
     metrics = run_episode(env, make_controller_for(cfg), seed, filters, cfg.reward, cfg.penalty,
-                          trace.record if trace is not None else None)
+                          trace.record if trace is not None else None, reward_fn_for(cfg))
     row = {
         "controller": cfg.controller.results_name, "filter": str(cfg.filter.kind), "penalty": cfg.penalty.name,
         "over_fire": cfg.penalty.over_fire, "error_rate": cfg.camera.error_rate, "profile": cfg.profile_name,

@@ -11,7 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from wfmon.analysis.render import Frame, write_gif
-from wfmon.app.build import make_controller_for, make_env, make_filters_for
+from wfmon.app.build import make_controller_for, make_env, make_filters_for, reward_fn_for
 from wfmon.app.config import Config
 from wfmon.files import atomic_write, write_csv
 from wfmon.task.episode import Episode, Trace, run_episode
@@ -69,7 +69,8 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
             ))
         bar.update(1)
 
-    metrics = run_episode(env, controller, cfg.seed, filters, cfg.reward, cfg.penalty, on_decision)
+    metrics = run_episode(env, controller, cfg.seed, filters, cfg.reward, cfg.penalty, on_decision,
+                          reward_fn_for(cfg))
     bar.close()
     trace_csv = write_csv(trace.to_frame(), out_dir / "trace.csv")
     gif = None

@@ -17,11 +17,13 @@ from wfmon.app.build import (
     make_filters_for,
     make_training_episodes,
     make_world,
+    reward_fn_for,
     training_filters,
 )
 from wfmon.app.config import LATER_KEYS as CONFIG_LATER_KEYS
 from wfmon.app.config import TRAIN_RUN_SUBKEYS, TRAINING_CONFIG_KEYS, Config, drop_later_keys
 from wfmon.app.monitor import CURVE_COLUMNS, TrainingMonitor
+from wfmon.app.plugins import Plugin
 from wfmon.control.dqn import DQNController, load_policy, save_policy
 from wfmon.files import atomic_write, write_csv
 from wfmon.learn import validation
@@ -36,6 +38,13 @@ log = logging.getLogger(__name__)
 def run_name(cfg: Config) -> str:
     """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty>``."""
     return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}"
+
+
+def plugin_modules(cfg: Config) -> tuple[str, ...]:
+    """The top-level packages of the plug-ins a training's episodes hold (its filter, fire model and reward):
+    their classes may be in its checkpoint."""
+    specs = [cfg.filter, cfg.fire_model, cfg.reward_model]
+    return tuple(sorted({spec.target.partition(".")[0] for spec in specs if isinstance(spec, Plugin)}))
 
 
 def multirun_name(cfg: Config, swept: set[str]) -> str:
@@ -120,7 +129,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
 
     run_meta = {"config": config_yaml, "version": code_version(), "name": name}
     trainer = trainer_cls(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress, run_meta,
-                          monitor=monitor)
+                          monitor=monitor, trusted_modules=plugin_modules(cfg))
     if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
         log.info(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -189,7 +198,7 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     def fly(path: Path, seed: int) -> dict:
         controller = load(path)
         return run_episode(make_env(cfg), controller, seed, make_filters_for(cfg, choice), cfg.reward,
-                           cfg.penalty).as_dict()
+                           cfg.penalty, reward_fn=reward_fn_for(cfg)).as_dict()
 
     seeds = range(p.validation_first_seed, p.validation_first_seed + p.validation_seeds)
     with tqdm(total=len(snapshots) * len(seeds), desc=f"validate {run_dir.name}", unit="episode",

@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from wfmon.analysis.render import FIRE_CMAP, fire_state_image
-from wfmon.app.build import filter_choice, make_env, make_filters_for, make_world
+from wfmon.app.build import filter_choice, make_env, make_filters_for, make_world, reward_fn_for
 from wfmon.app.config import Config, ConfigError, load_config
 from wfmon.belief import FilterKind
 from wfmon.control.features import N_CHANNELS, N_SCALARS, encode_states
@@ -87,7 +87,7 @@ class SurveillanceCore:
     def reset(self, seed: int) -> None:
         cfg = self.cfg
         filters = make_filters_for(cfg, self.filter_choice)
-        self.episode = Episode(make_env(cfg), filters, cfg.reward, cfg.penalty)
+        self.episode = Episode(make_env(cfg), filters, cfg.reward, cfg.penalty, reward_fn_for(cfg))
         self.episode.reset(seed)
         self.seed = seed
 

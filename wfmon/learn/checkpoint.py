@@ -49,14 +49,19 @@ MOVED_MODULES = {
 
 class _EpisodeUnpickler(pickle.Unpickler):
     """Unpickles the episodes in flight of a checkpoint, and nothing else: wfmon's classes, NumPy arrays and
-    generators, deques. A checkpoint naming any other global (a function to call, another module) fails, as
-    ``torch.load(..., weights_only=True)`` does for the rest of the checkpoint."""
+    generators, deques, and the classes of the ``trusted`` packages (the plug-ins' that the run's config names,
+    whose code the run imports anyway). A checkpoint naming any other global (a function to call, another module) fails,
+    as ``torch.load(..., weights_only=True)`` does for the rest of the checkpoint."""
+
+    def __init__(self, file, trusted: tuple[str, ...] = ()):
+        super().__init__(file)
+        self.trusted = trusted
 
     def find_class(self, module: str, name: str):
         module = MOVED_MODULES.get(module, module)
         if (module, name) in _EPISODE_GLOBALS:
             return super().find_class(module, name)
-        if module == "wfmon" or module.startswith("wfmon."):
+        if any(module == top or module.startswith(f"{top}.") for top in ("wfmon", *self.trusted)):
             found = super().find_class(module, name)
             if isinstance(found, type):
                 return found
@@ -68,8 +73,9 @@ def pack_in_flight(episodes: list[Episode], windows: list[deque]) -> torch.Tenso
     return torch.frombuffer(bytearray(pickle.dumps((episodes, windows), protocol=5)), dtype=torch.uint8)
 
 
-def unpack_in_flight(packed: torch.Tensor) -> tuple[list[Episode], list[deque]]:
-    episodes, windows = _EpisodeUnpickler(io.BytesIO(packed.numpy().tobytes())).load()
+def unpack_in_flight(packed: torch.Tensor, trusted: tuple[str, ...] = ()) -> tuple[list[Episode], list[deque]]:
+    """The episodes in flight of :func:`pack_in_flight` (``trusted``: modules whose classes may appear too)."""
+    episodes, windows = _EpisodeUnpickler(io.BytesIO(packed.numpy().tobytes()), trusted).load()
     if not (isinstance(episodes, list) and isinstance(windows, list)
             and all(isinstance(e, Episode) for e in episodes)):
         raise ValueError("the episodes in flight are not a list of episodes")

@@ -74,12 +74,13 @@ class EpisodeBatch:
 
 
 def make_training_episode(world: World, make_filters: Callable[[], FilterSet], reward, penalty,
-                          time_limit_s: float, fire_model: Callable | None = None) -> Callable[[], Episode]:
+                          time_limit_s: float, fire_model: Callable | None = None,
+                          reward_fn: Callable | None = None) -> Callable[[], Episode]:
     """A factory of fresh episodes (each with its own env and filters; ``fire_model``: the world's, as
-    :class:`~wfmon.sim.world.WildfireEnv` takes it)."""
+    :class:`~wfmon.sim.world.WildfireEnv` takes it; ``reward_fn``: a reward of one's own)."""
 
     def build() -> Episode:
         env = WildfireEnv(world.fire, world.aircraft, world.camera, time_limit_s=time_limit_s, fire_model=fire_model)
-        return Episode(env, make_filters(), reward, penalty)
+        return Episode(env, make_filters(), reward, penalty, reward_fn)
 
     return build

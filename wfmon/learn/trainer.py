@@ -73,8 +73,9 @@ class Trainer:
     def __init__(self, params: TrainParams, dqn: DQNParams, world: World,
                  make_episode: Callable[[], Episode], run_dir: Path, fingerprint: str,
                  progress: Callable[[int, dict], None] | None = None, meta: dict | None = None,
-                 monitor: Monitor | None = None):
+                 monitor: Monitor | None = None, trusted_modules: tuple[str, ...] = ()):
         self.params, self.dqn, self.world = params, dqn, world
+        self.trusted_modules = trusted_modules  # the plug-ins' modules: their classes may be in the checkpoint
         self.progress, self.monitor = progress, monitor
         torch.manual_seed(params.seed)
         self.rng = np.random.default_rng(params.seed)  # the exploration's and the replay sampling's
@@ -245,7 +246,7 @@ class Trainer:
             self.rng.bit_generator.state = blob["rng"]
             torch.set_rng_state(blob["torch_rng"].cpu())
             if "in_flight" in blob:  # older checkpoints have none: their episodes in flight start afresh
-                self.batch.slots, self.batch.windows = unpack_in_flight(blob["in_flight"])
+                self.batch.slots, self.batch.windows = unpack_in_flight(blob["in_flight"], self.trusted_modules)
         except PolicyError:
             raise
         except (RuntimeError, ValueError, KeyError, TypeError, IndexError, EOFError,

@@ -13,7 +13,7 @@ from wfmon.sim.camera import Observations
 from wfmon.sim.world import WildfireEnv
 from wfmon.task.decision import Controller, DecisionContext
 from wfmon.task.metrics import EpisodeMetrics, MetricsRecorder
-from wfmon.task.reward import BeliefTracker, PenaltyParams, RewardParams
+from wfmon.task.reward import BeliefTracker, PenaltyParams, RewardFunction, RewardParams
 
 
 class Episode:
@@ -24,11 +24,13 @@ class Episode:
     """
 
     def __init__(self, env: WildfireEnv, filters: FilterSet | None = None,
-                 reward: RewardParams | None = None, penalty: PenaltyParams | None = None):
+                 reward: RewardParams | None = None, penalty: PenaltyParams | None = None,
+                 reward_fn: RewardFunction | None = None):
         self.env = env
         self.filters = filters or FilterSet()
         f = env.fire_params
-        self.tracker = BeliefTracker(f.shape, f.cell_m, reward or RewardParams(), penalty or PenaltyParams())
+        self.tracker = BeliefTracker(f.shape, f.cell_m, reward or RewardParams(), penalty or PenaltyParams(),
+                                     reward_fn)
         self.metrics: MetricsRecorder | None = None
         self.returns = np.zeros(env.n_aircraft)
         self.last_rewards = np.zeros(env.n_aircraft)
@@ -104,6 +106,7 @@ def run_episode(
     reward: RewardParams | None = None,
     penalty: PenaltyParams | None = None,
     on_decision: Callable[[Episode, np.ndarray | None], None] | None = None,
+    reward_fn: RewardFunction | None = None,
 ) -> EpisodeMetrics:
     """Run one episode to its end and measure it.
 
@@ -119,8 +122,9 @@ def run_episode(
         filters: belief, passive and reward filters (none: no belief map).
         reward, penalty: the reward's constants and the over-fire penalty.
         on_decision: a hook for traces and animations.
+        reward_fn: a reward of one's own instead of the paper's (:class:`~wfmon.task.reward.RewardFunction`).
     """
-    episode = Episode(env, filters, reward, penalty)
+    episode = Episode(env, filters, reward, penalty, reward_fn)
     episode.reset(seed)
     controller.reset(seed)
     done = env.done

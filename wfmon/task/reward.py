@@ -14,6 +14,7 @@ within 40 m of the aircraft. lambda is the flying-over penalty of the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numba
 import numpy as np
@@ -44,6 +45,42 @@ class RewardParams:
 
     def __post_init__(self) -> None:
         check_bounds(self)
+
+
+@dataclass(frozen=True)
+class RewardTerms:
+    """What one decision's reward is made of, per aircraft (a reward plug-in's input).
+
+    Attributes:
+        new_cells: ``(N,)`` distinct cells this aircraft's images saw that are newly believed burning (not yet
+            in the reward's "ever believed burning" map).
+        nearest_m: ``(N,)`` distance to the nearest other aircraft, m (inf when alone).
+        over_cells: ``(N,)`` cells ever believed burning within ``reward.over_radius_m`` (40 m) of the aircraft.
+        pos_m: ``(N, 2)`` positions, m. time_s: flight time so far, s.
+        ever: ``(H, W)`` bool, cells ever believed burning (after this decision).
+        last_seen_s: ``(H, W)`` when each cell was last in an image, s (-inf: never).
+    """
+
+    new_cells: np.ndarray
+    nearest_m: np.ndarray
+    over_cells: np.ndarray
+    pos_m: np.ndarray
+    time_s: float
+    ever: np.ndarray
+    last_seen_s: np.ndarray
+
+
+class RewardFunction(Protocol):
+    """A reward of one's own (``reward_model=...``): called at every decision after the first."""
+
+    def __call__(self, terms: RewardTerms) -> np.ndarray:
+        """``(N,)`` each aircraft's reward."""
+
+
+def paper_reward(terms: RewardTerms, reward: RewardParams, penalty: PenaltyParams) -> np.ndarray:
+    """The paper's reward: ``N_new - proximity_weight exp(-rho / proximity_scale_m) - lambda C_over``."""
+    proximity = reward.proximity_weight * np.exp(-terms.nearest_m / reward.proximity_scale_m)
+    return terms.new_cells - proximity - penalty.over_fire * terms.over_cells
 
 
 def nearest_other_distance(pos_m: np.ndarray) -> np.ndarray:
@@ -77,8 +114,9 @@ class BeliefTracker:
         last_seen_s: ``(H, W)`` time each cell was last in an image (-inf: never).
     """
 
-    def __init__(self, shape: tuple[int, int] | int, cell_m: float, reward: RewardParams, penalty: PenaltyParams):
-        self.reward, self.penalty, self.cell_m = reward, penalty, cell_m
+    def __init__(self, shape: tuple[int, int] | int, cell_m: float, reward: RewardParams, penalty: PenaltyParams,
+                 reward_fn: RewardFunction | None = None):
+        self.reward, self.penalty, self.cell_m, self.reward_fn = reward, penalty, cell_m, reward_fn
         shape = (shape, shape) if isinstance(shape, int) else tuple(shape)  # an int: a square grid
         self.ever = np.zeros(shape, dtype=bool)
         self.last_seen_s = np.full(shape, -np.inf)
@@ -96,7 +134,11 @@ class BeliefTracker:
         n_new = _new_cells_seen(new, obs.cells, obs.offsets, self._stamp)
         self.ever |= belief
         self.last_seen_s.reshape(-1)[obs.cells] = time_s
-        r = self.reward
-        proximity = r.proximity_weight * np.exp(-nearest_other_distance(pos_m) / r.proximity_scale_m)
-        over = burning_within_each(self.ever, np.ascontiguousarray(pos_m), r.over_radius_m, self.cell_m)
-        return n_new - proximity - self.penalty.over_fire * over
+        over = burning_within_each(self.ever, np.ascontiguousarray(pos_m), self.reward.over_radius_m, self.cell_m)
+        terms = RewardTerms(n_new, nearest_other_distance(pos_m), over, pos_m, time_s, self.ever, self.last_seen_s)
+        if self.reward_fn is None:
+            return paper_reward(terms, self.reward, self.penalty)
+        out = np.asarray(self.reward_fn(terms), dtype=float)
+        if out.shape != n_new.shape:
+            raise ValueError(f"reward_model returned shape {out.shape}, not one reward per aircraft {n_new.shape}")
+        return out
