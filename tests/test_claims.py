@@ -2,6 +2,7 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from wfmon.analysis.claims import check_claims, claims_markdown, dominance, map_error, noise_robustness, pf_map_better
 from wfmon.analysis.paper import FIG3, paper_episodes
@@ -52,6 +53,7 @@ def test_a_baseline_that_observes_more_breaks_dominance_and_names_the_best_dqn_p
     assert lo <= estimate <= hi  # the interval flipped with it
 
 
+@pytest.mark.slow  # over 1.5 s: the quick subset stays under 2 minutes
 def test_the_first_20_of_more_seeds_are_checked_alone():
     episodes = seeded(n=40)
     late = episodes.seed >= 20
@@ -112,6 +114,7 @@ def test_the_controller_column_names_the_label():
     assert load_config(["controller=receding_horizon_reward"])[1].controller.results_name == "receding_horizon_reward"
 
 
+@pytest.mark.slow  # over 1.5 s: the quick subset stays under 2 minutes
 def test_our_extra_baseline_is_a_claim_of_its_own_and_leaves_the_paper_s_count_alone():
     episodes = seeded()
     rh = episodes[episodes.controller.eq("receding_horizon")]

@@ -6,6 +6,7 @@ import pytest
 from PIL import Image
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_simulate_writes_a_gif_and_a_trace(cli, tmp_path):
     proc = cli("simulate", "-q", "seed=2", "time_limit_s=20", f"out_dir={tmp_path}")
     assert proc.returncode == 0, proc.stderr

@@ -72,7 +72,7 @@ def test_infos_hold_no_nan_and_leave_out_unmeasured_metrics(env_filter):
     assert nan_paths(info) == [] and "metrics" in info
 
 
-@pytest.mark.parametrize("count", [1, 3, 8])
+@pytest.mark.parametrize("count", [pytest.param(1, marks=pytest.mark.slow), 3, pytest.param(8, marks=pytest.mark.slow)])
 def test_agents_follow_the_aircraft_count_and_end_together(count):
     env = WildfireParallelEnv(filter="pf", overrides=[*SHORT, f"aircraft.count={count}"])
     obs, infos = env.reset(seed=0)
@@ -169,6 +169,7 @@ def one_torch_thread():
     torch.set_num_threads(threads)
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_stable_baselines3_dqn_trains_on_the_gymnasium_env_and_repeats_with_its_seed(one_torch_thread):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 

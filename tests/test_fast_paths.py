@@ -53,6 +53,7 @@ def _weights_digest(threads: int, cls=None) -> str:
     return hashlib.sha256(buffer.getvalue()).hexdigest()
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_a_training_is_the_same_on_one_thread_or_two():
     """Each batch is cut into fixed parts summed in a fixed order: the thread count cannot change the result."""
     assert _weights_digest(1) == _weights_digest(2)

@@ -188,6 +188,7 @@ def test_pf_resamples_every_20_fire_steps():
     assert np.abs(pf.wind - winner).max() < 0.2  # all copies of the winner (plus one walk step)
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_pf_map_beats_ekf_map_on_random_trajectories():
     pf_errors, ekf_errors = [], []
     for seed in range(8):

@@ -174,6 +174,7 @@ def test_plot_draws_fig6_when_the_observation_error_varies(cli, tmp_path):
     assert (tmp_path / "figures" / "fig3.pdf").exists()
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp_path):
     from wfmon.analysis.report import plot_results
     from wfmon.analysis.results import gather

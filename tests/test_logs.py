@@ -14,6 +14,7 @@ from cli_run import start
 from tiny import TINY, dirs
 
 EVAL = ["evaluate", "controller=random", "seeds=1", "time_limit_s=10", "filter.passive_pf=false"]
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_an_evaluation_logs_into_its_job_folder_and_q_and_v_set_what_the_terminal_shows(cli, tmp_path):
     normal = cli(*EVAL, f"evaluate.dir={tmp_path / 'a'}")
     assert normal.returncode == 0, normal.stderr

@@ -44,8 +44,12 @@ def test_the_particle_filter_knows_the_fuel_map():
     assert pf.b.shape == (4, 120, 160) and (pf.b[:, known == 0] == 0).all()
 
 
-@pytest.mark.parametrize("controller", ["random", "heuristic", "receding_horizon", "receding_horizon_reward", "dqn"])
-@pytest.mark.parametrize("filt", ["ekf", "pf"])
+FAST_PAIRS = {("receding_horizon", "pf"), ("dqn", "ekf")}  # the rest of the product runs with the slow tests
+
+
+@pytest.mark.parametrize("controller, filt", [
+    pytest.param(c, f, marks=() if (c, f) in FAST_PAIRS else pytest.mark.slow)
+    for c in ("random", "heuristic", "receding_horizon", "receding_horizon_reward", "dqn") for f in ("ekf", "pf")])
 def test_every_controller_and_filter_flies_the_non_square_valley(controller, filt):
     _, cfg = load_config([*VALLEY, f"controller={controller}", f"filter={filt}", "penalty=high", "time_limit_s=6",
                           "aircraft.count=3"])
@@ -55,6 +59,7 @@ def test_every_controller_and_filter_flies_the_non_square_valley(controller, fil
     assert metrics.fire_cells_observed > 0 and np.isfinite(metrics.belief_map_error)
 
 
+@pytest.mark.slow
 def test_the_envs_fly_a_non_square_grid():
     from wfmon.envs import WildfireParallelEnv
 

@@ -126,6 +126,7 @@ def test_a_reward_plugin_is_the_paper_reward_at_zero_weight_and_penalises_crowdi
     assert (crowded < paper).all()
 
 
+@pytest.mark.slow
 def test_a_dqn_trains_on_plugins_resumes_and_the_reward_objective_refuses_one(examples_importable, cli, tmp_path):
     plugins = [SEARCHPATH, "reward_model=separation", "filter=last_seen", "train.checkpoint_every=50"]
     run = cli("train", "-q", *plugins, "train.samples=100", *TINY, *dirs(tmp_path))

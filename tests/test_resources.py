@@ -29,6 +29,7 @@ def memory(*overrides: str) -> int:
     return estimate_memory_bytes(load_config(list(overrides))[1])
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_the_estimate_grows_with_the_grid_the_particles_the_time_limit_and_the_workers(limit):
     limit(10**15)  # nothing refused: only the estimates are compared
     sizes = [memory("filter=pf", f"fire.size={s}") for s in (100, 200, 400)]

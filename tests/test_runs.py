@@ -1,11 +1,13 @@
 """Runs a user can find again: an evaluation's default folder and its closing line; a policy kept from overwrites."""
 
+import pytest
 from test_logs import EVAL
 from tiny import TINY, dirs
 
 from wfmon.control.dqn import load_policy
 
 
+@pytest.mark.slow  # over 1.5 s: the quick subset stays under 2 minutes
 def test_the_same_evaluation_twice_lands_in_one_folder_and_says_what_it_added(cli, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     first = cli(*EVAL, "-q")
@@ -27,6 +29,7 @@ def test_a_default_folder_name_never_carries_a_path(cli, tmp_path, monkeypatch):
     assert odd.count("/") == 2 and odd != default_dir(["controller=dqn", "controller.policy=.._x_p.pt"])
 
 
+@pytest.mark.slow  # over 1.5 s: the quick subset stays under 2 minutes
 def test_train_refuses_to_overwrite_a_policy_unless_told(cli, tmp_path):
     assert cli("train", "-q", "train.samples=100", *TINY, *dirs(tmp_path)).returncode == 0
     policy = tmp_path / "policies" / "tiny.pt"

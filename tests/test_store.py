@@ -47,6 +47,7 @@ def _append_many(folder: str, first: int) -> None:
         store.append([row(seed)])
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_concurrent_appends_lose_no_row(tmp_path):
     ctx = multiprocessing.get_context("spawn")
     procs = [ctx.Process(target=_append_many, args=(str(tmp_path), first)) for first in (0, 100, 200)]
@@ -114,6 +115,7 @@ def test_rows_from_before_config_records_are_superseded_by_their_sweep_folders_n
 
 
 # -- through the CLI ----------------------------------------------------------------------------------------------
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(cli, tmp_path):
     """Finding 2: re-evaluating after a retrain used to drop every earlier row of the folder."""
     from wfmon.control.dqn import QNetwork, save_policy

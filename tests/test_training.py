@@ -39,6 +39,7 @@ def trainer(tmp_path, seed: int, samples: int = 200, extra: tuple[str, ...] = ()
     return Trainer(cfg.train, cfg.dqn, make_world(cfg), make_training_episodes(cfg), tmp_path / f"run{seed}", "fp")
 
 
+@pytest.mark.slow  # over 1.5 s: the quick subset stays under 2 minutes
 def test_same_seed_same_actions_and_losses(tmp_path):
     """Two runs of one seed store the same actions and compute the same losses; another seed acts otherwise."""
     a, b, c = (trainer(tmp_path / str(i), seed) for i, seed in enumerate((3, 3, 4)))
@@ -87,6 +88,7 @@ def test_a_checkpoint_naming_a_foreign_global_in_its_episodes_fails_in_one_line(
         trainer(tmp_path, 3, samples=240).load_checkpoint()
 
 
+@pytest.mark.slow  # over 1.5 s: the quick subset stays under 2 minutes
 def test_fine_tuning_starts_from_the_policy_without_a_random_phase(tmp_path):
     first = trainer(tmp_path / "a", 3)
     first.run()

@@ -56,6 +56,7 @@ def test_validation_seeds_may_not_reach_the_test_seeds(cli):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_train_paper_writes_the_chosen_snapshot_as_the_policy(cli, tmp_path):
     proc = cli("train", "-q", "train=paper", "train.samples=600", "train.checkpoint_every=200",
                  "train.validate_every=200", "train.validation_seeds=2", *TINY, *dirs(tmp_path))
