@@ -33,6 +33,11 @@ def test_train_multirun_through_submitit_local_trains_each_seed_and_filter_and_r
     resumed = [f"resumed {n} from {tmp_path / 'runs' / n / 'checkpoint.pt'} at {metas[n][0]['samples']} samples"
                for n in names]
     assert all(line in logs for line in resumed), logs[-2000:]
+    # After a launch, the same command skips what is trained and trains the rest.
+    (tmp_path / "policies" / "dqn_pf_off_s1.pt").unlink()
+    rest = wfmon(*args, "train.samples=250", cwd=tmp_path)
+    assert rest.returncode == 0, rest.stderr
+    assert rest.stdout.count("already trained, skipped") == 3 and (tmp_path / "policies" / "dqn_pf_off_s1.pt").is_file()
 
 
 def test_train_multirun_refuses_jobs_that_would_train_one_run(cli, tmp_path):

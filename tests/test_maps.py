@@ -30,6 +30,17 @@ def test_the_fire_burns_the_fuel_map_and_never_a_cell_without_fuel():
     assert fire.burned()[0][:, 26:30].any()  # the fire reached the break
 
 
+def test_a_fuel_map_is_part_of_the_config_hash_by_its_bytes(tmp_path):
+    from wfmon.app.config import compose_config
+    from wfmon.app.evaluate import config_hash
+
+    np.save(tmp_path / "m.npy", np.full((100, 100), 5, dtype=np.int8))
+    raw = compose_config([f"fire.fuel_map={tmp_path / 'm.npy'}"])
+    before = config_hash(raw)
+    np.save(tmp_path / "m.npy", np.full((100, 100), 6, dtype=np.int8))  # the same path, another map
+    assert config_hash(raw) != before and before != config_hash(compose_config([]))
+
+
 def test_a_geotiff_reads_as_the_same_map_as_its_npy():
     pytest.importorskip("rasterio")
     assert np.array_equal(load_fuel_map(str(MAPS / "valley.tif"), 20), load_fuel_map(str(MAPS / "valley.npy"), 20))

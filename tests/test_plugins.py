@@ -88,6 +88,7 @@ def test_filter_and_fire_model_plugins_fly_and_name_their_results(examples_impor
                                   "TypeError"),
     ("controller.gain=-1", "building it failed: ValueError: gain=-1 must be > 0"),
     ("controller.name=a/b", "controller.name='a/b' must be letters"),
+    ("controller.name=heuristic", "controller.name=heuristic is a built-in controller's name"),
 ])
 def test_a_bad_plugin_is_one_line_naming_its_key(examples_importable, cli, tmp_path, override, message):
     run = cli("evaluate", SEARCHPATH, "controller=frontier", override, "seeds=1", f"evaluate.dir={tmp_path}")

@@ -5,4 +5,4 @@ defaults:
   - _self_
 
 kind: dqn
-policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}.pt  # a plug-in filter: its name

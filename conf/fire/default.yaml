@@ -1,5 +1,5 @@
 # Stochastic wildfire (paper Sec. II-A, Eqs. 1-2; docs/model.md "Wildfire").
-size: 100              # cells per side
+size: 100              # rows (north); also the columns unless width is set
 cell_m: 10.0           # cell edge (m)
 fuel_min: 15           # initial fuel ~ uniform integer in [fuel_min, fuel_max]
 fuel_max: 20

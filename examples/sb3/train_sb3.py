@@ -1,8 +1,9 @@
 """Train a Stable-Baselines3 DQN on wfmon's Gymnasium env, save it, and fly it with ``controller=sb3``.
 
     python examples/sb3/train_sb3.py --steps 20000 --out outputs/sb3/dqn_ekf_off.zip
-    wfmon evaluate controller=sb3 controller.model=outputs/sb3/dqn_ekf_off.zip evaluate.dir=outputs/sb3/eval
-    wfmon evaluate -m controller=sb3,heuristic controller.model=... (a sweep beside the built-in controllers)
+    wfmon evaluate controller=sb3 controller.model=outputs/sb3/dqn_ekf_off.zip evaluate.dir=outputs/sb3/eval/sb3
+    wfmon evaluate controller=heuristic evaluate.dir=outputs/sb3/eval/heuristic    # beside a built-in one
+    wfmon plot outputs/sb3/eval
 
 The env (``wfmon/WildfireSurveillance-v0``) is aircraft 0's seat; the other aircraft flies the heuristic.
 Under ``controller=sb3`` every aircraft acts with the model, as wfmon's DQN shares its network. The budget

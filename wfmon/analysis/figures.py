@@ -84,15 +84,15 @@ OTHER_STYLES = [("#882255", "P"), ("#44AA99", "X"), ("#999933", "h"), ("#332288"
 
 
 def fig3_methods(data) -> list[tuple]:
-    """:data:`METHODS`, then every other controller in ``data`` (a plug-in's), each in a style of its own
-    (one series per filter where a controller flew with several)."""
-    known = {m[0] for m in METHODS}
-    others = sorted({(str(c), str(f)) for c, f in zip(data.controller, data["filter"]) if c not in known})
-    several = {c for c, _ in others if sum(c == o for o, _ in others) > 1}
+    """:data:`METHODS`, then every other controller and filter in ``data`` (a plug-in's, or a DQN with a plug-in
+    filter), each in a style of its own (one series per filter where a controller flew with several)."""
+    def drawn(c: str, f: str) -> bool:
+        return any(c == mc and (mf is None or f == mf) for mc, mf, *_ in METHODS)
+
+    others = sorted({(str(c), str(f)) for c, f in zip(data.controller, data["filter"]) if not drawn(c, f)})
+    several = {c for c, _ in others if sum(c == o for o, _ in others) > 1 or c in {m[0] for m in METHODS}}
     extra = []
     for c, f in others:
-        if c not in several and any(e[0] == c for e in extra):
-            continue
         colour, marker = OTHER_STYLES[len(extra) % len(OTHER_STYLES)]
         label = f"{method_label(c)} + {f.upper()}" if c in several else method_label(c)
         extra.append((c, f if c in several else None, label, colour, marker))

@@ -54,7 +54,13 @@ class PluginFire:
         self.spec = spec
 
     def __call__(self, params: FireParams, rng: np.random.Generator) -> FireModel:
-        return plugins.build(self.spec, FIRE_METHODS, params=params, rng=rng)
+        fire = plugins.build(self.spec, FIRE_METHODS, params=params, rng=rng)
+        grid = (1, *params.shape)
+        for name, shape in (("burning", grid), ("fuel", grid), ("wind", (1, 2))):
+            if np.shape(getattr(fire, name)) != shape:
+                raise plugins.PluginError(f"fire_model._target_={self.spec.target} built a fire whose {name} is "
+                                          f"{np.shape(getattr(fire, name))}, not {shape}")
+        return fire
 
 
 REWARD_METHODS = ("__call__",)
@@ -63,7 +69,7 @@ REWARD_METHODS = ("__call__",)
 
 def reward_fn_for(cfg: Config) -> RewardFunction | None:
     """A ``reward_model`` plug-in's reward, built for one episode's use (offered ``reward``, ``penalty`` and
-    ``world``), or None for the paper's."""
+    ``world``), or None for the paper's. Each episode builds its own (a training's episodes too)."""
     if cfg.reward_model is None:
         return None
     return plugins.build(cfg.reward_model, REWARD_METHODS, reward=cfg.reward, penalty=cfg.penalty,
@@ -100,15 +106,24 @@ def filter_choice(cfg: Config, passive_pf: bool) -> FilterChoice | Plugin:
     return replace(cfg.filter, passive_pf=passive_pf)
 
 
+def refuse_paper_reward_planner(cfg: Config) -> None:
+    """The receding horizon's reward objective is the paper's reward, compiled: not with a reward of one's own.
+
+    Raises:
+        PluginError: ``controller=receding_horizon_reward`` with a ``reward_model``.
+    """
+    if cfg.reward_model is not None and str(cfg.controller.kind) == "receding_horizon_reward":
+        raise plugins.PluginError(f"controller=receding_horizon_reward plans on the paper's reward; with "
+                                  f"reward_model={cfg.reward_model.name} use controller=receding_horizon")
+
+
 def make_controller_for(cfg: Config) -> Controller:
     """The controller a config names (a ``dqn`` loads its policy file; a plug-in is built by its ``_target_``,
     offered ``world``, ``penalty`` and ``reward``)."""
     if isinstance(cfg.controller, Plugin):
         return plugins.build(cfg.controller, CONTROLLER_METHODS, world=make_world(cfg), penalty=cfg.penalty,
                              reward=cfg.reward)
-    if cfg.reward_model is not None and str(cfg.controller.kind) == "receding_horizon_reward":
-        raise plugins.PluginError(f"controller=receding_horizon_reward plans on the paper's reward; with "
-                                  f"reward_model={cfg.reward_model.name} use controller=receding_horizon")
+    refuse_paper_reward_planner(cfg)
     return make_controller(cfg.controller, make_world(cfg), cfg.penalty, cfg.reward)
 
 
@@ -122,7 +137,14 @@ def make_training_episodes(cfg: Config) -> Callable[[], Episode]:
     """A factory of fresh training episodes (each with its own world and belief filter, the reward and penalty)."""
     choice = training_filters(cfg)
     return make_training_episode(make_world(cfg), lambda: make_filters_for(cfg, choice), cfg.reward, cfg.penalty,
-                                 cfg.time_limit_s, fire_model=fire_model_for(cfg), reward_fn=reward_fn_for(cfg))
+                                 cfg.time_limit_s, fire_model=fire_model_for(cfg),
+                                 make_reward=(lambda: reward_fn_for(cfg)) if cfg.reward_model is not None else None)
+
+
+def uses_torch(cfg: Config) -> bool:
+    """Whether a job's controller may run torch (the DQN, or a plug-in such as an SB3 model): one torch thread
+    per worker process then."""
+    return isinstance(cfg.controller, Plugin) or str(cfg.controller.kind) == "dqn"
 
 
 def check_plugins(cfg: Config) -> None:
@@ -139,7 +161,7 @@ def check_plugins(cfg: Config) -> None:
         fire_model_for(cfg)(cfg.fire, np.random.default_rng(0))
     if cfg.reward_model is not None:
         reward_fn_for(cfg)
-        make_controller_for(cfg)  # the receding horizon's reward objective refuses a reward of one's own
+        refuse_paper_reward_planner(cfg)
 
 
 def code_version() -> str:

@@ -162,26 +162,32 @@ def train(
 def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     """``wfmon train --multirun``: every job checked first (its config, a run name of its own, no policy it would
     replace), then one Hydra job per training, each resuming from its checkpoint if it has one."""
+    from wfmon.app.build import check_plugins
     from wfmon.app.config import compose_config, register_schemas, to_params
     from wfmon.app.evaluate import SEARCHPATH, expand
     from wfmon.app.train import multirun_name, swept_keys, train_task
     from wfmon.runtime import usable_cores
 
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
-    jobs, names = [], {}
+    jobs, names, done = [], {}, []
     with reported("the config", "read"):
         for job in expand(overrides):
             plain = [o for o in job if not o.startswith(("hydra.", "hydra/")) or o.startswith(SEARCHPATH)]
             cfg = to_params(compose_config(plain))
+            check_plugins(cfg)
             name = multirun_name(cfg, swept_keys(plain))
             if name in names:
                 fail(f"two jobs would train {name} ({' '.join(names[name])} and {' '.join(plain)}): set "
                      f"train.name per job, or sweep train.seed")
             policy = Path(cfg.train.policy_dir) / f"{name}.pt"
             if policy.exists() and not cfg.train.overwrite:
-                fail(f"{policy}: a policy of this name exists; train.overwrite=true replaces it")
+                done.append(policy)  # a finished job of an earlier launch: its job skips it
             names[name] = plain
             jobs.append((job, cfg, name))
+    for policy in done:
+        typer.echo(f"already trained, skipped: {policy} (train.overwrite=true trains it again)")
+    if len(done) == len(jobs) and not hydra_args.shows:
+        return
     if hydra_args.shows:
         for i, (job, _, name) in enumerate(jobs):
             typer.echo(f"# job {i + 1} of {len(jobs)}: {name}")

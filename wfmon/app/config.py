@@ -14,10 +14,11 @@ from typing import Any
 from hydra import compose, initialize_config_module
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf.errors import InterpolationResolutionError
 
 from wfmon.app.plugins import is_plugin, plugin_from
-from wfmon.belief import EKFParams, FilterChoice, PFParams
-from wfmon.control import ControllerParams
+from wfmon.belief import EKFParams, FilterChoice, FilterKind, PFParams
+from wfmon.control import ControllerKind, ControllerParams
 from wfmon.control.features import DQNParams
 from wfmon.errors import UserError
 from wfmon.learn.params import TrainParams
@@ -96,6 +97,9 @@ PLUGGABLE = {"controller": ControllerParams, "filter": FilterChoice}
 """Config groups whose option may name a ``_target_`` instead of a built-in kind, and the schema of the built-in
 options (each of their YAML files lists it first in its defaults, as ``base_controller``)."""
 OPTIONAL_PLUGINS = ("fire_model", "reward_model")
+BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetune"),
+                 "filter": tuple(k.value for k in FilterKind)}
+"""Names results give the built-in pieces, which a plug-in's ``name`` may not take."""
 """Top-level keys that are null unless a plug-in is chosen (``fire_model=my_fire``)."""
 
 RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
@@ -205,6 +209,8 @@ def to_params(cfg: DictConfig) -> Config:
             values[f.name] = OmegaConf.to_object(node) if isinstance(node, DictConfig) else node
         except UserError as exc:  # a plug-in's: already one line naming its key
             raise ConfigError(str(exc)) from exc
+        except InterpolationResolutionError as exc:  # ${...} that does not resolve: Hydra's words, one line
+            raise ConfigError(_one_line(exc)) from exc
         except ValueError as exc:
             raise ConfigError(f"{_key_path(node, f.name, str(exc))}{str(exc).partition('=')[1]}"
                               f"{str(exc).partition('=')[2]}") from exc
@@ -245,7 +251,10 @@ def _pluggable(node: Any, key: str) -> Any:
         return None
     container = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
     if is_plugin(container):
-        return plugin_from(container, key)
+        plugin = plugin_from(container, key)
+        if plugin.name in BUILTIN_NAMES.get(key, ()):
+            raise ConfigError(f"{key}.name={plugin.name} is a built-in {key}'s name; give the plug-in another")
+        return plugin
     if key in OPTIONAL_PLUGINS:
         raise ConfigError(f"{key}: a {key} option must name a _target_ (docs/extending.md)")
     schema = PLUGGABLE[key]

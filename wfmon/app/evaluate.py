@@ -56,6 +56,10 @@ def config_hash(raw: DictConfig) -> str:
     policy = Path(str(what.get("controller", {}).get("policy", "")))
     if what.get("controller", {}).get("kind") == "dqn" and policy.is_file():
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
+    for key in ("fuel_map", "wind_field"):  # a map or field file by its bytes: a regenerated map is new
+        value = str(what.get("fire", {}).get(key, ""))
+        if value and Path(value).is_file():
+            what[f"fire_{key}_sha256"] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
     if "_target_" in what.get("controller", {}):  # a plug-in's files (an SB3 model) by their bytes too
         for key, value in sorted(what["controller"].items()):
             if isinstance(value, str) and value and Path(value).is_file():
@@ -139,12 +143,13 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     Returns:
         ``("flown", seed)``, ``("stored", seed)`` (already there) or ``("busy", seed)`` (another process holds it).
     """
+    from wfmon.app.build import uses_torch
     from wfmon.app.workers import watch_parent
     from wfmon.runtime import configure
 
     watch_parent(job.parent_pid)
     # One thread each for two workers on two cores (wfmon.runtime); a DQN's forward pass of two states: one.
-    configure(workers=job.workers, slot=True, torch_threads=1 if str(job.cfg.controller.kind) == "dqn" else None)
+    configure(workers=job.workers, slot=True, torch_threads=1 if uses_torch(job.cfg) else None)
     store = EpisodeStore(job.job_dir)
     with store.claim(job.digest, seed, wait=wait) as mine:
         if not mine:

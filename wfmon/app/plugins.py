@@ -1,4 +1,4 @@
-"""Plug-ins: a controller, belief filter or fire model built from its config's ``_target_``.
+"""Plug-ins: a controller, belief filter, fire model or reward built from its config's ``_target_``.
 
 A config node with a ``_target_`` key names an importable callable (a class, or a function that returns the
 object), in the manner of ``hydra.utils.instantiate``; the node's other keys are its keyword arguments, except

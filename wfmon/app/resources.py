@@ -101,6 +101,8 @@ def grid_bytes_per_cell(cfg: Config) -> int:
         total += WIND_FIELD_BYTES_PER_CELL
     if kind == FilterKind.pf:
         return total + pf + EKF_BYTES_PER_CELL  # the belief PF and the reward's EKF
+    if kind not in tuple(FilterKind):  # a plug-in filter (its own arrays unknown): the reward's EKF beside it
+        total += EKF_BYTES_PER_CELL
     if cfg.filter.passive_pf:  # beside the EKF, or alone with no belief filter
         total += pf
     if kind == FilterKind.ekf:

@@ -48,8 +48,9 @@ def plugin_modules(cfg: Config) -> tuple[str, ...]:
 
 
 def multirun_name(cfg: Config, swept: set[str]) -> str:
-    """A job's run name in ``wfmon train --multirun``: :func:`run_name`, with ``_s<seed>`` when the seed is swept
-    and no ``train.name`` is given (so that ``train.seed=0,1,2`` trains three runs, not one three times)."""
+    """A job's run name in ``wfmon train --multirun``: :func:`run_name`, with ``_s<seed>`` when ``train.seed`` is set
+    on the command line and no ``train.name`` is given (so that ``train.seed=0,1,2`` trains three runs, not one
+    three times)."""
     if cfg.train.name or "train.seed" not in swept:
         return run_name(cfg)
     return f"{run_name(cfg)}_s{cfg.train.seed}"
@@ -73,7 +74,11 @@ def train_task(raw: DictConfig) -> None:
     try:
         cfg = to_params(raw)
         name = multirun_name(cfg, swept_keys(list(hc.overrides.task)))
-        raw.train.name = cfg.train.name = name
+        if name != run_name(cfg):  # the seed's suffix: a name of its own (else the fingerprint is `wfmon train`'s)
+            raw.train.name = cfg.train.name = name
+        if (Path(cfg.train.policy_dir) / f"{name}.pt").exists() and not cfg.train.overwrite:
+            log.info(f"{name}: already trained ({Path(cfg.train.policy_dir) / f'{name}.pt'}); skipped")
+            return
         result, run_dir, policy = train(raw, cfg, show_progress=not side_by_side and not raw.evaluate.quiet)
     except UserError as exc:
         raise JobFailed(str(exc)) from None

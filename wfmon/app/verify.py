@@ -2,10 +2,10 @@
 
 Each job folder keeps, beside its ``episodes.csv``, the record of every config hash it holds
 (``configs/<hash>.yaml``: the overrides it was composed from). For each hash this recomposes the config from
-those overrides, checks that it still hashes the same (the defaults and, for a DQN, the policy file's bytes
-are part of the hash), flies the first ``seeds`` of its stored seeds again and compares each metric column
-with the stored value. A hash whose config or policy changed since cannot be checked and is reported as such,
-not as a mismatch.
+those overrides, checks that it still hashes the same (the defaults and the bytes of the files it reads, a DQN
+policy, an SB3 model, a fuel map, are part of the hash), flies the first ``seeds`` of its stored seeds again and
+compares each metric column with the stored value. A hash whose config or files changed since cannot be checked
+and is reported as such, not as a mismatch.
 
 On the machine and library versions that wrote them, the numbers come back to the last bit. Elsewhere a sum
 may be added in another order (NumPy picks its vector instructions by CPU, and releases change them), so a
@@ -24,9 +24,10 @@ from pathlib import Path
 import pandas as pd
 
 from wfmon.analysis.store import EPISODE_FILE, METRIC_COLUMNS, read_registry
+from wfmon.app.build import uses_torch
 from wfmon.app.config import ConfigError, compose_config, to_params
 from wfmon.app.evaluate import config_hash, episode_row
-from wfmon.errors import HarnessError, first_line
+from wfmon.errors import HarnessError, UserError, first_line
 from wfmon.runtime import configure
 
 ROUNDING = 1e-12
@@ -85,14 +86,18 @@ def check_hash(job_dir: Path, digest: str, rows: pd.DataFrame, seeds: int, exact
     except ConfigError as exc:
         check.skipped = f"its overrides no longer compose: {exc}"
         return check
-    configure(torch_threads=1 if str(cfg.controller.kind) == "dqn" else None)  # as evaluate flies it
+    configure(torch_threads=1 if uses_torch(cfg) else None)  # as evaluate flies it
     now = config_hash(raw)
     if now != digest:
         check.skipped = f"its config or policy file changed since (it hashes to {now} now)"
         return check
     for seed in sorted(rows.seed.astype(int))[:seeds]:
         stored = rows[rows.seed.astype(int) == seed].iloc[0]
-        new, _, _ = episode_row(cfg, seed, keep_trace=False)
+        try:
+            new, _, _ = episode_row(cfg, seed, keep_trace=False)
+        except UserError as exc:  # a plug-in that no longer builds, a policy gone: not checkable
+            check.skipped = f"it no longer flies: {exc}"
+            return check
         check.seeds.append(seed)
         for column in METRIC_COLUMNS:
             if column not in stored:

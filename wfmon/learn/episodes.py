@@ -75,12 +75,12 @@ class EpisodeBatch:
 
 def make_training_episode(world: World, make_filters: Callable[[], FilterSet], reward, penalty,
                           time_limit_s: float, fire_model: Callable | None = None,
-                          reward_fn: Callable | None = None) -> Callable[[], Episode]:
+                          make_reward: Callable | None = None) -> Callable[[], Episode]:
     """A factory of fresh episodes (each with its own env and filters; ``fire_model``: the world's, as
-    :class:`~wfmon.sim.world.WildfireEnv` takes it; ``reward_fn``: a reward of one's own)."""
+    :class:`~wfmon.sim.world.WildfireEnv` takes it; ``make_reward``: builds each episode's reward of one's own)."""
 
     def build() -> Episode:
         env = WildfireEnv(world.fire, world.aircraft, world.camera, time_limit_s=time_limit_s, fire_model=fire_model)
-        return Episode(env, make_filters(), reward, penalty, reward_fn)
+        return Episode(env, make_filters(), reward, penalty, make_reward() if make_reward else None)
 
     return build

@@ -107,7 +107,7 @@ def footprint_masks(
         range_limited: drop cells more than ``range_m`` (horizontal) from the aircraft.
         altitude_m: height above the ground.
         params: camera constants (default :class:`CameraParams`).
-        size, cell_m: the grid.
+        size, cell_m: a square grid of ``size`` cells a side (the receding horizon's frame around an aircraft).
 
     Returns:
         ``(C, size, size)`` bool, indexed ``[camera, row, col]``.

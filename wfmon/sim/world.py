@@ -20,7 +20,7 @@ class WildfireEnv:
     """Wildfire surveillance by N fixed-wing aircraft with cameras.
 
     ## Description
-    A stochastic wildfire spreads on a ``size x size`` grid of 10 m cells (Eqs.
+    A stochastic wildfire spreads on a ``size x width`` grid of 10 m cells (Eqs.
     1-2), starting from a burning 5 x 5 block at the centre and 30 pre-steps.
     N aircraft fly at constant speed and altitude and photograph the ground with
     four pinhole cameras each. The fire steps every ``fire.step_s`` (2.5 s) of

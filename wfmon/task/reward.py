@@ -19,6 +19,7 @@ from typing import Protocol
 import numba
 import numpy as np
 
+from wfmon.errors import UserError
 from wfmon.params import check_bounds
 from wfmon.sim.camera import Observations
 from wfmon.task.metrics import FLOWN_OVER_RADIUS_M, burning_within_each
@@ -140,5 +141,5 @@ class BeliefTracker:
             return paper_reward(terms, self.reward, self.penalty)
         out = np.asarray(self.reward_fn(terms), dtype=float)
         if out.shape != n_new.shape:
-            raise ValueError(f"reward_model returned shape {out.shape}, not one reward per aircraft {n_new.shape}")
+            raise UserError(f"reward_model returned shape {out.shape}, not one reward per aircraft {n_new.shape}")
         return out
