@@ -77,7 +77,10 @@ def test_the_envs_fly_a_non_square_grid():
     env = WildfireParallelEnv(filter="pf", overrides=[*VALLEY, "time_limit_s=3"], render_mode="rgb_array")
     obs, _ = env.reset(seed=1)
     assert all(env.observation_space(a).contains(obs[a]) for a in env.agents)
-    assert env.render().shape == (120, 160, 3)
+    rgb = env.render()
+    assert rgb.shape == (120, 160, 3)
+    bare = load_fuel_map(str(MAPS / "valley.npy"), 20) == 0  # river, road, outcrop: grey, not "burnt out"
+    assert (rgb[::-1][bare] == 187).all(-1).mean() > 0.95  # but the few cells the aircraft are drawn on
 
 
 @pytest.mark.parametrize("make, message", [

@@ -29,6 +29,8 @@ AIRCRAFT_COLOURS = ["#56B4E9", "#CC79A7", "#F0E442", "#FFFFFF",  # sky blue, red
                     "#000000", "#EE3377", "#0072B2", "#BBBBBB"]  # black, magenta, blue, light grey: 8 aircraft
 FIRE_STATES = ("unburnt (fuel left)", "burning", "burnt out")
 FIRE_CMAP = ListedColormap(["#009E73", "#E69F00", "#3e2723"])  # bluish green, orange, dark brown
+NO_FUEL_STATE = "nothing to burn (fuel 0 from the start)"
+TERRAIN_CMAP = ListedColormap([*FIRE_CMAP.colors, "#BBBBBB"])  # FIRE_CMAP and light grey: a fuel map's bare cells
 _PLANE = MplPath(
     [(1.0, 0.0), (0.2, 0.15), (0.1, 0.9), (-0.15, 0.9), (-0.1, 0.15), (-0.7, 0.1), (-0.85, 0.4),
      (-1.0, 0.4), (-0.9, 0.0), (-1.0, -0.4), (-0.85, -0.4), (-0.7, -0.1), (-0.1, -0.15), (-0.15, -0.9),
@@ -52,6 +54,7 @@ class Frame:
         particle_wind: ``(P, 2)`` particle winds and ``particle_weight`` ``(P,)``
             their normalised weights, if a particle filter runs.
         true_wind, wind_estimate: ``(2,)``.
+        no_fuel: ``(H, W)`` bool, the cells without fuel from the start (the first frame's is drawn throughout).
     """
 
     time_s: float
@@ -67,11 +70,21 @@ class Frame:
     particle_weight: np.ndarray | None = None
     true_wind: np.ndarray | None = None
     wind_estimate: np.ndarray | None = None
+    no_fuel: np.ndarray | None = None
 
 
-def fire_state_image(burning: np.ndarray, fuel: np.ndarray) -> np.ndarray:
-    """0 = has fuel, 1 = burning, 2 = burnt out, for :data:`FIRE_CMAP`."""
-    return np.where(burning, 1, np.where(fuel > 0, 0, 2))
+def bare_cells(fire) -> np.ndarray | None:
+    """``(H, W)`` the cells of a fire with no fuel from the start, or None for a fire that does not say
+    (a plug-in's without ``initial_fuel``)."""
+    initial = getattr(fire, "initial_fuel", None)
+    return None if initial is None else np.asarray(initial)[0] == 0
+
+
+def fire_state_image(burning: np.ndarray, fuel: np.ndarray, no_fuel: np.ndarray | None = None) -> np.ndarray:
+    """0 = has fuel, 1 = burning, 2 = burnt out, for :data:`FIRE_CMAP`; with ``no_fuel`` (the cells that had
+    none from the start, a fuel map's water, roads and rock), 3 for those, for :data:`TERRAIN_CMAP`."""
+    state = np.where(burning, 1, np.where(fuel > 0, 0, 2))
+    return state if no_fuel is None else np.where(no_fuel, 3, state)
 
 
 BELIEF_STATES = ("neither", "believed and burning", "missed (burning, not believed)", "false (believed, not burning)")
@@ -165,6 +178,7 @@ class _Animation:
     planes: list = field(default_factory=list)
     title: Any = None
     _static_axes: list = field(default_factory=list)  # the colour bar's
+    no_fuel: Any = None  # a fuel map's bare cells, drawn grey in every frame
 
     @classmethod
     def draw(cls, first: Frame, extent_m: float | tuple[float, float], fuel_max: int) -> _Animation:
@@ -174,18 +188,21 @@ class _Animation:
         fig = Figure(figsize=(4.6 * n_panels + 0.6, 5.0), constrained_layout=True)
         axes = fig.subplots(1, n_panels)
         ax_fire, ax_fuel = axes[0], axes[1]
-        fire = ax_fire.imshow(fire_state_image(first.burning, first.fuel), cmap=FIRE_CMAP, vmin=0, vmax=2,
+        bare = first.no_fuel if first.no_fuel is not None and first.no_fuel.any() else None
+        fire = ax_fire.imshow(fire_state_image(first.burning, first.fuel, bare), cmap=TERRAIN_CMAP, vmin=0, vmax=3,
                               origin="lower", extent=extent, interpolation="nearest")
         fuel = ax_fuel.imshow(first.fuel, cmap="YlGn", vmin=0, vmax=fuel_max, origin="lower", extent=extent,
                               interpolation="nearest")
         colorbar = fig.colorbar(fuel, ax=ax_fuel, shrink=0.7, label="fuel left (steps)")
-        map_axes = [(ax_fire, "True fire (orange: burning, brown: burnt out)"), (ax_fuel, "Fuel map")]
+        fire_title = "True fire (orange: burning, brown: burnt out" + (", grey: nothing to burn)" if bare is not None
+                                                                     else ")")
+        map_axes = [(ax_fire, fire_title), (ax_fuel, "Fuel map")]
         belief = None
         if has_belief:
             belief = axes[2].imshow(_belief_image(first.belief, first.burning), cmap=BELIEF_CMAP, vmin=0, vmax=3,
                                     origin="lower", extent=extent, interpolation="nearest")
             map_axes.append((axes[2], f"{first.belief_name.upper()} belief (black: missed, blue: false)"))
-        animation = cls(fig, fire, fuel, belief, None, _static_axes=[colorbar.ax])
+        animation = cls(fig, fire, fuel, belief, None, _static_axes=[colorbar.ax], no_fuel=bare)
         for ax, title in map_axes:
             overlay, trails, planes = _map_panel(ax, title, first, extent_m)
             animation.overlays.append(overlay)
@@ -197,7 +214,7 @@ class _Animation:
         return animation
 
     def update(self, frame: Frame) -> None:
-        self.fire.set_data(fire_state_image(frame.burning, frame.fuel))
+        self.fire.set_data(fire_state_image(frame.burning, frame.fuel, self.no_fuel))
         self.fuel.set_data(frame.fuel)
         if self.belief is not None:
             self.belief.set_data(_belief_image(frame.belief, frame.burning))

@@ -10,7 +10,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from wfmon.analysis.render import Frame, write_gif
+from wfmon.analysis.render import Frame, bare_cells, write_gif
 from wfmon.app.build import make_controller_for, make_env, make_filters_for, reward_fn_for
 from wfmon.app.config import Config
 from wfmon.files import atomic_write, write_csv
@@ -66,6 +66,7 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
                 particle_weight=particles.weights() if particles is not None else None,
                 true_wind=env.fire.wind[0].copy(),
                 wind_estimate=particles.wind_estimate() if particles is not None else None,
+                no_fuel=bare_cells(env.fire) if not frames else None,  # the terrain: once
             ))
         bar.update(1)
 

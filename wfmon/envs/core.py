@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 from gymnasium import spaces
 
-from wfmon.analysis.render import FIRE_CMAP, fire_state_image
+from wfmon.analysis.render import TERRAIN_CMAP, bare_cells, fire_state_image
 from wfmon.app.build import filter_choice, make_env, make_filters_for, make_world, reward_fn_for
 from wfmon.app.config import Config, ConfigError, load_config
 from wfmon.belief import FilterKind
@@ -129,8 +129,8 @@ class SurveillanceCore:
     def render_rgb(self) -> np.ndarray:
         """``(H, W, 3)`` uint8: the true fire (fuel, burning, burnt out), north up, aircraft cells in white."""
         env = self.episode.env
-        state = fire_state_image(env.burning, env.fire.fuel[0])
-        rgb = (FIRE_CMAP(state)[..., :3] * 255).astype(np.uint8)  # integer states index the colour list
+        state = fire_state_image(env.burning, env.fire.fuel[0], bare_cells(env.fire))
+        rgb = (TERRAIN_CMAP(state)[..., :3] * 255).astype(np.uint8)  # integer states index the colour list
         rows, cols = self.cfg.fire.shape
         cells = np.floor(env.aircraft.pos_m / self.cfg.fire.cell_m).astype(int)
         for col, row in cells:
