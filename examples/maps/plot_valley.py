@@ -13,18 +13,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from wfmon.analysis.render import FIRE_CMAP
+from wfmon.analysis.render import FIRE_STATES, NO_FUEL_STATE, TERRAIN_CMAP, bare_cells, fire_state_image
 from wfmon.seeding import Stream, rng_for
 from wfmon.sim.fire import Fire, FireParams
 
 HERE = Path(__file__).resolve().parent
-STATES = ["nothing to burn (fuel 0)", "unburnt", "burning", "burnt out"]
-CMAP = ListedColormap(["#BBBBBB", *FIRE_CMAP.colors])
 
 
 def valley_params(windy: bool = False) -> FireParams:
@@ -33,12 +29,6 @@ def valley_params(windy: bool = False) -> FireParams:
         return FireParams(size=120, width=160, fuel_min=1, fuel_max=20, fuel_map=str(HERE / "valley.npy"),
                           wind_max=0.5, wind_field=str(HERE / "valley_wind.npy"))
     return FireParams(size=120, width=160, fuel_min=1, fuel_max=20, fuel_map=str(HERE / "valley.npy"))
-
-
-def state(fire: Fire) -> np.ndarray:
-    """``(H, W)`` 0 no fuel, 1 unburnt, 2 burning, 3 burnt out."""
-    initial, burning, burned = fire.initial_fuel[0], fire.burning[0], fire.burned()[0]
-    return np.where(initial == 0, 0, np.where(burning, 2, np.where(burned, 3, 1)))
 
 
 def main() -> None:
@@ -57,7 +47,8 @@ def main() -> None:
         while t < target - 1e-9 and not fire.near_edge()[0]:
             fire.step(rng)
             t += params.step_s
-        snapshots.append((t, state(fire), int(fire.burning[0].sum())))
+        snapshots.append((t, fire_state_image(fire.burning[0], fire.fuel[0], bare_cells(fire)),
+                          int(fire.burning[0].sum())))
     x_m, y_m = params.extent_m
     extent = (0, x_m, 0, y_m)
     fig = Figure(figsize=(16, 4.6), layout="constrained")
@@ -67,7 +58,7 @@ def main() -> None:
     axes[0].set_title("Fuel map (fire steps of burning)", fontsize=9)
     fig.colorbar(im, ax=axes[0], shrink=0.7)
     for ax, (when, grid, burning) in zip(axes[1:], snapshots, strict=True):
-        ax.imshow(grid, cmap=CMAP, vmin=0, vmax=3, origin="lower", extent=extent, interpolation="nearest")
+        ax.imshow(grid, cmap=TERRAIN_CMAP, vmin=0, vmax=3, origin="lower", extent=extent, interpolation="nearest")
         ax.set_title(f"t = {when:.0f} s: {burning} cells burning", fontsize=9)
     for ax in axes:
         ax.set_xlabel("East (m)", fontsize=8)
@@ -79,7 +70,9 @@ def main() -> None:
                  + (" plus the up-valley wind field (up to +0.5 east)" if args.windy else "")
                  + "; river, road and outcrop do not burn",
                  fontsize=10)
-    fig.legend(handles=[Patch(facecolor=c, edgecolor="0.3", label=s) for s, c in zip(STATES, CMAP.colors)],
+    states = [NO_FUEL_STATE, *FIRE_STATES]  # the key: bare ground first, then the fire's states
+    colours = [TERRAIN_CMAP.colors[3], *TERRAIN_CMAP.colors[:3]]
+    fig.legend(handles=[Patch(facecolor=c, edgecolor="0.3", label=s) for s, c in zip(states, colours, strict=True)],
                loc="outside lower center", ncol=4, fontsize=8)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=100)

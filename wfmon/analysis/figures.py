@@ -185,8 +185,8 @@ def _with_bars(data) -> bool:
     return bool(len(data)) and int(data["n"].min()) >= MIN_SEEDS_FOR_CI
 
 
-def _caption(title: str, data, bars: bool, cut: int, paper: bool, reason: str, paper_look: str = "hollow grey"
-             ) -> str:
+def _caption(title: str, data, bars: bool, cut: int, paper: bool, reason: str, paper_look: str = "hollow grey",
+             labels: str = "; labels: over-fire penalty") -> str:
     lo, hi = int(data["n"].min()), int(data["n"].max())
     n = f"n = {lo} seeds per point" if lo == hi else f"n = {lo} to {hi} seeds per point"
     bar_text = (f"bars: 95 % t intervals, cut at 0 where they would go below ({cut} cut)" if bars
@@ -197,7 +197,7 @@ def _caption(title: str, data, bars: bool, cut: int, paper: bool, reason: str, p
         paper_text = f"\nThe paper's points are not drawn: {reason}."
     else:
         paper_text = f"; {paper_look}: the paper's points"
-    return f"{title}: means, {n}; {bar_text}; labels: over-fire penalty{paper_text}"
+    return f"{title}: means, {n}; {bar_text}{labels}{paper_text}"
 
 
 def _finish(fig, axes, data, bars: bool, panels: list = PANELS, x_label: str = X_LABEL) -> None:
@@ -477,9 +477,8 @@ def scaling_figure(summary, key: str) -> Figure:
         ax.minorticks_off()
     _finish(fig, axes, data, bars, SCALING_PANELS, SCALING_KEYS.get(key, key))
     _legend_below(fig, axes)
-    title = _caption(f"{SCALING_KEYS.get(key, key)}", data, bars, cut, paper=False, reason="")
-    fig.suptitle(title.replace("; labels: over-fire penalty", f"; penalty {penalties[0]}" if len(penalties) == 1
-                               else ""), fontsize=9)
+    fig.suptitle(_caption(SCALING_KEYS.get(key, key), data, bars, cut, paper=False, reason="",
+                          labels=f"; penalty {penalties[0]}" if len(penalties) == 1 else ""), fontsize=9)
     return fig
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import subprocess
 from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -138,7 +139,7 @@ def make_training_episodes(cfg: Config) -> Callable[[], Episode]:
     choice = training_filters(cfg)
     return make_training_episode(make_world(cfg), lambda: make_filters_for(cfg, choice), cfg.reward, cfg.penalty,
                                  cfg.time_limit_s, fire_model=fire_model_for(cfg),
-                                 make_reward=(lambda: reward_fn_for(cfg)) if cfg.reward_model is not None else None)
+                                 make_reward=partial(reward_fn_for, cfg))
 
 
 def uses_torch(cfg: Config) -> bool:

@@ -162,27 +162,23 @@ def train(
 def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     """``wfmon train --multirun``: every job checked first (its config, a run name of its own, no policy it would
     replace), then one Hydra job per training, each resuming from its checkpoint if it has one."""
-    from wfmon.app.build import check_plugins
-    from wfmon.app.config import compose_config, register_schemas, to_params
-    from wfmon.app.evaluate import SEARCHPATH, expand
-    from wfmon.app.train import multirun_name, swept_keys, train_task
+    from wfmon.app.config import register_schemas
+    from wfmon.app.evaluate import validate_jobs
+    from wfmon.app.train import multirun_name, policy_file, swept_keys, train_task
     from wfmon.runtime import usable_cores
 
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
     jobs, names, done = [], {}, []
     with reported("the config", "read"):
-        for job in expand(overrides):
-            plain = [o for o in job if not o.startswith(("hydra.", "hydra/")) or o.startswith(SEARCHPATH)]
-            cfg = to_params(compose_config(plain))
-            check_plugins(cfg)
-            name = multirun_name(cfg, swept_keys(plain))
+        for job, cfg in validate_jobs(overrides):  # composed, checked, plug-ins built
+            name = multirun_name(cfg, swept_keys(job))
+            job_text = [o for o in job if not o.startswith(("hydra.", "hydra/"))]
             if name in names:
-                fail(f"two jobs would train {name} ({' '.join(names[name])} and {' '.join(plain)}): set "
+                fail(f"two jobs would train {name} ({' '.join(names[name])} and {' '.join(job_text)}): set "
                      f"train.name per job, or sweep train.seed")
-            policy = Path(cfg.train.policy_dir) / f"{name}.pt"
-            if policy.exists() and not cfg.train.overwrite:
-                done.append(policy)  # a finished job of an earlier launch: its job skips it
-            names[name] = plain
+            if policy_file(cfg, name).exists() and not cfg.train.overwrite:
+                done.append(policy_file(cfg, name))  # a finished job of an earlier launch: its job skips it
+            names[name] = job_text
             jobs.append((job, cfg, name))
     for policy in done:
         typer.echo(f"already trained, skipped: {policy} (train.overwrite=true trains it again)")
@@ -205,7 +201,7 @@ def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     with reported(run_dir):
         run_hydra(train_task, args, multirun=True)
     for _, cfg, name in jobs:
-        typer.echo(f"policy: {Path(cfg.train.policy_dir) / f'{name}.pt'}")
+        typer.echo(f"policy: {policy_file(cfg, name)}")
 
 
 @app.command(context_settings=OVERRIDES, epilog=overrides_help((

@@ -97,10 +97,10 @@ PLUGGABLE = {"controller": ControllerParams, "filter": FilterChoice}
 """Config groups whose option may name a ``_target_`` instead of a built-in kind, and the schema of the built-in
 options (each of their YAML files lists it first in its defaults, as ``base_controller``)."""
 OPTIONAL_PLUGINS = ("fire_model", "reward_model")
+"""Top-level keys that are null unless a plug-in is chosen (``fire_model=my_fire``)."""
 BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetune"),
                  "filter": tuple(k.value for k in FilterKind)}
 """Names results give the built-in pieces, which a plug-in's ``name`` may not take."""
-"""Top-level keys that are null unless a plug-in is chosen (``fire_model=my_fire``)."""
 
 RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
 """Top-level config keys left out of an evaluation's config hash: how or where a command runs, and what only a
@@ -249,6 +249,9 @@ def _pluggable(node: Any, key: str) -> Any:
     dataclass (a node of the user's own without ``_target_`` is checked against the schema here)."""
     if node is None and key in OPTIONAL_PLUGINS:
         return None
+    schema = PLUGGABLE.get(key)
+    if isinstance(node, DictConfig) and OmegaConf.get_type(node) is schema:  # a built-in option
+        return OmegaConf.to_object(node)
     container = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
     if is_plugin(container):
         plugin = plugin_from(container, key)
@@ -257,9 +260,6 @@ def _pluggable(node: Any, key: str) -> Any:
         return plugin
     if key in OPTIONAL_PLUGINS:
         raise ConfigError(f"{key}: a {key} option must name a _target_ (docs/extending.md)")
-    schema = PLUGGABLE[key]
-    if isinstance(node, DictConfig) and OmegaConf.get_type(node) is schema:
-        return OmegaConf.to_object(node)
     try:
         return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
     except Exception as exc:

@@ -56,14 +56,14 @@ def config_hash(raw: DictConfig) -> str:
     policy = Path(str(what.get("controller", {}).get("policy", "")))
     if what.get("controller", {}).get("kind") == "dqn" and policy.is_file():
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
-    for key in ("fuel_map", "wind_field"):  # a map or field file by its bytes: a regenerated map is new
-        value = str(what.get("fire", {}).get(key, ""))
-        if value and Path(value).is_file():
-            what[f"fire_{key}_sha256"] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
-    if "_target_" in what.get("controller", {}):  # a plug-in's files (an SB3 model) by their bytes too
-        for key, value in sorted(what["controller"].items()):
-            if isinstance(value, str) and value and Path(value).is_file():
-                what[f"controller_{key}_sha256"] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
+    # The files a config reads, by their bytes: a regenerated map or a retrained model is new.
+    files = [("fire", key) for key in ("fuel_map", "wind_field")]
+    if "_target_" in what.get("controller", {}):  # a plug-in's (an SB3 model)
+        files += [("controller", key) for key in sorted(what["controller"])]
+    for group, key in files:
+        value = what.get(group, {}).get(key, "")
+        if isinstance(value, str) and value and Path(value).is_file():
+            what[f"{group}_{key}_sha256"] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
     return hashlib.sha256(OmegaConf.to_yaml(OmegaConf.create(what)).encode()).hexdigest()[:12]
 
 

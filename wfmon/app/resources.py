@@ -24,6 +24,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from wfmon.app.plugins import Plugin
 from wfmon.belief import FilterKind
 
 if TYPE_CHECKING:  # wfmon.app.config calls this module: a run-time import would be a cycle
@@ -101,7 +102,7 @@ def grid_bytes_per_cell(cfg: Config) -> int:
         total += WIND_FIELD_BYTES_PER_CELL
     if kind == FilterKind.pf:
         return total + pf + EKF_BYTES_PER_CELL  # the belief PF and the reward's EKF
-    if kind not in tuple(FilterKind):  # a plug-in filter (its own arrays unknown): the reward's EKF beside it
+    if isinstance(cfg.filter, Plugin):  # its own arrays unknown: the reward's EKF beside it
         total += EKF_BYTES_PER_CELL
     if cfg.filter.passive_pf:  # beside the EKF, or alone with no belief filter
         total += pf

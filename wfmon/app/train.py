@@ -47,6 +47,11 @@ def plugin_modules(cfg: Config) -> tuple[str, ...]:
     return tuple(sorted({spec.target.partition(".")[0] for spec in specs if isinstance(spec, Plugin)}))
 
 
+def policy_file(cfg: Config, name: str) -> Path:
+    """Where a training run of this name writes its policy."""
+    return Path(cfg.train.policy_dir) / f"{name}.pt"
+
+
 def multirun_name(cfg: Config, swept: set[str]) -> str:
     """A job's run name in ``wfmon train --multirun``: :func:`run_name`, with ``_s<seed>`` when ``train.seed`` is set
     on the command line and no ``train.name`` is given (so that ``train.seed=0,1,2`` trains three runs, not one
@@ -76,8 +81,8 @@ def train_task(raw: DictConfig) -> None:
         name = multirun_name(cfg, swept_keys(list(hc.overrides.task)))
         if name != run_name(cfg):  # the seed's suffix: a name of its own (else the fingerprint is `wfmon train`'s)
             raw.train.name = cfg.train.name = name
-        if (Path(cfg.train.policy_dir) / f"{name}.pt").exists() and not cfg.train.overwrite:
-            log.info(f"{name}: already trained ({Path(cfg.train.policy_dir) / f'{name}.pt'}); skipped")
+        if policy_file(cfg, name).exists() and not cfg.train.overwrite:
+            log.info(f"{name}: already trained ({policy_file(cfg, name)}); skipped")
             return
         result, run_dir, policy = train(raw, cfg, show_progress=not side_by_side and not raw.evaluate.quiet)
     except UserError as exc:
@@ -117,7 +122,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
     """
     name = run_name(cfg)
     run_dir = Path(cfg.train.run_dir) / name
-    policy_path = Path(cfg.train.policy_dir) / f"{name}.pt"
+    policy_path = policy_file(cfg, name)
     if policy_path.exists() and not cfg.train.overwrite:
         raise FileExistsError(17, "a policy of this name exists; train.overwrite=true replaces it, train.name=NEW "
                                   "writes beside it", str(policy_path))

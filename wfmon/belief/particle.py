@@ -207,9 +207,9 @@ class ParticleFilter:
             rows, cols = np.indices(known.shape)
             self.fuel[:, rows, cols, known] = 1.0
         self.b.fill(0.0)
-        (lo, hi), (c_lo, c_hi) = f.start_span, f.start_cols
-        self.b[:, lo:hi, c_lo:c_hi] = 1.0 if known is None else (known[lo:hi, c_lo:c_hi] > 0)
-        self._box[:] = (lo, hi - 1, c_lo, c_hi - 1)
+        rows, cols = f.start_cells
+        self.b[:, rows, cols] = 1.0 if known is None else (known[rows, cols] > 0)
+        self._box[:] = (rows.start, rows.stop - 1, cols.start, cols.stop - 1)
         self._slot[:] = np.arange(len(self._slot))
         self.loglik.fill(0.0)
         self._seen.fill(False)

@@ -81,6 +81,6 @@ def make_training_episode(world: World, make_filters: Callable[[], FilterSet], r
 
     def build() -> Episode:
         env = WildfireEnv(world.fire, world.aircraft, world.camera, time_limit_s=time_limit_s, fire_model=fire_model)
-        return Episode(env, make_filters(), reward, penalty, make_reward() if make_reward else None)
+        return Episode(env, make_filters(), reward, penalty, make_reward and make_reward())
 
     return build

@@ -97,18 +97,20 @@ class FireParams:
         """``(rows, cols)`` of the grid: rows run north (y), columns east (x)."""
         return self.size, self.width or self.size
 
+    def _centred(self, cells: int) -> tuple[int, int]:
+        lo = cells // 2 - self.start_block // 2
+        return lo, lo + self.start_block
+
     @property
     def start_span(self) -> tuple[int, int]:
         """The first and one-past-last row of the start block, ``start_block`` cells square at the grid's centre
         (:attr:`start_cols`: its columns): the fire, and the filters' priors, light the same cells."""
-        lo = self.size // 2 - self.start_block // 2
-        return lo, lo + self.start_block
+        return self._centred(self.shape[0])
 
     @property
     def start_cols(self) -> tuple[int, int]:
         """The first and one-past-last column of the start block."""
-        lo = self.shape[1] // 2 - self.start_block // 2
-        return lo, lo + self.start_block
+        return self._centred(self.shape[1])
 
     @property
     def start_cells(self) -> tuple[slice, slice]:
@@ -141,10 +143,7 @@ def _read_fuel_map(path: str, mtime_ns: int, fuel_max: int) -> np.ndarray:
     file = Path(path)
     suffix = file.suffix.lower()
     if suffix == ".npy":
-        try:
-            data = np.load(file, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"fuel_map={path}: not a NumPy .npy array ({first_line(exc)})") from None
+        data = _load_npy(path, "fuel_map")
     elif suffix in (".tif", ".tiff"):
         try:
             import rasterio
@@ -181,10 +180,7 @@ def _read_fuel_map(path: str, mtime_ns: int, fuel_max: int) -> np.ndarray:
 @functools.lru_cache(maxsize=8)
 def _wind_field(spec: str, mtime_ns: int, shape: tuple[int, int], cell_m: float) -> np.ndarray:
     if spec.endswith(".npy"):
-        try:
-            data = np.load(spec, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"wind_field={spec}: not a NumPy .npy array ({first_line(exc)})") from None
+        data = _load_npy(spec, "wind_field")
     else:  # a function of position: module.function(x_m, y_m) -> (wx, wy)
         module, _, name = spec.rpartition(".")
         try:
@@ -218,10 +214,7 @@ def load_wind_field(spec: str, shape: tuple[int, int], cell_m: float) -> np.ndar
         ValueError: ``wind_field=SPEC`` and what is wrong (missing, not importable, wrong shape, NaN).
     """
     if spec.endswith(".npy"):
-        file = Path(spec)
-        if not file.is_file():
-            raise ValueError(f"wind_field={spec}: no such file")
-        return _wind_field(str(file), file.stat().st_mtime_ns, tuple(shape), float(cell_m))
+        return _read_once(_wind_field, "wind_field", spec, tuple(shape), float(cell_m))
     return _wind_field(spec, 0, tuple(shape), float(cell_m))
 
 
@@ -232,10 +225,22 @@ def load_fuel_map(path: str, fuel_max: int = 127) -> np.ndarray:
         ValueError: ``fuel_map=PATH`` and what is wrong: missing, unreadable, not 2-D, NaN, outside
             ``[0, fuel_max]`` or fractional.
     """
+    return _read_once(_read_fuel_map, "fuel_map", path, fuel_max)
+
+
+def _read_once(reader, key: str, path: str, *args):
+    """``reader(path, mtime, *args)``, an lru-cached reader: a file read once until it changes on disk."""
     file = Path(path)
     if not file.is_file():
-        raise ValueError(f"fuel_map={path}: no such file")
-    return _read_fuel_map(str(file), file.stat().st_mtime_ns, fuel_max)
+        raise ValueError(f"{key}={path}: no such file")
+    return reader(str(file), file.stat().st_mtime_ns, *args)
+
+
+def _load_npy(path: str, key: str) -> np.ndarray:
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{key}={path}: not a NumPy .npy array ({first_line(exc)})") from None
 
 
 def spread_kernel(wind: np.ndarray, norm: float = 22.0) -> np.ndarray:
