@@ -4,7 +4,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from wfmon.analysis.claims import check_claims, claims_markdown, dominance, map_error, noise_robustness, pf_map_better
+from wfmon.analysis.claims import (
+    check_claims,
+    claims_markdown,
+    dominance,
+    like_for_like,
+    map_error,
+    noise_robustness,
+    pf_map_better,
+    seed_sets,
+)
 from wfmon.analysis.paper import FIG3, paper_episodes
 
 
@@ -16,6 +25,7 @@ def test_the_paper_s_own_points_bear_out_its_claims():
     # over; the cheapest DQN + EKF point below it (EKF + PF map) 372.75.
     assert ekf.holds is False and "20 of 21" in ekf.evidence and "receding_horizon low (map error" in ekf.evidence
     assert "off: PF keeps 102%, EKF 79%" in noise.evidence and "the paper's means" in pf.evidence
+    assert ekf.tally.significant is None and pf_map.tally.significant is None  # one "seed": means, no test
 
 
 def seeded(n=20, seed=0) -> pd.DataFrame:
@@ -36,7 +46,9 @@ def seeded(n=20, seed=0) -> pd.DataFrame:
 def test_a_small_paired_lead_is_significant_though_each_ci_is_wide():
     episodes = seeded()
     pf = dominance(episodes, "default")[1]
-    assert pf.holds and "21 of 21" in pf.evidence and "significantly (20 seeds" in pf.evidence
+    assert pf.holds and pf.evidence.startswith("21 of 21 (baseline point, panel) pairs dominated on means")
+    assert "significantly, t / Wilcoxon / bootstrap: 21 / 21 / 21 of 21" in pf.evidence
+    assert "Holm over 21 pairs" in pf.evidence and "20 seeds, 0-19" in pf.evidence
 
 
 def test_a_baseline_that_observes_more_breaks_dominance_and_names_the_best_dqn_point():
@@ -126,3 +138,96 @@ def test_our_extra_baseline_is_a_claim_of_its_own_and_leaves_the_paper_s_count_a
     assert extra_pf.holds is False and "of 12 (baseline point, panel) pairs" in extra_pf.evidence
     table = claims_markdown(verdicts, check_claims(paper_episodes(), "paper"))
     assert table.count("| not in the paper |") == 2 and "not yet tested" not in table
+
+
+def frame(dqn: dict[str, tuple[np.ndarray, float]], base_observed: np.ndarray) -> pd.DataFrame:
+    """Episodes of random (off) and DQN + PF at ``dqn``'s levels, observed cells only (the other panels NaN).
+
+    ``dqn``: level -> (observed cells per seed, cells flown over); random flies over 100 cells on every seed.
+    """
+    rows = [dict(controller="random", filter="ekf", penalty="off", seed=s, fire_cells_observed=o,
+                 fire_cells_flown_over=100.0) for s, o in enumerate(base_observed)]
+    rows += [dict(controller="dqn", filter="pf", penalty=level, seed=s, fire_cells_observed=o, fire_cells_flown_over=f)
+             for level, (observed, f) in dqn.items() for s, o in enumerate(observed)]
+    return pd.DataFrame(rows).assign(profile="default", error_rate=0.1, belief_map_error=np.nan, wind_error=np.nan)
+
+
+def test_one_candidate_significant_alone_is_not_after_bonferroni_over_six():
+    rng = np.random.default_rng(5)
+    base = rng.normal(1000, 300, 20)
+    z = rng.normal(0, 1, 20)
+    lead = base + 13 + 25 * (z - z.mean()) / z.std(ddof=1)  # t = 13 / (25 / sqrt 20) = 2.33: p about 0.03
+    levels = ("off", "lambda0.1", "lambda0.25", "lambda0.5", "low", "high")
+    six = dominance(frame({level: (lead, 100.0) for level in levels}, base))[1]
+    one = dominance(frame({"off": (lead, 100.0)}, base))[1]
+    assert one.tally.of == six.tally.of == 1 and one.tally.on_means == six.tally.on_means == 1
+    assert one.tally.uncorrected == six.tally.uncorrected == 1  # each bootstrap interval alone excludes zero
+    assert one.tally.significant == (1, 1, 1)  # one candidate, one pair: the test's own p, below 5 %
+    assert six.tally.significant == (0, 0, 0)  # the same p times six candidates: above 5 % under every test
+    assert "(Bonferroni over 6 DQN points, Holm over 1 pairs, 5 %)" in six.evidence
+
+
+def test_a_candidate_that_flies_over_more_is_no_candidate():
+    rng = np.random.default_rng(6)
+    base = rng.normal(1000, 300, 20)
+    strong = base + 200 + rng.normal(0, 5, 20)
+    z = rng.normal(0, 1, 20)
+    noise = base + 3 + 25 * (z - z.mean()) / z.std(ddof=1)  # t = 3 / (25 / sqrt 20) = 0.54
+    verdict = dominance(frame({"off": (strong, 101.0), "low": (noise, 100.0)}, base))[1]
+    # "off" would be significant, but flies over more: only "low" is a candidate, and its lead is noise.
+    assert verdict.tally.significant == (0, 0, 0) and verdict.tally.on_means == 1
+
+
+def test_the_bonferroni_family_is_every_dqn_point_flown_not_those_that_dominate():
+    rng = np.random.default_rng(5)
+    base = rng.normal(1000, 300, 20)
+    z = rng.normal(0, 1, 20)
+    lead = base + 13 + 25 * (z - z.mean()) / z.std(ddof=1)  # p about 0.03: significant alone
+    levels = ("lambda0.1", "lambda0.25", "lambda0.5", "low", "high")
+    # one point dominates on means; five more fly over more fire (none dominates): still six candidates
+    six = dominance(frame({"off": (lead, 100.0), **{level: (lead, 150.0) for level in levels}}, base))[1]
+    assert six.tally.on_means == 1 and six.tally.uncorrected == 1
+    assert six.tally.significant == (0, 0, 0)  # 0.03 x 6, though only one point dominates on means
+
+
+def test_the_like_for_like_count_ignores_the_lambda_levels():
+    rng = np.random.default_rng(7)
+    base = rng.normal(1000, 300, 20)
+    ahead = base + 200 + rng.normal(0, 5, 20)
+    episodes = frame({"off": (ahead, 150.0), "low": (ahead, 150.0), "high": (ahead, 150.0),  # fly over more
+                      "lambda0.1": (ahead, 90.0), "lambda0.5": (ahead, 90.0)}, base)
+    dense, grid = dominance(episodes)[1], like_for_like(episodes)[1]
+    assert dense.holds and dense.tally.on_means == 1 and dense.tally.significant == (1, 1, 1)
+    assert "DQN levels high, lambda0.1, lambda0.5, low, off" in dense.detail
+    assert grid.claim == "DQN + PF at off, low, high dominates every baseline on every metric"
+    assert not grid.holds and grid.tally.on_means == 0 and grid.tally.significant == (0, 0, 0)
+    assert "DQN levels high, low, off;" in grid.detail and "every DQN point flies over more" in grid.detail
+    assert like_for_like(episodes[~episodes.penalty.str.startswith("lambda")]) == []  # the two would be one
+
+
+def test_seeds_20_to_99_are_checked_apart_from_the_first_20():
+    assert seed_sets(range(20)) == [("20 seeds", None)]
+    names, sets = zip(*seed_sets(range(100)))
+    assert names == ("the first 20 seeds", "100 seeds", "seeds 20-99 (80, disjoint from the first 20)")
+    assert sets == (range(0, 20), None, range(20, 100))
+    rng = np.random.default_rng(8)
+    base = rng.normal(1000, 300, 100)
+    dqn = base + 200 + rng.normal(0, 5, 100)
+    dqn[:20] -= 400  # the DQN observes less on seeds 0-19 only
+    episodes = frame({"off": (dqn, 100.0)}, base)
+    later, first = dominance(episodes, seeds=sets[2])[1], dominance(episodes, seeds=sets[0])[1]
+    assert later.holds and "80 seeds, 20-99" in later.detail
+    assert not first.holds and "20 seeds, 0-19" in first.detail
+    assert dominance(episodes, seeds=20)[1].detail == first.detail  # a count: the first n seeds, as before
+
+
+def test_the_table_shows_each_test_s_corrected_count_and_the_correction():
+    episodes = seeded()
+    table = claims_markdown([*dominance(episodes), pf_map_better(episodes), noise_robustness(episodes)])
+    head, rule, *rows = table.splitlines()[:6]
+    assert "| on means | significant: t / Wilcoxon / bootstrap | correction | bootstrap, uncorrected |" in head
+    assert rule.count("|") == head.count("|")
+    assert "| holds | 21 of 21 | 21 / 21 / 21 of 21 | Bonferroni over 3 DQN points, Holm over 21 pairs " \
+           "| 21 of 21 |" in rows[1]
+    assert "| Holm over 3 levels |" in rows[2] and "| on means only | none: on means |" in rows[3]
+    assert "Significant: a two-sided p-value at most 5 % after the correction named" in table

@@ -41,6 +41,23 @@ def test_profiles():
     assert override.fire.ignition == Ignition.product
 
 
+def test_a_profile_flies_and_trains_its_own_policies_and_keeps_the_baselines_hashes():
+    from wfmon.app.evaluate import config_hash
+    from wfmon.app.train import run_name
+
+    dqn = ["controller=dqn", "filter=pf", "penalty=low"]
+    for profile, policy in (("default", "dqn_pf_low.pt"), ("reference", "dqn_pf_low_reference.pt"),
+                            ("paper_text", "dqn_pf_low.pt")):
+        _, cfg = load_config([f"profile={profile}", *dqn])
+        assert cfg.controller.policy == f"results/policies/{policy}"
+        assert run_name(cfg) == policy.removesuffix(".pt")  # wfmon train writes the file the profile flies
+    _, named = load_config(["profile=reference", *dqn, "train.name=mine"])
+    assert run_name(named) == "mine"
+    # where the policies are found is not what a baseline evaluates: its hash is the one stored before the key
+    heuristic = ["profile=reference", "controller=heuristic", "penalty=high"]
+    assert config_hash(load_config(heuristic)[0]) == config_hash(load_config([*heuristic, "policy_suffix="])[0])
+
+
 def test_the_reward_counts_the_reference_ekf_unless_told_otherwise():
     _, default = load_config([])
     assert default.reward_ekf == EKFParams.reference() != default.ekf

@@ -44,13 +44,15 @@ def test_out_of_tree_controller_sweeps_beside_the_built_ins_through_evaluate_exp
         assert episodes.groupby(["controller", "penalty"]).seed.nunique().to_dict() == {
             ("frontier", "high"): 5, ("frontier", "off"): 5, ("heuristic", "high"): 5, ("heuristic", "off"): 5}
         assert cli("plot", tmp_path / "fig3").returncode == 0
-        assert (tmp_path / "fig3" / "figures" / "fig3.png").stat().st_size > 0
+        assert (tmp_path / "fig3" / "figures" / "fig3_extended.png").stat().st_size > 0
         from wfmon.analysis.figures import fig3_figure
         from wfmon.analysis.results import gather, summarise
 
-        fig = fig3_figure(summarise(gather(tmp_path / "fig3").drop(columns="_dir")))
-        labels = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
-        assert "Frontier" in labels and "Heuristic" in labels
+        summary = summarise(gather(tmp_path / "fig3").drop(columns="_dir"))
+        for extended, expected in ((True, True), (False, False)):  # the headline draws the paper's series only
+            labels = [t.get_text() for legend in fig3_figure(summary, extended=extended).legends
+                      for t in legend.get_texts()]
+            assert ("Frontier" in labels) is expected and "Heuristic" in labels
         checked = cli("verify", tmp_path / "fig3", "--seeds", "1")  # recomposed from the stored overrides
         assert checked.returncode == 0 and "differ" not in checked.stdout.replace("0 differ", ""), checked.stdout
     finally:

@@ -72,7 +72,7 @@ def test_an_sb3_model_sweeps_beside_the_built_ins_through_evaluate_export_and_pl
     from wfmon.analysis.figures import fig3_figure
     from wfmon.analysis.results import gather, summarise
 
-    fig = fig3_figure(summarise(gather(out).drop(columns="_dir")))
+    fig = fig3_figure(summarise(gather(out).drop(columns="_dir")), extended=True)
     assert "Stable-Baselines3 model" in [t.get_text() for legend in fig.legends for t in legend.get_texts()]
 
 

@@ -1,9 +1,9 @@
-"""Paired comparisons on the same seeds, and the one definition of "dominates"."""
+"""Paired comparisons on the same seeds, their three tests, corrections over a family, and "dominates"."""
 
 import numpy as np
 import pytest
 
-from wfmon.stats import dominates, paired, paired_ratio
+from wfmon.stats import ALPHA, TESTS, bonferroni, bootstrap_p, dominates, holm, paired, paired_ratio, t_test
 
 
 def test_pairing_sees_a_small_shift_that_two_separate_intervals_miss():
@@ -52,3 +52,40 @@ def test_dominance_on_means_and_significant():
     assert not flies_more.on_means and flies_more.verdict == "no"
     lower_error = dominates(flown_b, flown_b, base - 50, base, higher_is_better=False)
     assert lower_error.metric.estimate == pytest.approx(50) and lower_error.significant
+
+
+def test_holm_and_bonferroni_on_hand_computed_families():
+    p = [0.01, 0.04, 0.03, 0.005]
+    # Sorted 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1 = 0.02, 0.03, 0.06, 0.04; running maximum 0.02, 0.03, 0.06, 0.06.
+    assert holm(p) == pytest.approx([0.03, 0.06, 0.06, 0.02])
+    assert list(holm(p) <= ALPHA) == [True, False, False, True]
+    assert bonferroni(p) == pytest.approx([0.04, 0.16, 0.12, 0.02])
+    # Holm rejects all three where Bonferroni keeps the last: 0.01 x 3, 0.012 x 2, 0.04 x 1.
+    assert holm([0.01, 0.012, 0.04]) == pytest.approx([0.03, 0.03, 0.04])
+    assert list(bonferroni([0.01, 0.012, 0.04]) <= ALPHA) == [True, True, False]
+    assert bonferroni([0.3, 0.6]) == pytest.approx([0.6, 1.0])  # capped at 1
+    assert holm([0.2, 0.9, 0.5]) == pytest.approx([0.6, 1.0, 1.0])  # 0.6, 1.0 (capped), max(0.9, 1.0)
+
+
+def test_t_test_against_a_hand_computed_case():
+    d = np.array([1.0, 2, 3, 4, 5])  # mean 3, sd sqrt(2.5), t = 3 / sqrt(0.5) = 4.2426 on 4 df
+    p, lo, hi = t_test(d)
+    assert p == pytest.approx(0.013236, abs=1e-5)  # 2 P(T_4 > 4.2426)
+    assert (lo, hi) == pytest.approx((3 - 2.776445 * np.sqrt(0.5), 3 + 2.776445 * np.sqrt(0.5)), rel=1e-6)
+    assert t_test(np.full(4, 2.0))[0] == 0.0 and t_test(np.zeros(4))[0] == 1.0  # no spread
+    assert np.isnan(t_test(np.array([1.0]))[0])
+    r = paired(d, np.zeros(5))
+    assert r.pvalue("t") == pytest.approx(p) and (r.t_lo, r.t_hi) == pytest.approx((lo, hi))
+    flipped = r.negated()
+    assert (flipped.t_lo, flipped.t_hi) == pytest.approx((-hi, -lo)) and flipped.pvalue("t") == r.pvalue("t")
+
+
+def test_bootstrap_p_is_two_sided_and_never_zero():
+    assert bootstrap_p(np.ones(9999)) == pytest.approx(2 / 10000)  # no resample at or below zero
+    assert bootstrap_p(np.r_[-np.ones(250), np.ones(9750)]) == pytest.approx(2 * 251 / 10001)
+    assert bootstrap_p(np.r_[np.ones(250), -np.ones(9750)]) == pytest.approx(2 * 251 / 10001)  # either side
+    assert bootstrap_p(np.zeros(100)) == 1.0
+    rng = np.random.default_rng(4)
+    d = paired(rng.normal(0.5, 1, 30), np.zeros(30))
+    assert (d.p_bootstrap < 0.05) == d.significant  # the p-value agrees with the interval here
+    assert all(0 < d.pvalue(test) <= 1 for test in TESTS)

@@ -5,28 +5,36 @@ is the same world for all), so two controllers are compared on their per-seed
 differences, not on two separate intervals: the fire-to-fire spread, which
 dominates each controller's own interval, cancels in the difference.
 
-- :func:`paired`: the mean per-seed difference ``a - b`` with a 95 %
-  percentile bootstrap interval (10,000 resamples of the seeds, a fixed
-  random stream, so the same data give the same interval) and the two-sided
-  Wilcoxon signed-rank p-value (``scipy.stats.wilcoxon``, zero differences
-  dropped).
+- :func:`paired`: the mean per-seed difference ``a - b`` under three tests of
+  "no difference", each two-sided: the percentile bootstrap (a 95 % interval
+  from 10,000 resamples of the seeds, a fixed random stream, so the same data
+  give the same interval, and its p-value), the paired t test (its 95 %
+  interval and p-value) and the Wilcoxon signed-rank test (its p-value,
+  ``scipy.stats.wilcoxon``, zero differences dropped).
 - :func:`paired_ratio`: ``mean(a) / mean(b)`` with the same bootstrap, the
   seeds resampled jointly (for "keeps 90 % of its observed cells at 35 %
   error": the same seeds at both error rates).
 - :func:`dominates`: the one definition of "dominates" (docs/claims.md).
+- :func:`bonferroni` and :func:`holm`: adjusted p-values over a family of
+  comparisons, for a claim made of many (``wfmon.analysis.claims``).
 
-A difference is *significant* when its 95 % interval excludes zero.
+A single difference is *significant* when its 95 % bootstrap interval excludes
+zero; a family's members are significant when their adjusted p-value is at most
+:data:`ALPHA`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 20190610  # fixed: the same seeds' data always give the same interval
 LEVEL = 0.95
+ALPHA = 1.0 - LEVEL  # a family-wise error rate of 5 %, the interval's level as a test
+TESTS = ("t", "wilcoxon", "bootstrap")  # the paired tests of a difference, in the order they are reported
 
 
 def t_critical(n: np.ndarray) -> np.ndarray:
@@ -42,22 +50,35 @@ def t_critical(n: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Paired:
-    """A paired estimate over ``n`` seeds: ``estimate`` with its 95 % bootstrap interval ``[lo, hi]``."""
+    """A paired estimate over ``n`` seeds: ``estimate`` with its 95 % bootstrap interval ``[lo, hi]``.
+
+    For a difference (:func:`paired`) also the two-sided p-values of its three tests and the t interval;
+    NaN for a ratio (:func:`paired_ratio`).
+    """
 
     n: int
     estimate: float
     lo: float
     hi: float
-    p: float = float("nan")  # Wilcoxon signed-rank, two-sided (differences only)
+    p: float = float("nan")  # Wilcoxon signed-rank, two-sided
+    p_t: float = float("nan")  # paired t test, two-sided
+    p_bootstrap: float = float("nan")  # percentile bootstrap, two-sided (:func:`bootstrap_p`)
+    t_lo: float = float("nan")  # the paired t test's 95 % interval
+    t_hi: float = float("nan")
 
     @property
     def significant(self) -> bool:
-        """The interval excludes zero (for a difference)."""
+        """The bootstrap interval excludes zero (for a difference): uncorrected, one comparison alone."""
         return bool(self.lo > 0 or self.hi < 0)
 
+    def pvalue(self, test: str) -> float:
+        """The two-sided p-value of ``test``, one of :data:`TESTS`."""
+        return {"t": self.p_t, "wilcoxon": self.p, "bootstrap": self.p_bootstrap}[test]
+
     def negated(self) -> Paired:
-        """The same estimate of the opposite difference (b minus a): sign and interval flipped."""
-        return Paired(self.n, -self.estimate, -self.hi, -self.lo, self.p)
+        """The same estimate of the opposite difference (b minus a): sign and intervals flipped, p-values kept."""
+        return Paired(self.n, -self.estimate, -self.hi, -self.lo, self.p, self.p_t, self.p_bootstrap,
+                      -self.t_hi, -self.t_lo)
 
     def text(self, digits: int = 0) -> str:
         return f"{self.estimate:+.{digits}f} [{self.lo:+.{digits}f}, {self.hi:+.{digits}f}]"
@@ -72,9 +93,12 @@ def _aligned(a, b) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
+@cache
 def _resample_index(n: int) -> np.ndarray:
-    """``(BOOTSTRAP_RESAMPLES, n)`` seed indices, the same for every comparison of ``n`` seeds."""
-    return np.random.default_rng(BOOTSTRAP_SEED).integers(0, n, size=(BOOTSTRAP_RESAMPLES, n))
+    """``(BOOTSTRAP_RESAMPLES, n)`` seed indices, the same for every comparison of ``n`` seeds (read-only)."""
+    index = np.random.default_rng(BOOTSTRAP_SEED).integers(0, n, size=(BOOTSTRAP_RESAMPLES, n))
+    index.setflags(write=False)
+    return index
 
 
 def _interval(values: np.ndarray) -> tuple[float, float]:
@@ -83,8 +107,37 @@ def _interval(values: np.ndarray) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+def bootstrap_p(resampled: np.ndarray) -> float:
+    """Two-sided p-value of "the mean difference is zero" from its bootstrap means ``(B,)``.
+
+    ``2 min(P(boot <= 0), P(boot >= 0))``, each share counted as ``(k + 1) / (B + 1)`` so that a finite
+    resample never gives p = 0 (its floor is ``2 / (B + 1)``, 2e-4 at 10,000). It is the smallest level at
+    which the percentile interval excludes zero, up to that count and the quantiles' interpolation.
+    """
+    tail = min(np.count_nonzero(resampled <= 0), np.count_nonzero(resampled >= 0))
+    return float(min(1.0, 2.0 * (tail + 1) / (len(resampled) + 1)))
+
+
+def t_test(d: np.ndarray) -> tuple[float, float, float]:
+    """The paired t test of ``mean(d) = 0``: two-sided p-value and 95 % interval ``(p, lo, hi)``.
+
+    ``t = mean / (sd / sqrt(n))`` on n - 1 degrees of freedom. Differences all equal have no spread: p is 1
+    when they are zero and 0 otherwise, the interval that one value. NaN for fewer than 2 seeds.
+    """
+    from scipy.stats import t
+
+    n = len(d)
+    if n < 2:
+        return float("nan"), float("nan"), float("nan")
+    mean, se = float(d.mean()), float(d.std(ddof=1) / np.sqrt(n))
+    if se == 0:
+        return (1.0 if mean == 0 else 0.0), mean, mean
+    half = float(t_critical(np.array(n))) * se
+    return float(2.0 * t.sf(abs(mean / se), n - 1)), mean - half, mean + half
+
+
 def paired(a, b) -> Paired:
-    """``mean(a - b)`` over seeds, its bootstrap 95 % interval and the Wilcoxon signed-rank p-value.
+    """``mean(a - b)`` over seeds: its bootstrap 95 % interval and p-value, the t test's, and Wilcoxon's p-value.
 
     Args:
         a, b: ``(n,)`` one metric of two controllers, element ``i`` on the same seed for both.
@@ -96,9 +149,11 @@ def paired(a, b) -> Paired:
     n = len(d)
     if n == 0:
         return Paired(0, float("nan"), float("nan"), float("nan"))
-    lo, hi = _interval(d[_resample_index(n)].mean(axis=1))
+    resampled = d[_resample_index(n)].mean(axis=1)
+    lo, hi = _interval(resampled)
     p = float(wilcoxon(d).pvalue) if np.any(d != 0) else 1.0
-    return Paired(n, float(d.mean()), lo, hi, p)
+    p_t, t_lo, t_hi = t_test(d)
+    return Paired(n, float(d.mean()), lo, hi, p, p_t, bootstrap_p(resampled), t_lo, t_hi)
 
 
 def paired_ratio(a, b) -> Paired:
@@ -114,6 +169,31 @@ def paired_ratio(a, b) -> Paired:
     return Paired(n, float(a.sum() / b.sum()), lo, hi)
 
 
+def bonferroni(p) -> np.ndarray:
+    """Bonferroni-adjusted p-values of a family: each ``p`` times the family's size, capped at 1.
+
+    The family's smallest adjusted value is the p-value of "none of them differs" (used for "some DQN point
+    dominates": the best candidate's p times the number of candidates).
+    """
+    p = np.asarray(p, dtype=float)
+    return np.minimum(1.0, p * p.size)
+
+
+def holm(p) -> np.ndarray:
+    """Holm's step-down adjusted p-values of a family, in the order given.
+
+    Sorted ascending, the ``i``-th smallest (from 0) is multiplied by ``m - i`` and the running maximum
+    taken, so the adjusted values keep the p-values' order. Rejecting where the adjusted value is at most
+    alpha controls the family-wise error at alpha, as Bonferroni does, and never rejects fewer.
+    """
+    p = np.asarray(p, dtype=float)
+    order = np.argsort(p, kind="stable")
+    stepped = np.maximum.accumulate(np.minimum(1.0, p[order] * np.arange(p.size, 0, -1)))
+    out = np.empty_like(p)
+    out[order] = stepped
+    return out
+
+
 @dataclass(frozen=True)
 class Dominance:
     """One DQN point against one baseline point, on one panel's metric."""
@@ -122,6 +202,11 @@ class Dominance:
     metric: Paired  # DQN - baseline on the panel's metric, signed so that > 0 is better for the DQN
     on_means: bool  # flown-over mean no higher and the metric's mean better
     significant: bool  # on_means, and the metric's difference significant
+
+    def p(self, test: str) -> float:
+        """The metric's two-sided p-value under ``test`` (one of :data:`TESTS`); 1 where it does not dominate on
+        means, so a candidate that does not dominate is never a significant one."""
+        return self.metric.pvalue(test) if self.on_means else 1.0
 
     @property
     def verdict(self) -> str:

@@ -1,6 +1,7 @@
 # @package _global_
 # Every choice of the authors' reference implementation (docs/model.md "Profiles").
 profile_name: reference
+policy_suffix: _reference   # a dqn job flies results/policies/dqn_<filter>_<penalty>_reference.pt, trained under this profile
 fire:
   ignition: additive
 ekf:

@@ -5,10 +5,11 @@
    (observed cells, map error, wind error) when some DQN point of that filter
    dominates it in the sense of :func:`wfmon.stats.dominates`: no more fire
    cells flown over on average, better on the panel's metric on average
-   ("on means"), and, for "significant", the paired 95 % interval of the
-   metric's difference excludes zero. Each pair is counted both ways. The
-   paper's three baselines make the claim; ``receding_horizon_reward``, which
-   the paper did not run, is checked as a claim of its own.
+   ("on means"). Each pair is counted both ways. The paper's three baselines
+   make the claim; ``receding_horizon_reward``, which the paper did not run,
+   is checked as a claim of its own. The claim is checked on the dense front
+   (every DQN level flown) and, like for like, on the paper's three penalties
+   alone (:func:`like_for_like`).
 2. The particle filter's map is better than the EKF's: at each penalty level,
    DQN + PF's map error against DQN + EKF's own EKF map, paired by seed.
 3. With 35 % observation error the PF controller keeps observing fire while the
@@ -17,8 +18,25 @@
    ratio of at least 90 % on means, and the EKF's ratio must be below the PF's.
 
 Every comparison pairs two controllers on the seeds both flew (the same fires and
-start poses). Claims are checked on the first 20 seeds (the paper's count) and,
-where the sweep has them, on all of up to 100, for power.
+start poses). A claim's verdict ("holds", "fails") is on means. Beside it, each
+claim made of many comparisons counts how many are significant under each of
+three paired tests (t, Wilcoxon, bootstrap: :data:`wfmon.stats.TESTS`) after a
+stated correction for their number, at a family-wise 5 %:
+
+- claim 1: a pair's p-value is Bonferroni's over the front's DQN points (the
+  smallest p times their number, capped at 1; a point that does not dominate
+  on means has p = 1), and Holm's step-down runs over the claim's pairs (21 for the paper's
+  three baselines);
+- claim 2: Holm over the penalty levels (a level counts where the PF's mean is
+  below the EKF's);
+- claim 3: on means only; its intervals are each ratio's own, uncorrected.
+
+The count of pairs whose bootstrap interval alone excludes zero (no correction)
+is kept beside them, for continuity with the counts reported before.
+
+Claims are checked on the seed sets of :func:`seed_sets`: the first 20 (the
+paper's count), all (up to 100, for power), and those after the first 20 (a
+confirmation disjoint from the first 20, which the all-seeds set contains).
 
 Map errors come from one source throughout (here and in ``comparison.md``):
 the particle filter's map wherever one ran, passively beside an EKF (every
@@ -31,30 +49,62 @@ receding horizon) is reported as partial, naming what it was tested against.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from wfmon.sim.camera import PAPER_ERROR_RATE
-from wfmon.stats import Paired, dominates, paired, paired_ratio
+from wfmon.stats import ALPHA, TESTS, Dominance, Paired, bonferroni, dominates, holm, paired, paired_ratio
 
 PAPER_BASELINES = ("random", "heuristic", "receding_horizon")
 EXTRA_BASELINES = ("receding_horizon_reward",)  # ours, not the paper's: a dominance claim of their own
+PAPER_PENALTIES = ("off", "low", "high")  # the paper's DQN points; the dense front adds the lambda levels
 FILTERS = ("ekf", "pf")
 PANELS = (("fire_cells_observed", True, "observed"), ("map_error", False, "map error"),
           ("wind_error", False, "wind error"))
 NOISY_RATE, BASE_RATE = 0.35, PAPER_ERROR_RATE
 KEEPS_OBSERVING = 0.9  # the PF "keeps observing": at least 90 % of its count at 10 % error
-SEED_COUNTS = (20, 100)
+PAPER_SEED_COUNT = 20  # the paper's seeds per point
+TEST_NAMES = {"t": "t", "wilcoxon": "Wilcoxon", "bootstrap": "bootstrap"}
+
+Seeds = int | range | None  # all seeds (None), the first n flown (int), or those seed numbers (range)
+
+
+@dataclass(frozen=True)
+class Tally:
+    """A claim's comparisons counted: on means, and significant under each test of :data:`wfmon.stats.TESTS`."""
+
+    of: int  # comparisons checked
+    on_means: int
+    what: str  # what ``on_means`` counts: "(baseline point, panel) pairs dominated"
+    significant: tuple[int, ...] | None = None  # per test, after ``correction``; None: on means only
+    uncorrected: int | None = None  # comparisons whose bootstrap interval alone excludes zero
+    correction: str = "none: on means"
+
+    def text(self) -> str:
+        out = f"{self.on_means} of {self.of} {self.what} on means"
+        if self.significant is None:
+            return out
+        tests = " / ".join(TEST_NAMES[t] for t in TESTS)
+        counts = " / ".join(str(k) for k in self.significant)
+        return (out + f"; significantly, {tests}: {counts} of {self.of} ({self.correction}, 5 %); "
+                      f"{self.uncorrected} of {self.of} by each bootstrap interval alone")
 
 
 @dataclass(frozen=True)
 class Verdict:
     claim: str
     holds: bool | None  # on means; None: the results needed are not there
-    evidence: str
+    detail: str  # on what: the seeds, the points, the misses
     partial: str = ""  # what a claim was tested against when that is not every baseline of the paper
+    tally: Tally | None = None
+
+    @property
+    def evidence(self) -> str:
+        """The counts, then the detail: the verdict in one sentence."""
+        return f"{self.tally.text()}; {self.detail}" if self.tally else self.detail
 
 
 def map_error(frame: pd.DataFrame, suffix: str = "") -> pd.Series:
@@ -70,11 +120,36 @@ def map_error(frame: pd.DataFrame, suffix: str = "") -> pd.Series:
     return frame[f"passive_map_error{suffix}"].where(ran, belief)
 
 
-def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: int | None) -> dict[tuple, pd.DataFrame]:
-    """(controller, filter, penalty) -> that point's episodes indexed by seed (the first ``seeds`` seeds)."""
-    data = episodes[(episodes.profile == profile) & np.isclose(episodes.error_rate, rate)].copy()
-    if seeds is not None:
-        data = data[data.seed < data.seed.min() + seeds] if len(data) else data
+def seed_sets(seeds: Iterable[int]) -> list[tuple[str, range | None]]:
+    """The seed sets a sweep's claims are checked on, each with its name, given the seeds it flew.
+
+    All of them; where there are more than the paper's 20, first the first 20 (the paper's count) and last
+    every seed after them (20-99 of 100): a confirmation disjoint from the first 20, which "all" contains.
+    """
+    flown = np.unique(np.asarray(list(seeds), dtype=int))
+    if flown.size <= PAPER_SEED_COUNT:
+        return [(f"{flown.size} seeds", None)]
+    first, last = int(flown[0]), int(flown[-1])
+    later = range(first + PAPER_SEED_COUNT, last + 1)
+    return [(f"the first {PAPER_SEED_COUNT} seeds", range(first, first + PAPER_SEED_COUNT)),
+            (f"{flown.size} seeds", None),
+            (f"seeds {later.start}-{last} ({np.isin(flown, later).sum()}, disjoint from the first "
+             f"{PAPER_SEED_COUNT})", later)]
+
+
+def _select(data: pd.DataFrame, seeds: Seeds) -> pd.DataFrame:
+    """The rows on ``seeds``: all (None), the first n from the smallest flown (int), or those numbers (range)."""
+    if seeds is None or not len(data):
+        return data
+    if isinstance(seeds, range):
+        return data[data.seed.isin(list(seeds))]
+    return data[data.seed < data.seed.min() + seeds]
+
+
+def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: Seeds) -> dict[tuple, pd.DataFrame]:
+    """(controller, filter, penalty) -> that point's episodes on ``seeds`` (:data:`Seeds`), indexed by seed."""
+    data = episodes[(episodes.profile == profile) & np.isclose(episodes.error_rate, rate)]
+    data = _select(data, seeds).copy()
     data["map_error"] = map_error(data)
     out = {}
     for (controller, filt, penalty), rows in data.groupby(["controller", "filter", "penalty"], sort=True):
@@ -99,6 +174,12 @@ def _n_seeds(points: dict) -> int:
     return max((len(p) for p in points.values()), default=0)
 
 
+def _seeds_text(points: dict) -> str:
+    """"100 seeds, 0-99": how many seeds a point has at most, and the seed numbers they span."""
+    seeds = [s for p in points.values() for s in p.index]
+    return f"{_n_seeds(points)} seeds, {min(seeds)}-{max(seeds)}" if seeds else "no seeds"
+
+
 def _partial(baselines: list[tuple], against: tuple[str, ...]) -> str:
     """Which of the claim's baselines ``against`` have no results ("" when every one ran)."""
     present = sorted({k[0] for k in baselines})
@@ -106,54 +187,97 @@ def _partial(baselines: list[tuple], against: tuple[str, ...]) -> str:
     return f"only against {', '.join(present)} ({', '.join(missing)} not run)" if missing else ""
 
 
-def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None,
-              family: str = "dqn", against: tuple[str, ...] = PAPER_BASELINES) -> list[Verdict]:
-    """Claim 1, once per DQN filter, on the first ``seeds`` seeds (all: None).
+def _nan_as_one(p: float) -> float:
+    """An untestable comparison (too few seeds) is no evidence: p = 1."""
+    return 1.0 if np.isnan(p) else p
+
+
+def _pair_p(results: list[tuple[tuple, Dominance]], test: str) -> float:
+    """One (baseline point, panel) pair's p-value under ``test``: Bonferroni over every DQN point of the front
+    (the smallest p times the number of points, capped at 1; a point that does not dominate on means has p 1),
+    1 where none dominates. The family is every point flown, fixed before any result, not those that happen
+    to dominate on these seeds."""
+    p = [_nan_as_one(r.p(test)) for _, r in results]
+    return float(bonferroni(p).min()) if p else 1.0
+
+
+def _holm_count(p: list[float]) -> int:
+    """How many of a family's p-values Holm's step-down rejects at :data:`wfmon.stats.ALPHA`."""
+    return int(np.count_nonzero(holm(p) <= ALPHA)) if p else 0
+
+
+def _against(points: dict, dqn: list[tuple], b: tuple, column: str, higher: bool) -> list[tuple[tuple, Dominance]]:
+    """Every DQN point of ``dqn`` against baseline point ``b`` on one panel, on the seeds both flew."""
+    out = []
+    for d in dqn:
+        flown = _pair(points[d], points[b], "fire_cells_flown_over")
+        metric = _pair(points[d], points[b], column)
+        if len(flown[0]) and len(metric[0]):
+            out.append((d, dominates(*flown, *metric, higher_is_better=higher)))
+    return out
+
+
+def _miss(b: tuple, column: str, name: str, results: list[tuple[tuple, Dominance]]) -> str:
+    """Why no DQN point dominates ``b`` on a panel: the best of those flying over no more, or that none does."""
+    cheaper = [(d, r) for d, r in results if r.flown.estimate <= 0]
+    if not cheaper:
+        return f"{_label(b)} ({name}; every DQN point flies over more)"
+    d, r = max(cheaper, key=lambda dr: dr[1].metric.estimate)
+    return f"{_label(b)} ({name}; best DQN point no more flown over: {d[2]}, {_signed(r.metric, column)})"
+
+
+def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None, family: str = "dqn",
+              against: tuple[str, ...] = PAPER_BASELINES, levels: tuple[str, ...] | None = None) -> list[Verdict]:
+    """Claim 1, once per DQN filter, on ``seeds`` (:data:`Seeds`; all: None).
 
     ``family``: the DQN points' ``controller`` name: ``dqn``, or an ablation's such as ``dqn_finetune``.
     ``against``: the baselines: the paper's three (the claim itself), or others such as
     ``receding_horizon_reward``, checked as a claim of their own so the paper's count stays the paper's.
+    ``levels``: the DQN penalty levels that may dominate (None: every one flown, the dense front;
+    :data:`PAPER_PENALTIES`: like for like with the paper).
+
+    A pair is significant under a test when its p-value (Bonferroni over the front's DQN points) survives
+    Holm's step-down over the claim's pairs at 5 %.
     """
     points = _points(episodes, profile, BASE_RATE, seeds)
     baselines = [k for k in points if k[0] in against]
     n = _n_seeds(points)
     who = "DQN" if family == "dqn" else f"DQN ({family.removeprefix('dqn_')})"
     whom = "every baseline" if against == PAPER_BASELINES else " and ".join(against)
+    grid = "" if levels is None else f" at {', '.join(levels)}"
     out = []
     for filt in FILTERS:
-        dqn = [k for k in points if k[0] == family and k[1] == filt]
-        claim = f"{who} + {filt.upper()} dominates {whom} on every metric"
+        dqn = [k for k in points if k[0] == family and k[1] == filt and (levels is None or k[2] in levels)]
+        claim = f"{who} + {filt.upper()}{grid} dominates {whom} on every metric"
         if not dqn or not baselines:
-            out.append(Verdict(claim, None, f"needs {who} + {filt.upper()} and {', '.join(against)} results"))
+            out.append(Verdict(claim, None, f"needs {who} + {filt.upper()}{grid} and {', '.join(against)} results"))
             continue
-        checked, on_means, significant, misses = 0, 0, 0, []
-        for b in baselines:
-            for column, higher, name in PANELS:
-                if not np.isfinite(points[b][column]).any():
-                    continue
-                checked += 1
-                results = []
-                for d in dqn:
-                    flown = _pair(points[d], points[b], "fire_cells_flown_over")
-                    metric = _pair(points[d], points[b], column)
-                    if len(flown[0]) and len(metric[0]):
-                        results.append((d, dominates(*flown, *metric, higher_is_better=higher)))
-                on_means += any(r.on_means for _, r in results)
-                significant += any(r.significant for _, r in results)
-                if not any(r.on_means for _, r in results):
-                    cheaper = [(d, r) for d, r in results if r.flown.estimate <= 0]
-                    if cheaper:
-                        d, r = max(cheaper, key=lambda dr: dr[1].metric.estimate)
-                        misses.append(f"{_label(b)} ({name}; best DQN point no more flown over: {d[2]}, "
-                                      f"{_signed(r.metric, column)})")
-                    else:
-                        misses.append(f"{_label(b)} ({name}; every DQN point flies over more)")
-        levels = ", ".join(sorted({k[2] for k in dqn}))
-        sig = f", {significant} of {checked} significantly ({n} seeds" if n > 1 else " (the paper's means"
-        evidence = (f"{on_means} of {checked} (baseline point, panel) pairs dominated on means{sig}; "
-                    f"DQN levels {levels})" + ("; not: " + "; ".join(misses) if misses else ""))
-        out.append(Verdict(claim, on_means == checked, evidence, _partial(baselines, against)))
+        pairs = [(b, column, higher, name) for b in baselines for column, higher, name in PANELS
+                 if np.isfinite(points[b][column]).any()]
+        results = [_against(points, dqn, b, column, higher) for b, column, higher, _ in pairs]
+        dominated = [any(r.on_means for _, r in rs) for rs in results]
+        misses = [_miss(b, column, name, rs) for (b, column, _, name), rs, ok in zip(pairs, results, dominated)
+                  if not ok]
+        what = "(baseline point, panel) pairs dominated"
+        if n > 1:
+            correction = f"Bonferroni over {len(dqn)} DQN points, Holm over {len(pairs)} pairs"
+            tally = Tally(len(pairs), sum(dominated), what,
+                          tuple(_holm_count([_pair_p(rs, test) for rs in results]) for test in TESTS),
+                          sum(any(r.significant for _, r in rs) for rs in results), correction)
+        else:
+            tally = Tally(len(pairs), sum(dominated), what)
+        seeds_text = _seeds_text(points) if n > 1 else "the paper's means"
+        detail = (f"{seeds_text}; DQN levels {', '.join(sorted({k[2] for k in dqn}))}"
+                  + ("; not: " + "; ".join(misses) if misses else ""))
+        out.append(Verdict(claim, all(dominated), detail, _partial(baselines, against), tally))
     return out
+
+
+def like_for_like(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
+    """Claim 1 with the DQN at the paper's three penalties alone (:data:`PAPER_PENALTIES`), to set beside the
+    dense front's of :func:`check_claims`; [] where the DQN flew no other level (the two would be one)."""
+    flown = set(episodes.penalty[episodes.controller.eq("dqn")])
+    return dominance(episodes, profile, seeds, levels=PAPER_PENALTIES) if flown - set(PAPER_PENALTIES) else []
 
 
 def _signed(p: Paired, column: str) -> str:
@@ -166,29 +290,43 @@ def _signed(p: Paired, column: str) -> str:
     return f"DQN {word} by {q.text(digits)} (paired 95 %)"
 
 
-def pf_map_better(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> Verdict:
-    """Claim 2: DQN + PF's map error minus DQN + EKF's (the EKF's own map), level by level, paired."""
+def pf_map_better(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> Verdict:
+    """Claim 2: DQN + PF's map error minus DQN + EKF's (the EKF's own map), level by level, paired.
+
+    A level is significant under a test when the PF's mean is below the EKF's and its p-value survives Holm's
+    step-down over the levels at 5 %.
+    """
     points = _points(episodes, profile, BASE_RATE, seeds)
     claim = "the PF's map error is below the EKF's"
-    parts, holds, sig = [], [], []
+    diffs: dict[str, Paired] = {}
     for penalty in sorted({k[2] for k in points if k[0] == "dqn"}):
         ekf, pf = points.get(("dqn", "ekf", penalty)), points.get(("dqn", "pf", penalty))
-        if ekf is None or pf is None:
-            continue
-        d = paired(*_pair(pf, ekf, "belief_map_error"))
-        holds.append(d.estimate < 0)
-        sig.append(d.n > 1 and d.hi < 0)
-        ci = f" [{d.lo:+.0f}, {d.hi:+.0f}]" if d.n > 1 else ""
-        parts.append(f"{penalty}: PF - EKF {d.estimate:+.0f}{ci}")
-    if not parts:
+        if ekf is not None and pf is not None:
+            diffs[penalty] = paired(*_pair(pf, ekf, "belief_map_error"))
+    if not diffs:
         return Verdict(claim, None, "needs DQN + EKF and DQN + PF at a common penalty level")
+    below = [d.estimate < 0 for d in diffs.values()]
+    what = "levels with the PF's map below the EKF's"
     n = _n_seeds(points)
-    tail = f" ({n} seeds; significant at {sum(sig)} of {len(sig)} levels)" if n > 1 else " (means)"
-    return Verdict(claim, all(holds), "; ".join(parts) + tail)
+    if n > 1:
+        tally = Tally(len(diffs), sum(below), what,
+                      tuple(_holm_count([_nan_as_one(d.pvalue(test)) if d.estimate < 0 else 1.0
+                                         for d in diffs.values()]) for test in TESTS),
+                      sum(d.hi < 0 for d in diffs.values()), f"Holm over {len(diffs)} levels")
+    else:
+        tally = Tally(len(diffs), sum(below), what)
+    parts = [f"{penalty}: PF - EKF {d.estimate:+.0f}" + (f" [{d.lo:+.0f}, {d.hi:+.0f}]" if d.n > 1 else "")
+             for penalty, d in diffs.items()]
+    return Verdict(claim, all(below), "; ".join(parts) + (f" ({_seeds_text(points)})" if n > 1 else " (means)"),
+                   tally=tally)
 
 
-def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> Verdict:
-    """Claim 3: observed at 35 % error over observed at 10 %, per filter and level, paired by seed."""
+def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> Verdict:
+    """Claim 3: observed at 35 % error over observed at 10 %, per filter and level, paired by seed.
+
+    On means only: a level holds where the PF's ratio is at least :data:`KEEPS_OBSERVING` and the EKF's below
+    it; the intervals shown are each ratio's own bootstrap interval, uncorrected, and no significance is counted.
+    """
     base = _points(episodes, profile, BASE_RATE, seeds)
     noisy = _points(episodes, profile, NOISY_RATE, seeds)
     claim = "at 35 % observation error the PF controller keeps observing fire, the EKF controller's count drops"
@@ -199,39 +337,55 @@ def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: in
     levels = sorted({p for f, p in ratios if ("ekf", p) in ratios and ("pf", p) in ratios})
     if not levels:
         return Verdict(claim, None, "needs both DQN controllers at 10 % and 35 % error (sweeps/fig6.yaml)")
-    holds = all(ratios["pf", p].estimate >= KEEPS_OBSERVING and ratios["ekf", p].estimate < ratios["pf", p].estimate
-                for p in levels)
+    keeps = [ratios["pf", p].estimate >= KEEPS_OBSERVING and ratios["ekf", p].estimate < ratios["pf", p].estimate
+             for p in levels]
 
     def text(r: Paired) -> str:
         return f"{r.estimate:.0%}" + (f" [{r.lo:.0%}, {r.hi:.0%}]" if r.n > 1 else "")
 
-    evidence = "; ".join(f"{p}: PF keeps {text(ratios['pf', p])}, EKF {text(ratios['ekf', p])}" for p in levels)
-    return Verdict(claim, holds, evidence + f" (observed at 35 % over at 10 %, same seeds; 'keeps': >= "
-                                            f"{KEEPS_OBSERVING:.0%} on means)")
+    detail = "; ".join(f"{p}: PF keeps {text(ratios['pf', p])}, EKF {text(ratios['ekf', p])}" for p in levels)
+    tally = Tally(len(levels), sum(keeps), f"levels where the PF keeps >= {KEEPS_OBSERVING:.0%} and the EKF less")
+    return Verdict(claim, all(keeps), detail + f" (observed at 35 % over at 10 %, same seeds; 'keeps': >= "
+                                               f"{KEEPS_OBSERVING:.0%} on means)", tally=tally)
 
 
-def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
+def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
     """The paper's claims (dominance of its three baselines, the PF map, noise), then dominance of our other
-    baselines (``receding_horizon_reward``), which the paper did not run."""
+    baselines (``receding_horizon_reward``), which the paper did not run; on ``seeds`` (:data:`Seeds`)."""
     return [*dominance(episodes, profile, seeds), pf_map_better(episodes, profile, seeds),
             noise_robustness(episodes, profile, seeds), *dominance(episodes, profile, seeds, against=EXTRA_BASELINES)]
 
 
-def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: int | None = None) -> list[Verdict]:
+def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
     """Claim 1 for every other DQN family present (``dqn_<label>``: earlier or ablated policies)."""
     families = sorted({c for c in episodes.controller.unique() if c.startswith("dqn_")})
     return [v for family in families for v in dominance(episodes, profile, seeds, family)]
 
 
+CLAIMS_NOTE = ("\"here\" and \"on means\" are on means. Significant: a two-sided p-value at most 5 % after the "
+               "correction named (Bonferroni over the front's DQN points, Holm over the pairs), under the "
+               "paired t test, the Wilcoxon signed-rank test and the percentile bootstrap. Uncorrected: bootstrap "
+               "intervals excluding zero, each alone. Each row is its own family.\n")
+
+
 def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None) -> str:
     """A markdown table of verdicts; with ``paper``, the same tests on the paper's own points beside them."""
     mark = {True: "holds", False: "fails", None: "not yet tested"}
-    head = "| the paper's claim | here | on what |" + (" paper's data |" if paper else "")
-    lines = [head, "|---|---|---|" + ("---|" if paper else "")]
+    tests = " / ".join(TEST_NAMES[t] for t in TESTS)
+    head = (f"| the paper's claim | here | on means | significant: {tests} | correction | bootstrap, uncorrected "
+            f"| on what |" + (" paper's data |" if paper else ""))
+    lines = [head, "|---|---|---|---|---|---|---|" + ("---|" if paper else "")]
     for i, v in enumerate(verdicts):
         here = mark[v.holds] + (f" (partial: {v.partial})" if v.partial and v.holds is not None else "")
+        t = v.tally
+        on_means = f"{t.on_means} of {t.of}" if t else ""
+        significant = "" if t is None else "on means only" if t.significant is None else \
+            " / ".join(str(k) for k in t.significant) + f" of {t.of}"
+        correction = "" if t is None else t.correction
+        alone = "" if t is None or t.uncorrected is None else f"{t.uncorrected} of {t.of}"
         theirs = paper[i] if paper else None
         extra = "" if theirs is None else (" not in the paper |" if theirs.holds is None
                                            else f" {mark[theirs.holds]}: {theirs.evidence} |")
-        lines.append(f"| {v.claim} | {here} | {v.evidence} |{extra}")
-    return "\n".join(lines) + "\n"
+        lines.append(f"| {v.claim} | {here} | {on_means} | {significant} | {correction} | {alone} | {v.detail} |"
+                     f"{extra}")
+    return "\n".join(lines) + "\n\n" + CLAIMS_NOTE

@@ -250,13 +250,28 @@ def _paper_points(axes) -> None:
                  ms=7, lw=0.9, zorder=1, label="paper: DQN + EKF, EKF's own map")
 
 
-def fig3_figure(summary, paper: bool = True) -> Figure:
+def paper_series(summary):
+    """The rows of the points the paper drew in Fig. 3: its methods (the two DQNs, the receding horizon, the
+    heuristic, random) at its penalty levels, none of our extra series (other policies, objectives, plug-ins)."""
+    from wfmon.analysis.paper import FIG3
+
+    drawn = {(m.partition("_")[0] if m.startswith("dqn") else m, m.partition("_")[2] if m.startswith("dqn") else "",
+              penalty) for m, penalty, *_ in FIG3}
+    keys = zip(summary.controller.astype(str), summary["filter"].astype(str), summary.penalty.astype(str), strict=True)
+    return summary[[(c, f if c == "dqn" else "", p) in drawn for c, f, p in keys]]
+
+
+def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels.
+
+    The paper's series only (:func:`paper_series`), or with ``extended`` every series the summary has (our
+    dense penalty front, earlier policies, the receding horizon on the DQN's reward, plug-ins).
 
     With ``paper``, the paper's own points are drawn too, hollow and grey, when the settings are the paper's
     (:func:`paper_mismatch`); otherwise the caption says why not.
     """
     data = _with_map_error(summary[np.isclose(summary.error_rate, PAPER_ERROR_RATE)])
+    data = data if extended else paper_series(data)
     bars = _with_bars(data)
     fig = Figure(figsize=(15, 6.4), layout="constrained")
     axes = fig.subplots(1, 3)
@@ -277,13 +292,86 @@ def fig3_figure(summary, paper: bool = True) -> Figure:
         _paper_points(axes)
     _finish(fig, axes, data, bars)
     _legend_below(fig, axes)
-    fig.suptitle(_caption("Simulation results", data, bars, cut, paper, reason), fontsize=9)
+    title = "Simulation results, every series" if extended else "Simulation results, the paper's series"
+    fig.suptitle(_caption(title, data, bars, cut, paper, reason), fontsize=9)
     return fig
 
 
-def plot_fig3(summary, path: Path, paper: bool = True) -> list[Path]:
+def plot_fig3(summary, path: Path, paper: bool = True, extended: bool = False) -> list[Path]:
     """:func:`fig3_figure`, saved as ``path.png`` and ``path.pdf``."""
-    return _save(fig3_figure(summary, paper), path)
+    return _save(fig3_figure(summary, paper, extended), path)
+
+
+FIDELITY_STYLE = {f"{c}_{f}" if f else c: (label, colour, marker) for c, f, label, colour, marker in METHODS
+                  if c in ("dqn", "receding_horizon", "heuristic", "random")}
+"""Label, colour and marker of each of the paper's methods (``FIG3``'s names) in the fidelity figure."""
+
+
+def fidelity_figure(points, title: str) -> Figure:
+    """Ours against the paper's, one panel a metric (log axes): the identity line, factors 1.5 either way
+    dashed, each point labelled; a row for Fig. 3's points and one for Fig. 6's (15 to 35 % error) where there
+    are any. Each panel's title gives its groups' geometric-mean factors (:mod:`wfmon.analysis.fidelity`).
+
+    Args:
+        points: :func:`wfmon.analysis.fidelity.fidelity_points` of one set of figures.
+        title: the figure's title.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import FuncFormatter
+
+    from wfmon.analysis.fidelity import GROUPS, METRICS, geometric_factors, point_label
+
+    rows = [("Fig. 3", GROUPS[:2]), ("Fig. 6", GROUPS[2:])]
+    rows = [(name, groups) for name, groups in rows if points.group.isin(groups).any()]
+    fig = Figure(figsize=(16, 4.6 * len(rows) + 0.6), layout="constrained")
+    axes = np.asarray(fig.subplots(len(rows), len(METRICS), squeeze=False))
+    factors = geometric_factors(points).set_index("group")
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    letters = iter("abcdefgh")
+    for ax_row, (figure, groups) in zip(axes, rows, strict=True):
+        for ax, (metric, name, floor) in zip(ax_row, METRICS, strict=True):
+            part = points[(points.metric == metric) & points.group.isin(groups)]
+            for row in part.itertuples(index=False):
+                _, colour, marker = FIDELITY_STYLE[row.method]
+                half = row.ours_ci95 if np.isfinite(row.ours_ci95) else 0.0
+                ax.errorbar([row.paper], [row.ours], yerr=[[min(half, 0.95 * row.ours)], [half]], color=colour,
+                            marker=marker, ms=6, capsize=1.5, lw=0.8, zorder=3)
+                ax.annotate(point_label(row).replace(f", {row.error_rate:.0%}", f" {row.error_rate:.0%}"),
+                            (row.paper, row.ours), xytext=(3, 2), textcoords="offset points", fontsize=5.5,
+                            color=colour)
+            values = points.loc[points.metric == metric, ["paper", "ours"]].to_numpy(float).ravel()
+            values = values[np.isfinite(values) & (values > 0)]  # a log axis draws no zero
+            lo, hi = (values.min() / 1.6, values.max() * 1.6) if values.size else (0.1, 10.0)
+            line = np.array([lo, hi])
+            ax.plot(line, line, color="0.3", lw=0.9, zorder=1, label="ours = paper")
+            for k in (1.5, 1 / 1.5):
+                ax.plot(line, line * k, color="0.6", lw=0.8, ls="--", zorder=1, label="factor 1.5" if k > 1 else None)
+            if floor:
+                ax.axvspan(lo, floor, color="0.9", zorder=0, label=f"paper below the {floor:.0f}-cell floor")
+            ax.set(xscale="log", yscale="log", xlim=(lo, hi), ylim=(lo, hi))
+            for axis in (ax.xaxis, ax.yaxis):
+                axis.set_major_formatter(plain)
+                axis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+            ax.set_xlabel(f"paper: {name}", fontsize=8)
+            ax.set_ylabel(f"ours: {name}\n(mean, 95 % t interval)", fontsize=8)
+            ax.grid(alpha=0.3, which="both")
+            summary = ", ".join(f"{g.removeprefix(figure + ' ')} x{factors.loc[g, name]:.2f}" for g in groups
+                                if g in factors.index and np.isfinite(factors.loc[g, name]))
+            ax.set_title(f"({next(letters)}) {figure}, {name}\n{summary}", loc="left", fontsize=8)
+    handles = [Line2D([], [], color=c, marker=m, ls="", label=label) for label, c, m in FIDELITY_STYLE.values()]
+    seen = dict(zip(*reversed(axes[0, 0].get_legend_handles_labels()), strict=True))
+    fig.legend(handles + list(seen.values()), [h.get_label() for h in handles] + list(seen), fontsize=7,
+               loc="outside lower center", ncol=8)
+    n = points.n
+    seeds = f"n = {n.min()} seeds per point" if n.min() == n.max() else f"n = {n.min()} to {n.max()} seeds per point"
+    fig.suptitle(f"{title}: our means against the paper's, {seeds}; panel titles: the geometric mean over the "
+                 f"points of max(r, 1/r), r = ours / paper (the cells flown over with a 100-cell floor)", fontsize=9)
+    return fig
+
+
+def plot_fidelity(points, path: Path, title: str) -> list[Path]:
+    """:func:`fidelity_figure`, saved as ``path.png`` and ``path.pdf``."""
+    return _save(fidelity_figure(points, title), path)
 
 
 RATE_COLOURS = [OKABE_ITO[c] for c in ("blue", "vermillion", "green", "orange", "purple", "sky", "black")]

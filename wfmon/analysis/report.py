@@ -14,11 +14,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wfmon.analysis.claims import SEED_COUNTS, ablation_claims, check_claims, claims_markdown
+from wfmon.analysis.claims import ablation_claims, check_claims, claims_markdown, like_for_like, seed_sets
+from wfmon.analysis.fidelity import fidelity_markdown, fidelity_points
 from wfmon.analysis.figures import (
     METHODS,
     SCALING_KEYS,
+    paper_mismatch,
+    paper_series,
     plot_belief_maps,
+    plot_fidelity,
     plot_fig3,
     plot_fig6,
     plot_scaling,
@@ -27,7 +31,7 @@ from wfmon.analysis.figures import (
 from wfmon.analysis.paper import comparison_table, fig6_table, paper_episodes, profile_table
 from wfmon.analysis.results import gather, identity_keys, summarise
 from wfmon.errors import first_line
-from wfmon.files import atomic_write
+from wfmon.files import atomic_write, write_csv
 from wfmon.sim.camera import PAPER_ERROR_RATE
 
 log = logging.getLogger(__name__)
@@ -133,12 +137,15 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         log.warning(f"{folder}: the figures cannot show {', '.join(keys[1:])} in one plot: a set of figures per value "
                     f"({len(groups)} sets)")
     written: list[Path] = []
-    tables, claims = [], []
+    tables, claims, fidelity = [], [], []
     paper = check_claims(paper_episodes(), "paper")  # the same tests on the paper's own points, beside ours
     for values, data in groups:
         suffix, heading, _ = _group_names(keys, values, plain)
         if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
             written += plot_fig3(data, out / f"fig3{suffix}")
+            at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
+            if len(paper_series(at_paper_rate)) < len(at_paper_rate):  # series the paper did not draw
+                written += plot_fig3(data, out / f"fig3_extended{suffix}", extended=True)
         else:
             log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "
                         f"{PAPER_ERROR_RATE:.0%} observation error, so no Fig. 3")
@@ -147,25 +154,34 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
             written += plot_fig6(data, out / f"fig6{suffix}")
             table += f"\nFig. 6:\n\n{fig6_table(data)}"
         tables.append((heading, table))
+        points = fidelity_points(data) if not paper_mismatch(data) else None
+        if points is not None and len(points):
+            fidelity.append((heading, points))
+            written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
         claims += _claims(episodes[episodes.config_hash.isin(data.config_hash)], data.profile.iloc[0], heading, paper)
     for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
         if key in summary and summary[key].nunique() > 1:
             written += plot_scaling(summary, key, out / key.replace(".", "_"))
     written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
+    if fidelity:
+        written += _write_fidelity(out, fidelity)
     written += _plot_seed_runs(episodes, keys, plain, out)
     return written
 
 
 def _claims(mine: pd.DataFrame, profile: str, heading: str, paper: list) -> list[str]:
-    """One set of figures' claims checked, at each of :data:`SEED_COUNTS` below the seeds it has, and at all."""
-    flown = mine.groupby("config_hash").seed.nunique().max()
+    """One set of figures' claims checked on each of its seed sets (:func:`wfmon.analysis.claims.seed_sets`: the
+    first 20, all, and those after the first 20), claim 1 also like for like with the paper's three penalties."""
     out = []
-    for seeds in [n for n in SEED_COUNTS if n < flown] + [None]:
-        count = f"{flown} seeds" if seeds is None else f"the first {seeds} seeds"
-        out.append(f"{heading}, {count}:\n\n{claims_markdown(check_claims(mine, profile, seeds), paper)}\n")
+    for name, seeds in seed_sets(mine.seed):
+        out.append(f"{heading}, {name}:\n\n{claims_markdown(check_claims(mine, profile, seeds), paper)}\n")
+        grid = like_for_like(mine, profile, seeds)
+        if grid:  # the paper's two claim-1 rows are its like for like: it flew those three penalties alone
+            out.append(f"Claim 1, the DQN at the paper's penalties only ({heading}, {name}):\n\n"
+                       f"{claims_markdown(grid, paper[:len(grid)])}\n")
         ablations = ablation_claims(mine, profile, seeds)
         if ablations:
-            out.append(f"Ablations ({heading}, {count}):\n\n{claims_markdown(ablations)}\n")
+            out.append(f"Ablations ({heading}, {name}):\n\n{claims_markdown(ablations)}\n")
     return out
 
 
@@ -185,6 +201,15 @@ def _write_reports(out: Path, tables: list[tuple[str, str]], claims: list[str], 
         handle.write("".join(claims))
     written.append(out / "claims.md")
     return written
+
+
+def _write_fidelity(out: Path, fidelity: list[tuple[str, pd.DataFrame]]) -> list[Path]:
+    """``fidelity.md`` (:func:`wfmon.analysis.fidelity.fidelity_markdown`) and ``fidelity.csv``: every set of
+    figures' points, ours beside the paper's, one row per point and metric (``set`` names the set)."""
+    with atomic_write(out / "fidelity.md") as handle:
+        handle.write(fidelity_markdown(fidelity))
+    frame = pd.concat([points.assign(set=heading.replace("`", "")) for heading, points in fidelity], ignore_index=True)
+    return [out / "fidelity.md", write_csv(frame[["set", *frame.columns[:-1]]], out / "fidelity.csv")]
 
 
 def _plot_seed_runs(episodes, keys: list[str], plain: bool, out: Path) -> list[Path]:

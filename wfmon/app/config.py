@@ -83,6 +83,7 @@ class Config:
     render: RenderParams = field(default_factory=RenderParams)
     evaluate: EvaluateParams = field(default_factory=EvaluateParams)
     profile_name: str = "default"
+    policy_suffix: str = ""  # the profile's own DQN policies: results/policies/dqn_<filter>_<penalty><suffix>.pt
     seed: int = field(default=0, metadata={"min": 0})
     seeds: int = field(default=20, metadata={"min": 1})
     first_seed: int = field(default=0, metadata={"min": 0})
@@ -102,9 +103,10 @@ BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetun
                  "filter": tuple(k.value for k in FilterKind)}
 """Names results give the built-in pieces, which a plug-in's ``name`` may not take."""
 
-RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra")
-"""Top-level config keys left out of an evaluation's config hash: how or where a command runs, and what only a
-training reads (``train``)."""
+RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra", "policy_suffix")
+"""Top-level config keys left out of an evaluation's config hash: how or where a command runs, what only a
+training reads (``train``), and where the profile's policies are found (``policy_suffix``: a dqn job's hash
+has the policy's path and bytes)."""
 TRAIN_KEYS = ("dqn",)
 """Top-level keys only a training reads (a dqn job flies its policy file's network, hashed by content)."""
 EVALUATION_ONLY_KEYS = ("controller",)

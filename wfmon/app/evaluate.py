@@ -274,8 +274,9 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     from wfmon.app.build import code_version
 
     if not check_policy(cfg):
+        profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
         log.warning(f"skipping {label}: no policy {cfg.controller.policy}; train it with `wfmon train "
-                    f"filter={cfg.filter.kind} penalty={cfg.penalty.name}`")
+                    f"filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile}`")
         return None
     store = EpisodeStore(job_dir)
     digest = config_hash(raw)

@@ -36,8 +36,9 @@ log = logging.getLogger(__name__)
 
 
 def run_name(cfg: Config) -> str:
-    """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty>``."""
-    return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}"
+    """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty><policy_suffix>`` (the file a dqn
+    job of the same profile flies)."""
+    return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}{cfg.policy_suffix}"
 
 
 def plugin_modules(cfg: Config) -> tuple[str, ...]:

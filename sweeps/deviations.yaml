@@ -1,0 +1,18 @@
+description: Ablations behind docs/reproducing.md "What still differs", on the validation seeds 100-119 (never the test seeds 0-99). Each block varies one choice the paper leaves open or one key where the two profiles differ; wfmon's own value is in the first block of its group.
+dir: results/deviations
+overrides: [seeds=20, first_seed=100, filter.passive_pf=true]
+sweeps:
+  # The receding horizon and the heuristic under profile=reference, the profile closest to the paper.
+  - {profile: reference, controller: receding_horizon, penalty: "off,high,max"}
+  - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.front_cells: "4,8"}
+  - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.stale_s: "10,120"}
+  - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.horizon: "10,40"}
+  - {profile: reference, controller: receding_horizon, penalty: "max", penalty.over_fire: "50,100"}
+  - {profile: reference, controller: heuristic, penalty: "off,high"}
+  - {profile: reference, controller: heuristic, penalty: "high", controller.heuristic.standoff_m: "60,180"}
+  # The map error under profile=default: each of the reference profile's particle-filter and fire keys alone.
+  - {profile: default, controller: "heuristic,receding_horizon", penalty: "off"}
+  - {profile: default, controller: "heuristic,receding_horizon", penalty: "off", pf.ignition: additive, pf.kernel_norm: "25"}
+  - {profile: default, controller: "heuristic,receding_horizon", penalty: "off", pf.resample_min_seen: "180"}
+  - {profile: default, controller: "heuristic,receding_horizon", penalty: "off", fire.ignition: additive}
+  - {profile: reference, controller: "receding_horizon", penalty: "off", pf.ignition: product, pf.kernel_norm: "22", pf.resample_min_seen: "0"}
