@@ -5,8 +5,9 @@ What it promises:
 - **Append-only.** Rows are only ever added. A row is keyed by ``(config_hash,
   seed)``; appending a key the file already holds keeps the row it has. Rows of
   another config hash (another configuration, or this one before a retrained
-  policy) are never removed; :func:`mark_superseded` tells readers which hash of
-  a configuration is current.
+  policy) are never removed; the reader decides which hash of a configuration
+  is current (:func:`wfmon.analysis.results.gather` keeps every row and marks
+  those of all but the newest hash ``superseded``).
 - **Locked.** Every read-merge-write holds an exclusive lock on
   ``.episodes.csv.lock`` beside the file, so processes writing into one folder
   never overwrite each other's rows.
