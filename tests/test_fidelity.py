@@ -119,3 +119,36 @@ def test_the_headline_fig3_draws_the_paper_s_series_only():
     assert "λ=0.5" not in penalties(headline)
     assert {"Frontier", "Receding horizon, DQN reward"} <= labels(extended) and "λ=0.5" in penalties(extended)
     assert "the paper's series" in headline._suptitle.get_text()
+
+
+def test_plot_writes_the_fidelity_and_claims_files_where_the_settings_are_the_paper_s(tmp_path):
+    from wfmon.analysis.report import plot_results
+    from wfmon.analysis.store import COLUMNS
+
+    rng = np.random.default_rng(0)
+    rows = []
+    for method, penalty, flown, observed, error, wind, passive in FIG3:  # the paper's means, with noise
+        controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "ekf")
+        for seed in range(6):
+            row = {c: 0.0 for c in COLUMNS}
+            row.update(controller=controller, filter=filt, penalty=penalty, over_fire=0.0, error_rate=0.1,
+                       profile="default", seed=seed, config_hash=f"{method}{penalty}", policy="",
+                       fire_cells_flown_over=round(flown * rng.uniform(0.9, 1.1)), fire_cells_observed=round(observed),
+                       belief_map_error=round(error), passive_map_error=round(passive or error), wind_error=wind)
+            rows.append(row)
+    (tmp_path / "job").mkdir()
+    pd.DataFrame(rows).to_csv(tmp_path / "job" / "episodes.csv", index=False)
+    plot_results(tmp_path)
+    figures = tmp_path / "figures"
+    factors = pd.read_csv(figures / "fidelity_factors.csv")
+    assert list(factors.group) == list(GROUPS[:2]) and set(factors.set) == {"Profile default"}
+    assert factors["observed"].tolist() == pytest.approx([1.0, 1.0], abs=1e-3)  # the paper's means, rounded
+    assert 1.0 < factors["flown over"].max() < 1.1
+    points = pd.read_csv(figures / "fidelity.csv")
+    assert len(points) == 13 * 4 and (figures / "fidelity.png").stat().st_size > 5000
+    claims = pd.read_csv(figures / "claims.csv")
+    # the DQN flew the paper's three penalties only: no second, like-for-like set of rows
+    assert set(claims.dqn_points) == {"all levels flown"} and set(claims.seeds) == {"6 seeds"}
+    first = claims[claims.claim == "DQN + EKF dominates every baseline on every metric"].iloc[0]
+    assert (first.of, first.on_means) == (21, 20)  # as the paper's own means give (receding horizon low's map)
+    assert {"significant_t", "significant_wilcoxon", "significant_bootstrap"} <= set(claims.columns)

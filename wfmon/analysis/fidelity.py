@@ -70,13 +70,15 @@ def fidelity_points(summary: pd.DataFrame) -> pd.DataFrame:
     figures: at most one row per controller, filter, penalty and error rate).
 
     Returns:
-        One row per point and metric: the columns of :func:`paper_points`, then ``n`` (our seeds), ``ours``,
-        ``ours_ci95`` (the 95 % t half-width), ``ratio`` (ours / paper) and ``factor``.
+        One row per point and metric: the columns of :func:`paper_points`, then ``point`` (its name,
+        :func:`point_label`), ``name`` (the metric's), ``n`` (our seeds), ``ours``, ``ours_ci95`` (the 95 % t
+        half-width), ``ratio`` (ours / paper) and ``factor``.
     """
     from wfmon.analysis.claims import map_error
 
     data = summary.assign(map_error_mean=map_error(summary, "_mean"), map_error_ci95=map_error(summary, "_ci95"))
     floors = {m: floor for m, _, floor in METRICS}
+    names = {m: name for m, name, _ in METRICS}
     out = []
     for point in paper_points().itertuples(index=False):
         match = data[(data.controller == point.controller) & (data.penalty.astype(str) == point.penalty)
@@ -88,9 +90,10 @@ def fidelity_points(summary: pd.DataFrame) -> pd.DataFrame:
         row = match.iloc[0]
         ours, paper, floor = float(row[f"{point.metric}_mean"]), float(point.paper), floors[point.metric]
         r = (ours + floor) / (paper + floor)
-        out.append({**point._asdict(), "n": int(row.n), "ours": ours, "ours_ci95": float(row[f"{point.metric}_ci95"]),
+        out.append({**point._asdict(), "point": point_label(point), "name": names[point.metric], "n": int(row.n),
+                    "ours": ours, "ours_ci95": float(row[f"{point.metric}_ci95"]),
                     "ratio": ours / paper if paper else np.nan, "factor": max(r, 1.0 / r)})
-    columns = [*paper_points().columns, "n", "ours", "ours_ci95", "ratio", "factor"]
+    columns = [*paper_points().columns, "point", "name", "n", "ours", "ours_ci95", "ratio", "factor"]
     return pd.DataFrame(out, columns=columns)
 
 

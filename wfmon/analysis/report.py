@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from wfmon.analysis.claims import ablation_claims, check_claims, claims_markdown, like_for_like, seed_sets
-from wfmon.analysis.fidelity import fidelity_markdown, fidelity_points
+from wfmon.analysis.fidelity import fidelity_markdown, fidelity_points, geometric_factors
 from wfmon.analysis.figures import (
     METHODS,
     SCALING_KEYS,
@@ -33,6 +33,7 @@ from wfmon.analysis.results import gather, identity_keys, summarise
 from wfmon.errors import first_line
 from wfmon.files import atomic_write, write_csv
 from wfmon.sim.camera import PAPER_ERROR_RATE
+from wfmon.stats import TESTS
 
 log = logging.getLogger(__name__)
 
@@ -116,8 +117,10 @@ def _short(value) -> str:
 
 def plot_results(folder: str | os.PathLike) -> list[Path]:
     """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, with ``comparison.md``
-    (our Fig. 3 points beside the paper's), ``claims.md`` (the paper's claims checked, per set of figures) and,
-    when the folder holds both, ``profiles.md`` (each configuration under the default and the reference profile).
+    (our Fig. 3 points beside the paper's), ``claims.md`` and ``claims.csv`` (the paper's claims checked, per set
+    of figures), ``fidelity.md``, ``fidelity.csv`` and ``fidelity_factors.csv`` (how far each point the paper drew
+    is from ours, :mod:`wfmon.analysis.fidelity`; for sets at the paper's settings) and, when the folder holds
+    both, ``profiles.md`` (each configuration under the default and the reference profile).
 
     Superseded config hashes (:func:`wfmon.analysis.results.gather`) are left out, with a warning naming them. A set of
     figures is drawn per value of every varied key the figures cannot show (:func:`figure_groups`). A missing or
@@ -137,7 +140,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         log.warning(f"{folder}: the figures cannot show {', '.join(keys[1:])} in one plot: a set of figures per value "
                     f"({len(groups)} sets)")
     written: list[Path] = []
-    tables, claims, fidelity = [], [], []
+    tables, claims, claim_rows, fidelity = [], [], [], []
     paper = check_claims(paper_episodes(), "paper")  # the same tests on the paper's own points, beside ours
     for values, data in groups:
         suffix, heading, _ = _group_names(keys, values, plain)
@@ -158,23 +161,34 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         if points is not None and len(points):
             fidelity.append((heading, points))
             written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
-        claims += _claims(episodes[episodes.config_hash.isin(data.config_hash)], data.profile.iloc[0], heading, paper)
+        sections, rows = _claims(episodes[episodes.config_hash.isin(data.config_hash)], data.profile.iloc[0], heading,
+                                 paper)
+        claims += sections
+        claim_rows += rows
     for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
         if key in summary and summary[key].nunique() > 1:
             written += plot_scaling(summary, key, out / key.replace(".", "_"))
     written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
+    if claim_rows:
+        counts = ["of", "on_means", *[f"significant_{t}" for t in TESTS], "uncorrected_bootstrap"]
+        written.append(write_csv(pd.DataFrame(claim_rows).astype({c: "Int64" for c in counts}), out / "claims.csv"))
     if fidelity:
         written += _write_fidelity(out, fidelity)
     written += _plot_seed_runs(episodes, keys, plain, out)
     return written
 
 
-def _claims(mine: pd.DataFrame, profile: str, heading: str, paper: list) -> list[str]:
+def _claims(mine: pd.DataFrame, profile: str, heading: str, paper: list) -> tuple[list[str], list[dict]]:
     """One set of figures' claims checked on each of its seed sets (:func:`wfmon.analysis.claims.seed_sets`: the
-    first 20, all, and those after the first 20), claim 1 also like for like with the paper's three penalties."""
-    out = []
+    first 20, all, and those after the first 20), claim 1 also like for like with the paper's three penalties.
+
+    Returns:
+        The markdown sections, and one row per verdict for ``claims.csv`` (:func:`_verdict_row`).
+    """
+    out, rows = [], []
     for name, seeds in seed_sets(mine.seed):
-        out.append(f"{heading}, {name}:\n\n{claims_markdown(check_claims(mine, profile, seeds), paper)}\n")
+        verdicts = check_claims(mine, profile, seeds)
+        out.append(f"{heading}, {name}:\n\n{claims_markdown(verdicts, paper)}\n")
         grid = like_for_like(mine, profile, seeds)
         if grid:  # the paper's two claim-1 rows are its like for like: it flew those three penalties alone
             out.append(f"Claim 1, the DQN at the paper's penalties only ({heading}, {name}):\n\n"
@@ -182,7 +196,21 @@ def _claims(mine: pd.DataFrame, profile: str, heading: str, paper: list) -> list
         ablations = ablation_claims(mine, profile, seeds)
         if ablations:
             out.append(f"Ablations ({heading}, {name}):\n\n{claims_markdown(ablations)}\n")
-    return out
+        for front, group in (("all levels flown", verdicts), ("paper's penalties", grid), ("ablation", ablations)):
+            rows += [_verdict_row(heading, name, front, v) for v in group]
+    return out, rows
+
+
+def _verdict_row(heading: str, seeds: str, front: str, verdict) -> dict:
+    """A verdict as a ``claims.csv`` row: the set of figures, the seed set, which DQN points, the claim, whether
+    it holds on means, the counts (on means, significant per test after the correction, uncorrected)."""
+    tally = verdict.tally
+    significant = dict(zip(TESTS, tally.significant)) if tally and tally.significant else {}
+    return {"set": heading.replace("`", ""), "seeds": seeds, "dqn_points": front, "claim": verdict.claim,
+            "holds": verdict.holds, "of": tally.of if tally else None, "on_means": tally.on_means if tally else None,
+            **{f"significant_{t}": significant.get(t) for t in TESTS},
+            "uncorrected_bootstrap": tally.uncorrected if tally else None,
+            "correction": tally.correction if tally else ""}
 
 
 def _write_reports(out: Path, tables: list[tuple[str, str]], claims: list[str], summary: pd.DataFrame | None
@@ -208,8 +236,12 @@ def _write_fidelity(out: Path, fidelity: list[tuple[str, pd.DataFrame]]) -> list
     figures' points, ours beside the paper's, one row per point and metric (``set`` names the set)."""
     with atomic_write(out / "fidelity.md") as handle:
         handle.write(fidelity_markdown(fidelity))
-    frame = pd.concat([points.assign(set=heading.replace("`", "")) for heading, points in fidelity], ignore_index=True)
-    return [out / "fidelity.md", write_csv(frame[["set", *frame.columns[:-1]]], out / "fidelity.csv")]
+    def tagged(frames) -> pd.DataFrame:  # each set's rows, the set's name first
+        rows = pd.concat([f.assign(set=heading.replace("`", "")) for heading, f in frames], ignore_index=True)
+        return rows[["set", *rows.columns[:-1]]]
+
+    return [out / "fidelity.md", write_csv(tagged(fidelity), out / "fidelity.csv"),
+            write_csv(tagged((h, geometric_factors(p)) for h, p in fidelity), out / "fidelity_factors.csv")]
 
 
 def _plot_seed_runs(episodes, keys: list[str], plain: bool, out: Path) -> list[Path]:
