@@ -3,8 +3,9 @@ dir: results/deviations
 overrides: [seeds=20, first_seed=100, filter.passive_pf=true]
 sweeps:
   # The receding horizon and the heuristic under profile=reference, the profile closest to the paper.
-  - {profile: reference, controller: receding_horizon, penalty: "off,high,max"}
-  - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.front_cells: "4,8"}
+  - {profile: reference, controller: receding_horizon, penalty: "off,low,high,max"}
+  - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.front_cells: "4,8,16,50"}
+  - {profile: reference, controller: receding_horizon, penalty: "low,high,max", controller.receding_horizon.front_cells: "8,16"}
   - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.stale_s: "10,120"}
   - {profile: reference, controller: receding_horizon, penalty: "off", controller.receding_horizon.horizon: "10,40"}
   - {profile: reference, controller: receding_horizon, penalty: "max", penalty.over_fire: "50,100"}

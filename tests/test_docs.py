@@ -527,6 +527,7 @@ def printed(code: str) -> str:
     return run.stdout.strip()
 
 
+@pytest.mark.slow  # a whole episode in a process of its own, per page
 @pytest.mark.parametrize("page", [ROOT / "README.md", ROOT / "docs" / "rl.md"], ids=rel)
 def test_the_env_example_prints_what_the_page_says(page):
     """The PettingZoo example of README.md and docs/rl.md, run as written, prints the metrics the page gives."""
@@ -534,3 +535,35 @@ def test_the_env_example_prints_what_the_page_says(page):
     example = ENV_EXAMPLE.search(page.read_text(encoding="utf-8"))
     assert example, f"{rel(page)}: no parallel_env example followed by what it prints"
     assert printed(example.group(1)) == example.group(2), f"{rel(page)} says it prints {example.group(2)}"
+
+
+FIDELITY = ROOT / "results" / "paper" / "figures" / "fidelity.csv"
+LARGE_FACTOR = 1.5
+
+
+def large_deviations(fidelity: pd.DataFrame) -> tuple[str, set[tuple[str, str]]]:
+    """The profile closest to the paper (the smallest geometric-mean factor over Fig. 3's points and metrics) and
+    its (point, metric) pairs further than :data:`LARGE_FACTOR` from the paper's."""
+    import numpy as np
+
+    fig3 = fidelity[fidelity.group.str.startswith("Fig. 3")]
+    closest = fig3.groupby("set").factor.apply(lambda f: float(np.exp(np.log(f).mean()))).idxmin()
+    large = fidelity[(fidelity.set == closest) & (fidelity.factor > LARGE_FACTOR)]
+    return str(closest).removeprefix("Profile "), {(r.point, r.name) for r in large.itertuples()}
+
+
+def listed_deviations(text: str) -> tuple[str, set[tuple[str, str]]]:
+    """reproducing.md's "What still differs": the profile it names closest, and its table's (point, metric) rows."""
+    section = text.split("## What still differs from the paper, and why", 1)[1].split("\n## ", 1)[0]
+    closest = re.search(r"closest to the paper is `(\w+)`", section)
+    table = section[section.index("| point | metric |"):].split("\n\n", 1)[0]  # the first table: the list
+    rows = re.findall(r"^\| ([^|]+?) \| (flown over|observed|PF map error|wind error) \|", table, re.M)
+    return (closest.group(1) if closest else ""), {(point.strip(), metric) for point, metric in rows}
+
+
+def test_what_still_differs_lists_every_large_deviation_of_the_closest_profile():
+    profile, expected = large_deviations(pd.read_csv(FIDELITY))
+    named, listed = listed_deviations((ROOT / "docs" / "reproducing.md").read_text(encoding="utf-8"))
+    assert named == profile, f"docs/reproducing.md names `{named}` closest; {FIDELITY.name} gives `{profile}`"
+    assert listed == expected, (f"docs/reproducing.md 'What still differs' lists {sorted(listed - expected)} that are "
+                                f"not over {LARGE_FACTOR} and misses {sorted(expected - listed)}")

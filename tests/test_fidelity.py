@@ -7,6 +7,7 @@ import pytest
 
 from wfmon.analysis.fidelity import (
     COUNT_FLOOR,
+    FIG3_ALL,
     GROUPS,
     fidelity_markdown,
     fidelity_points,
@@ -34,7 +35,7 @@ def test_the_paper_against_itself_is_a_factor_one_everywhere():
     assert len(points) == 13 * 4 + 2 * 6 * 4 + 6
     assert np.allclose(points.factor, 1.0) and np.allclose(points.ratio, 1.0)
     factors = geometric_factors(points)
-    assert list(factors.group) == list(GROUPS) and list(factors.points) == [7, 6, 18]
+    assert list(factors.group) == [*GROUPS, FIG3_ALL] and list(factors.points) == [7, 6, 18, 13]
     assert np.allclose(factors.drop(columns=["group", "points"]).to_numpy(float), 1.0)
 
 
@@ -50,8 +51,9 @@ def test_a_factor_is_symmetric_and_its_geometric_mean_does_not_cancel():
     heuristic = observed.loc["heuristic"].set_index("penalty")
     assert heuristic.loc["off", "factor"] == pytest.approx(2.0) and heuristic.loc["off", "ratio"] == pytest.approx(0.5)
     factors = geometric_factors(points).set_index("group")
-    # two points off by 2 (one each way) among 7: exp(2 ln 2 / 7), not 1
+    # two points off by 2 (one each way) among 7: exp(2 ln 2 / 7), not 1; among Fig. 3's 13: exp(2 ln 2 / 13)
     assert factors.loc[GROUPS[0], "observed"] == pytest.approx(np.exp(2 * np.log(2) / 7))
+    assert factors.loc[FIG3_ALL, "observed"] == pytest.approx(np.exp(2 * np.log(2) / 13))
 
 
 def test_a_count_near_zero_is_compared_with_the_floor():
@@ -141,8 +143,8 @@ def test_plot_writes_the_fidelity_and_claims_files_where_the_settings_are_the_pa
     plot_results(tmp_path)
     figures = tmp_path / "figures"
     factors = pd.read_csv(figures / "fidelity_factors.csv")
-    assert list(factors.group) == list(GROUPS[:2]) and set(factors.set) == {"Profile default"}
-    assert factors["observed"].tolist() == pytest.approx([1.0, 1.0], abs=1e-3)  # the paper's means, rounded
+    assert list(factors.group) == [*GROUPS[:2], FIG3_ALL] and set(factors.set) == {"Profile default"}
+    assert factors["observed"].tolist() == pytest.approx([1.0, 1.0, 1.0], abs=1e-3)  # the paper's means, rounded
     assert 1.0 < factors["flown over"].max() < 1.1
     points = pd.read_csv(figures / "fidelity.csv")
     assert len(points) == 13 * 4 and (figures / "fidelity.png").stat().st_size > 5000

@@ -256,3 +256,12 @@ def test_verify_flies_stored_episodes_again_and_finds_a_changed_number(cli, tmp_
     assert "not checked" in unchecked.stdout and "no config record" in unchecked.stdout
     assert "0 config hashes reproduce (0 to the bit, 0 to rounding), 1 differ, 1 could not be checked" in \
         unchecked.stdout
+
+
+def test_a_sweep_takes_launcher_overrides_for_a_block_of_one_job_too(cli, tmp_path):
+    sweep = tmp_path / "mixed.yaml"
+    sweep.write_text(f"dir: {tmp_path / 'out'}\noverrides: [seeds=1]\n"
+                     "sweeps:\n  - {controller: random, penalty: 'off,high'}\n  - {controller: heuristic}\n")
+    run = cli("evaluate", "--sweep", str(sweep), "hydra.launcher.n_jobs=1", *FAST)
+    assert run.returncode == 0, run.stderr  # the one-job block, too, runs on the launcher whose key was given
+    assert "3 new, 0 already there" in run.stdout

@@ -138,7 +138,8 @@ def test_a_wind_field_function_of_position_pushes_the_fire_where_it_blows(tmp_pa
         rows, cols = np.indices(params.shape)
         expected = np.stack(valley_wind((cols + 0.5) * 10.0, (rows + 0.5) * 10.0), -1)
         assert np.array_equal(params.wind(), expected)
-        assert np.array_equal(np.load(MAPS / "valley_wind.npy"), expected)
+        # the committed file is that function's output, to the last bits a CPU's vector sin and exp may differ in
+        np.testing.assert_allclose(np.load(MAPS / "valley_wind.npy"), expected, rtol=0, atol=1e-15)
         fire = Fire.sample(params, np.random.default_rng(0))
         for _ in range(40):
             fire.step(np.random.default_rng(1))

@@ -39,6 +39,8 @@ METRICS = (("fire_cells_flown_over", "flown over", COUNT_FLOOR), ("fire_cells_ob
 COPIED_RATE = 0.25
 """The paper's Fig. 6 error rate whose observed, map and wind values copy the 15 % ones."""
 GROUPS = ("Fig. 3 baselines", "Fig. 3 DQN", "Fig. 6 DQN (15-35 %)")
+FIG3_ALL = "Fig. 3, all points"
+"""The row of :func:`geometric_factors` over both Fig. 3 groups: a profile's one number for Fig. 3."""
 METHOD_NAMES = {"dqn_ekf": "DQN + EKF", "dqn_pf": "DQN + PF", "receding_horizon": "RH", "heuristic": "heuristic",
                 "random": "random"}
 
@@ -101,12 +103,17 @@ def geometric_factors(points: pd.DataFrame) -> pd.DataFrame:
     """Per group of points and metric, the geometric mean of the factors, and over the four metrics together.
 
     Returns:
-        One row per group present: ``group``, ``points`` (how many points the group has), then one column per
-        metric name of :data:`METRICS` and ``all four``.
+        One row per group present, and one (:data:`FIG3_ALL`) over every Fig. 3 point where both Fig. 3 groups
+        are: ``group``, ``points`` (how many points the group has), then one column per metric name of
+        :data:`METRICS` and ``all four``.
     """
+    present = [g for g in GROUPS if g in set(points.group)]
+    groups = [(g, [g]) for g in present]
+    if set(GROUPS[:2]) <= set(present):
+        groups.append((FIG3_ALL, list(GROUPS[:2])))
     rows = []
-    for group in [g for g in GROUPS if g in set(points.group)]:
-        part = points[points.group == group]
+    for group, members in groups:
+        part = points[points.group.isin(members)]
         row = {"group": group, "points": part.groupby(["method", "penalty", "error_rate"]).ngroups}
         for metric, name, _ in METRICS:
             factors = part.loc[part.metric == metric, "factor"]
@@ -142,7 +149,8 @@ def fidelity_markdown(profiles: list[tuple[str, pd.DataFrame]]) -> str:
              "|---|---|---|" + "---|" * (len(names) + 1)]
     for heading, points in profiles:
         for row in geometric_factors(points).itertuples(index=False):
-            n = points.loc[points.group == row.group, "n"]
+            members = points.group.isin(GROUPS[:2]) if row.group == FIG3_ALL else points.group == row.group
+            n = points.loc[members, "n"]
             seeds = f"{n.min()}" if n.min() == n.max() else f"{n.min()}-{n.max()}"
             cells = " | ".join(f"{v:.2f}" for v in row[2:])
             lines.append(f"| {heading}, {row.group} | {row.points} | {seeds} | {cells} |")

@@ -274,8 +274,11 @@ def evaluate(
     for launch, jobs in plans:
         args = list(launch)
         many = sweep is not None or multirun
-        if many and len(jobs) > 1 and not any(a.startswith("hydra/launcher=") for a in args):
-            args += ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={jobs[0][1].evaluate.n_jobs}"]
+        tuned = any(a.startswith("hydra.launcher.") for a in args)  # the joblib launcher's keys, given by the user
+        if many and (len(jobs) > 1 or tuned) and not any(a.startswith("hydra/launcher=") for a in args):
+            args += ["hydra/launcher=joblib"]
+            if not any(a.startswith("hydra.launcher.n_jobs=") for a in args):
+                args += [f"hydra.launcher.n_jobs={jobs[0][1].evaluate.n_jobs}"]
         with reported(jobs[0][1].evaluate.dir):
             run_hydra(evaluate_task, args, many)
     with reported(dirs[0], "read"):

@@ -1,0 +1,10 @@
+- evaluate.dir=results/deviations
+- evaluate.skip_missing_policy=True
+- seeds=20
+- first_seed=100
+- filter.passive_pf=True
+- profile=reference
+- controller=receding_horizon
+- penalty=high
+- controller.receding_horizon.front_cells=16
+- evaluate.n_jobs=1

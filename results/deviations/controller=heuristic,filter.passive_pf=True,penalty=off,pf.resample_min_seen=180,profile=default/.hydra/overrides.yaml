@@ -1,0 +1,10 @@
+- evaluate.dir=results/deviations
+- evaluate.skip_missing_policy=True
+- seeds=20
+- first_seed=100
+- filter.passive_pf=True
+- profile=default
+- controller=heuristic
+- penalty=off
+- pf.resample_min_seen=180
+- evaluate.n_jobs=1

@@ -1,0 +1,9 @@
+- evaluate.dir=results/deviations
+- evaluate.skip_missing_policy=True
+- seeds=20
+- first_seed=100
+- filter.passive_pf=True
+- profile=default
+- controller=heuristic
+- penalty=off
+- evaluate.n_jobs=1

@@ -1,0 +1,12 @@
+- evaluate.dir=results/deviations
+- evaluate.skip_missing_policy=True
+- seeds=20
+- first_seed=100
+- filter.passive_pf=True
+- profile=reference
+- controller=receding_horizon
+- penalty=off
+- pf.ignition=product
+- pf.kernel_norm=22
+- pf.resample_min_seen=0
+- evaluate.n_jobs=1
