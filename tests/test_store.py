@@ -114,6 +114,29 @@ def test_rows_from_before_config_records_are_superseded_by_their_sweep_folders_n
     assert episodes["filter.passive_pf"].tolist() == [True] * 5
 
 
+def test_a_job_folder_s_newer_policy_supersedes_the_one_its_overrides_resolved_to_before(tmp_path):
+    """A profile that names its own policies: the same sweep job now flies another file. In its job folder the
+    newer hash replaces the older; where the folder names the policy, or is not named by overrides, both stay."""
+    from wfmon.analysis.results import gather
+
+    for name, penalty in (("controller=dqn,filter=ekf,penalty=off,profile=reference", "off"),  # superseded
+                          ("controller.policy=b.pt,controller=dqn,filter=ekf,penalty=low", "low"),  # both kept
+                          ("mine", "high")):  # evaluate.dir given: both kept
+        job = tmp_path / name
+        job.mkdir()
+        old = [row(s, f"{name}-old", controller="dqn", penalty=penalty, policy="results/policies/a.pt")
+               for s in (0, 1)]
+        new = [row(s, f"{name}-new", controller="dqn", penalty=penalty, policy="results/policies/b.pt")
+               for s in (0, 1)]
+        pd.DataFrame([*old, *new]).to_csv(job / "episodes.csv", index=False)
+        EpisodeStore(job).register(f"{name}-old", {"created": "2026-12-01"})
+        EpisodeStore(job).register(f"{name}-new", {"created": "2026-12-20"})
+    superseded = gather(tmp_path).groupby("config_hash").superseded.all().to_dict()
+    job = "controller=dqn,filter=ekf,penalty=off,profile=reference"
+    assert len(superseded) == 6 and superseded.pop(f"{job}-old") and not superseded.pop(f"{job}-new")
+    assert not any(superseded.values()), superseded
+
+
 # -- through the CLI ----------------------------------------------------------------------------------------------
 @pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(cli, tmp_path):

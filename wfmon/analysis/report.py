@@ -145,9 +145,10 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     for values, data in groups:
         suffix, heading, _ = _group_names(keys, values, plain)
         if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
-            written += plot_fig3(data, out / f"fig3{suffix}")
             at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
-            if len(paper_series(at_paper_rate)) < len(at_paper_rate):  # series the paper did not draw
+            drawn = len(paper_series(at_paper_rate))  # points of the paper's series
+            written += plot_fig3(data, out / f"fig3{suffix}", extended=not drawn)  # none: every series
+            if 0 < drawn < len(at_paper_rate):  # and series the paper did not draw: a figure of them all
                 written += plot_fig3(data, out / f"fig3_extended{suffix}", extended=True)
         else:
             log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "

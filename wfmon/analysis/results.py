@@ -134,15 +134,29 @@ def _created(episodes: pd.DataFrame) -> dict[str, str]:
 
 
 def _superseded(episodes: pd.DataFrame) -> pd.Series:
-    """Rows of a config hash whose configuration has a newer hash (by first-written time, then file order)."""
+    """Rows of a config hash whose configuration has a newer hash (by first-written time, then file order).
+
+    A configuration is its identity columns (:func:`identity_keys`); within one sweep job's folder it is also so
+    when only the policy file differs: the folder is named by the job's overrides, so a policy it does not name
+    is the one those overrides resolved to, and a newer one (a profile's own policies) replaces it. A folder not
+    named by overrides (``evaluate.dir`` given), or one naming ``controller.policy``, keeps each policy's rows.
+    """
     keys = identity_keys(episodes)
     created = _created(episodes)
     order = {h: i for i, h in enumerate(dict.fromkeys(episodes.config_hash))}
     out = pd.Series(False, index=episodes.index)
-    for _, rows in episodes.groupby(keys, dropna=False, sort=False):
+    named = {d: bool(o) and "controller.policy" not in o
+             for d, o in ((d, folder_overrides(Path(d))) for d in episodes["_dir"].unique())}
+    jobs = episodes[episodes["_dir"].map(named)]
+    same_job = [k for k in keys if k != "policy"] + ["_dir"]
+    groups = [rows for frame, key in ((episodes, keys), (jobs, same_job))
+              for _, rows in frame.groupby(key, dropna=False, sort=False)]
+    seen: set[frozenset] = set()
+    for rows in groups:
         hashes = list(dict.fromkeys(rows.config_hash))
-        if len(hashes) < 2:
+        if len(hashes) < 2 or frozenset(hashes) in seen:
             continue
+        seen.add(frozenset(hashes))
         current = max(hashes, key=lambda h: (created.get(h, ""), order[h]))
         out[rows.index[rows.config_hash != current]] = True
         left = ", ".join(f"{h} ({(rows.config_hash == h).sum()} episodes)" for h in hashes if h != current)

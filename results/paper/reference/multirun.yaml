@@ -96,24 +96,46 @@ hydra:
     disable_existing_loggers: false
   job_logging:
     version: 1
+    disable_existing_loggers: false
     formatters:
-      simple:
+      line:
+        (): wfmon.app.logs.OneLine
+      file:
         format: '[%(asctime)s][%(name)s][%(levelname)s] - %(message)s'
+    filters:
+      below_warning:
+        (): wfmon.app.logs.BelowWarning
     handlers:
-      console:
+      stdout:
         class: logging.StreamHandler
-        formatter: simple
         stream: ext://sys.stdout
+        formatter: line
+        filters:
+        - below_warning
+        level: INFO
+      stderr:
+        class: logging.StreamHandler
+        stream: ext://sys.stderr
+        formatter: line
+        level: WARNING
       file:
         class: logging.FileHandler
-        formatter: simple
+        formatter: file
         filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
+        level: INFO
+    loggers:
+      wfmon:
+        level: INFO
+        handlers:
+        - stdout
+        - stderr
+        - file
+        propagate: false
     root:
-      level: INFO
+      level: WARNING
       handlers:
-      - console
+      - stderr
       - file
-    disable_existing_loggers: false
   env: {}
   mode: MULTIRUN
   searchpath: []
@@ -121,24 +143,25 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra/launcher=joblib
     - hydra.launcher.n_jobs=1
+    - hydra.job_logging.handlers.stdout.level=INFO
+    - hydra/launcher=joblib
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
     - evaluate.skip_missing_policy=true
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=true
     - profile=reference
     - controller=dqn
-    - filter=ekf,pf
-    - penalty=off,low,high
+    - filter=ekf
+    - penalty=off,low
+    - camera.error_rate=0.15,0.25,0.35
     - evaluate.n_jobs=1
-    - evaluate.quiet=true
   job:
-    name: harness
+    name: evaluate
     chdir: null
-    override_dirname: controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high,profile=reference
+    override_dirname: camera.error_rate=0.15,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=ekf,penalty=off,low,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -175,6 +198,8 @@ hydra:
     choices:
       profile: reference
       train: default
+      reward_model: null
+      fire_model: null
       dqn: default
       reward: default
       penalty: 'off'
@@ -188,7 +213,7 @@ hydra:
       fire: default
       hydra/env: default
       hydra/callbacks: null
-      hydra/job_logging: default
+      hydra/job_logging: wfmon
       hydra/hydra_logging: default
       hydra/hydra_help: default
       hydra/help: default
@@ -209,6 +234,9 @@ fire:
   pre_steps: 30
   step_s: 2.5
   edge_margin: 6
+  width: 0
+  fuel_map: ''
+  wind_field: ''
 aircraft:
   count: 2
   speed_m_s: 20.0
@@ -283,7 +311,7 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
   label: ''
 penalty:
   name: 'off'
@@ -292,6 +320,8 @@ reward:
   proximity_weight: 1.5
   proximity_scale_m: 100.0
   over_radius_m: 40.0
+reward_model: null
+fire_model: null
 dqn:
   image_size: 50
   view_m: 1000.0
@@ -318,6 +348,9 @@ train:
   eps_decay_samples: 500000
   init_policy: ''
   checkpoint_every: 50000
+  log_every: 10
+  tensorboard: false
+  overwrite: false
   double_dqn: false
   n_step: 1
   reward_scale: 1.0
@@ -339,10 +372,11 @@ evaluate:
   n_jobs: 1
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: reference
+policy_suffix: _reference
 seed: 0
-seeds: 20
+seeds: 100
 first_seed: 0
 time_limit_s: 300.0
 out_dir: outputs/simulate/${now:%Y-%m-%d_%H-%M-%S}
