@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 1
+    n_jobs: 2
     backend: null
     prefer: processes
     require: null
@@ -143,9 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
+    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -155,13 +155,13 @@ hydra:
     - profile=reference
     - controller=dqn
     - filter=ekf
-    - penalty=off,low
+    - penalty=high
     - camera.error_rate=0.15,0.25,0.35
-    - evaluate.n_jobs=1
+    - evaluate.n_jobs=2
   job:
     name: evaluate
     chdir: null
-    override_dirname: camera.error_rate=0.15,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=ekf,penalty=off,low,profile=reference
+    override_dirname: camera.error_rate=0.15,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=ekf,penalty=high,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -202,7 +202,7 @@ hydra:
       fire_model: null
       dqn: default
       reward: default
-      penalty: 'off'
+      penalty: high
       controller: dqn
       pf: default
       ekf@reward_ekf: reference
@@ -314,8 +314,8 @@ controller:
   policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
   label: ''
 penalty:
-  name: 'off'
-  over_fire: 0.0
+  name: high
+  over_fire: 5.0
 reward:
   proximity_weight: 1.5
   proximity_scale_m: 100.0
@@ -369,7 +369,7 @@ render:
   dpi: 80
 evaluate:
   dir: results/paper/reference
-  n_jobs: 1
+  n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
   quiet: false
