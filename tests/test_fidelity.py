@@ -123,6 +123,7 @@ def test_the_headline_fig3_draws_the_paper_s_series_only():
     assert "the paper's series" in headline._suptitle.get_text()
 
 
+@pytest.mark.slow  # every figure of a folder, drawn
 def test_plot_writes_the_fidelity_and_claims_files_where_the_settings_are_the_paper_s(tmp_path):
     from wfmon.analysis.report import plot_results
     from wfmon.analysis.store import COLUMNS

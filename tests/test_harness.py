@@ -258,6 +258,7 @@ def test_verify_flies_stored_episodes_again_and_finds_a_changed_number(cli, tmp_
         unchecked.stdout
 
 
+@pytest.mark.slow  # two launches in a process of their own
 def test_a_sweep_takes_launcher_overrides_for_a_block_of_one_job_too(cli, tmp_path):
     sweep = tmp_path / "mixed.yaml"
     sweep.write_text(f"dir: {tmp_path / 'out'}\noverrides: [seeds=1]\n"
