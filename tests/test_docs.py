@@ -541,13 +541,11 @@ FIDELITY = ROOT / "results" / "paper" / "figures" / "fidelity.csv"
 LARGE_FACTOR = 1.5
 
 
-def large_deviations(fidelity: pd.DataFrame) -> tuple[str, set[tuple[str, str]]]:
-    """The profile closest to the paper (the smallest geometric-mean factor over Fig. 3's points and metrics) and
-    its (point, metric) pairs further than :data:`LARGE_FACTOR` from the paper's."""
-    import numpy as np
-
-    fig3 = fidelity[fidelity.group.str.startswith("Fig. 3")]
-    closest = fig3.groupby("set").factor.apply(lambda f: float(np.exp(np.log(f).mean()))).idxmin()
+def large_deviations(fidelity: pd.DataFrame, factors: pd.DataFrame) -> tuple[str, set[tuple[str, str]]]:
+    """The profile closest to the paper (the smallest "all four" factor of its "Fig. 3, all points" row in
+    ``fidelity_factors.csv``) and its (point, metric) pairs further than :data:`LARGE_FACTOR` from the paper's."""
+    fig3 = factors[factors.group == "Fig. 3, all points"]
+    closest = fig3.set.iloc[int(fig3["all four"].to_numpy().argmin())]
     large = fidelity[(fidelity.set == closest) & (fidelity.factor > LARGE_FACTOR)]
     return str(closest).removeprefix("Profile "), {(r.point, r.name) for r in large.itertuples()}
 
@@ -562,7 +560,7 @@ def listed_deviations(text: str) -> tuple[str, set[tuple[str, str]]]:
 
 
 def test_what_still_differs_lists_every_large_deviation_of_the_closest_profile():
-    profile, expected = large_deviations(pd.read_csv(FIDELITY))
+    profile, expected = large_deviations(pd.read_csv(FIDELITY), pd.read_csv(FIDELITY.with_name("fidelity_factors.csv")))
     named, listed = listed_deviations((ROOT / "docs" / "reproducing.md").read_text(encoding="utf-8"))
     assert named == profile, f"docs/reproducing.md names `{named}` closest; {FIDELITY.name} gives `{profile}`"
     assert listed == expected, (f"docs/reproducing.md 'What still differs' lists {sorted(listed - expected)} that are "

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from wfmon.analysis.paper import FIG3, FIG6
+from wfmon.analysis.paper import FIG3, FIG6, split_method
 from wfmon.sim.camera import PAPER_ERROR_RATE
 
 COUNT_FLOOR = 100.0
@@ -50,7 +50,7 @@ def paper_points() -> pd.DataFrame:
     ``filter``, ``penalty``, ``error_rate``, ``metric``, ``paper``."""
     rows = []
     for method, penalty, flown, observed, error, wind, passive in FIG3:
-        controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "")
+        controller, filt = split_method(method)
         group = GROUPS[1] if controller == "dqn" else GROUPS[0]
         values = (flown, observed, error if passive is None else passive, wind)
         rows += [(group, method, controller, filt, penalty, PAPER_ERROR_RATE, m, v)
@@ -81,8 +81,9 @@ def fidelity_points(summary: pd.DataFrame) -> pd.DataFrame:
     data = summary.assign(map_error_mean=map_error(summary, "_mean"), map_error_ci95=map_error(summary, "_ci95"))
     floors = {m: floor for m, _, floor in METRICS}
     names = {m: name for m, name, _ in METRICS}
+    paper = paper_points()
     out = []
-    for point in paper_points().itertuples(index=False):
+    for point in paper.itertuples(index=False):
         match = data[(data.controller == point.controller) & (data.penalty.astype(str) == point.penalty)
                      & np.isclose(data.error_rate, point.error_rate)]
         if point.filter:
@@ -90,12 +91,12 @@ def fidelity_points(summary: pd.DataFrame) -> pd.DataFrame:
         if match.empty or not np.isfinite(match[f"{point.metric}_mean"].iloc[0]):
             continue
         row = match.iloc[0]
-        ours, paper, floor = float(row[f"{point.metric}_mean"]), float(point.paper), floors[point.metric]
-        r = (ours + floor) / (paper + floor)
+        ours, theirs, floor = float(row[f"{point.metric}_mean"]), float(point.paper), floors[point.metric]
+        r = (ours + floor) / (theirs + floor)
         out.append({**point._asdict(), "point": point_label(point), "name": names[point.metric], "n": int(row.n),
                     "ours": ours, "ours_ci95": float(row[f"{point.metric}_ci95"]),
-                    "ratio": ours / paper if paper else np.nan, "factor": max(r, 1.0 / r)})
-    columns = [*paper_points().columns, "point", "name", "n", "ours", "ours_ci95", "ratio", "factor"]
+                    "ratio": ours / theirs if theirs else np.nan, "factor": max(r, 1.0 / r)})
+    columns = [*paper.columns, "point", "name", "n", "ours", "ours_ci95", "ratio", "factor"]
     return pd.DataFrame(out, columns=columns)
 
 
@@ -116,11 +117,16 @@ def geometric_factors(points: pd.DataFrame) -> pd.DataFrame:
         part = points[points.group.isin(members)]
         row = {"group": group, "points": part.groupby(["method", "penalty", "error_rate"]).ngroups}
         for metric, name, _ in METRICS:
-            factors = part.loc[part.metric == metric, "factor"]
-            row[name] = float(np.exp(np.log(factors).mean())) if len(factors) else np.nan
-        row["all four"] = float(np.exp(np.log(part.factor).mean()))
+            row[name] = geometric_mean(part.loc[part.metric == metric, "factor"])
+        row["all four"] = geometric_mean(part.factor)
         rows.append(row)
     return pd.DataFrame(rows, columns=["group", "points", *[name for _, name, _ in METRICS], "all four"])
+
+
+def geometric_mean(values) -> float:
+    """exp(mean(log(values))); NaN for none."""
+    values = np.asarray(values, dtype=float)
+    return float(np.exp(np.log(values).mean())) if values.size else float("nan")
 
 
 def point_label(row) -> str:

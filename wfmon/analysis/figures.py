@@ -253,10 +253,9 @@ def _paper_points(axes) -> None:
 def paper_series(summary):
     """The rows of the points the paper drew in Fig. 3: its methods (the two DQNs, the receding horizon, the
     heuristic, random) at its penalty levels, none of our extra series (other policies, objectives, plug-ins)."""
-    from wfmon.analysis.paper import FIG3
+    from wfmon.analysis.paper import FIG3, split_method
 
-    drawn = {(m.partition("_")[0] if m.startswith("dqn") else m, m.partition("_")[2] if m.startswith("dqn") else "",
-              penalty) for m, penalty, *_ in FIG3}
+    drawn = {(*split_method(m), penalty) for m, penalty, *_ in FIG3}
     keys = zip(summary.controller.astype(str), summary["filter"].astype(str), summary.penalty.astype(str), strict=True)
     return summary[[(c, f if c == "dqn" else "", p) in drawn for c, f, p in keys]]
 

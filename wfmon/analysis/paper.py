@@ -63,6 +63,12 @@ FIG6 = [
 """The DQN controllers at each observation error rate (Fig. 6); the EKF's map error is its passive PF's."""
 
 
+def split_method(method: str) -> tuple[str, str]:
+    """A Fig. 3 method's controller and filter: ``dqn_pf`` -> ``("dqn", "pf")``, a baseline's filter ``""``."""
+    controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "")
+    return controller, filt
+
+
 def paper_summary():
     """Figs. 3 and 6 as a summary frame (the ``_mean`` columns of :func:`wfmon.analysis.results.summarise`;
     profile "paper")."""
@@ -70,7 +76,8 @@ def paper_summary():
 
     rows = []
     for method, penalty, flown, observed, error, wind, passive in FIG3:
-        controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "ekf")
+        controller, filt = split_method(method)
+        filt = filt or "ekf"  # the baselines fly the EKF
         rows.append(dict(controller=controller, filter=filt, penalty=penalty, error_rate=PAPER_ERROR_RATE,
                          fire_cells_flown_over_mean=flown, fire_cells_observed_mean=observed,
                          belief_map_error_mean=error, wind_error_mean=wind,
@@ -112,7 +119,7 @@ def comparison_table(summary) -> str:
     data = summary[np.isclose(summary.error_rate, PAPER_ERROR_RATE)]
     for point in FIG3:
         method, penalty = point[0], point[1]
-        controller, _, filt = method.partition("_") if method.startswith("dqn") else (method, "", "")
+        controller, filt = split_method(method)
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
         rows = rows if method == "random" else rows[rows.penalty == penalty]
         if rows.empty:
