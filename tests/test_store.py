@@ -137,6 +137,28 @@ def test_a_job_folder_s_newer_policy_supersedes_the_one_its_overrides_resolved_t
     assert not any(superseded.values()), superseded
 
 
+
+
+def test_a_key_only_the_folder_names_tells_its_jobs_apart(tmp_path):
+    """Rows written before a config group at a package (``ekf@reward_ekf``) had a column of their own: the job
+    folders' names, also a name that a value with a slash split into folders, keep the two configurations apart
+    instead of one superseding the other."""
+    from wfmon.analysis.results import gather
+
+    names = ["controller=random,ekf@reward_ekf=default", "controller=random,ekf@reward_ekf=reference",
+             "controller.policy=results/policies/p.pt,controller=dqn,ekf@reward_ekf=default",
+             "controller.policy=results/policies/p.pt,controller=dqn,ekf@reward_ekf=reference"]
+    for i, name in enumerate(names):
+        job = tmp_path / name
+        job.mkdir(parents=True)
+        controller = name.split("controller=")[1].split(",")[0]
+        pd.DataFrame([row(s, f"h{i}", controller=controller) for s in (0, 1)]).to_csv(job / "episodes.csv",
+                                                                                  index=False)
+    episodes = gather(tmp_path)
+    assert not episodes.superseded.any()
+    flown = episodes.groupby(["controller", "ekf@reward_ekf"]).config_hash.unique().map(list).to_dict()
+    assert flown == {("dqn", "default"): ["h2"], ("dqn", "reference"): ["h3"],
+                     ("random", "default"): ["h0"], ("random", "reference"): ["h1"]}
 # -- through the CLI ----------------------------------------------------------------------------------------------
 @pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(cli, tmp_path):

@@ -33,9 +33,24 @@ from wfmon.stats import t_critical
 log = logging.getLogger(__name__)
 
 
+FIXED_KEYS = frozenset({"controller", "controller.kind", "filter", "filter.kind", "penalty", "penalty.name",
+                        "penalty.over_fire", "camera.error_rate", "profile", "profile_name", "controller.policy",
+                        "controller.label"})
+"""Overrides that the fixed columns already show (an override of one of these is not a column of its own)."""
+
+
 def override_key(override) -> str:
     """A parsed Hydra override's key, without its ``+``/``~`` prefix."""
     return override.get_key_element().lstrip("+~")
+
+
+def is_column_key(key: str) -> bool:
+    """Whether an override of ``key`` is a results column of its own: it changes what is evaluated (not how or
+    where a command runs, nor what only a training reads) and no fixed column shows it."""
+    from wfmon.app.config import RUN_KEYS, TRAIN_KEYS  # the config's own list of what a config hash leaves out
+
+    root = key.split("@")[0].split(".")[0]
+    return root not in RUN_KEYS + TRAIN_KEYS and key not in FIXED_KEYS
 
 
 def as_column(value):
@@ -70,6 +85,7 @@ def gather(folder: str | os.PathLike) -> pd.DataFrame:
     episodes = pd.concat(frames, ignore_index=True)
     if "policy" in episodes:
         episodes["policy"] = [("" if is_missing(p) else str(p)) for p in episodes["policy"]]
+    _add_folder_columns(episodes)
     _fill_swept(episodes)
     # the same configuration and seed flown in two sweeps (Fig. 3's DQN rows are Fig. 6's 10 % rows) count once
     episodes = episodes.drop_duplicates(["config_hash", "seed"], ignore_index=True)
@@ -99,12 +115,29 @@ def folder_overrides(folder: Path) -> dict:
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
 
-    items = re.split(r",(?=[\w.@+~/-]+=)", folder.name)
-    try:
-        parsed = OverridesParser.create().parse_overrides(items)
-    except HydraException:
+    if "=" not in folder.name:
         return {}
-    return {override_key(o): as_column(o.value()) for o in parsed}
+    parser = OverridesParser.create()
+    # a value with a slash (``controller.policy=results/policies/x.pt``) made the name a path of folders: join
+    # the name with its parents until it reads as overrides
+    for depth in range(1, min(len(folder.parts), 8) + 1):
+        items = re.split(r",(?=[\w.@+~/-]+=)", "/".join(folder.parts[-depth:]))
+        if "=" not in items[0]:
+            continue
+        try:
+            parsed = parser.parse_overrides(items)
+        except HydraException:
+            return {}
+        return {override_key(o): as_column(o.value()) for o in parsed}
+    return {}
+
+
+def _add_folder_columns(episodes: pd.DataFrame) -> None:
+    """Give each key a job folder's name overrides a column when no row stored it (rows written before such a
+    key had a column of its own, e.g. ``ekf@reward_ekf``); :func:`_fill_swept` then fills it from the name."""
+    keys = {k for d in episodes["_dir"].unique() for k in folder_overrides(Path(d))}
+    for key in sorted(k for k in keys - set(episodes.columns) if is_column_key(k)):
+        episodes[key] = None
 
 
 def _fill_swept(episodes: pd.DataFrame) -> None:

@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from wfmon.analysis.results import as_column, override_key
+from wfmon.analysis.results import as_column, is_column_key, override_key
 from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
 from wfmon.app.config import RUN_KEYS, TRAIN_KEYS, Config, ConfigError, compose_config, drop_later_keys, to_params
 from wfmon.errors import HarnessError, JobFailed, UserError, first_line
@@ -44,10 +44,6 @@ from wfmon.files import atomic_write, write_csv
 
 log = logging.getLogger(__name__)
 
-CORE_KEYS = frozenset({"controller", "controller.kind", "filter", "filter.kind", "penalty", "penalty.name",
-                       "penalty.over_fire", "camera.error_rate", "profile", "profile_name", "controller.policy",
-                       "controller.label"})
-"""Overrides that the fixed columns already show (an override of one of these is not a column of its own)."""
 
 
 def config_hash(raw: DictConfig) -> str:
@@ -84,8 +80,7 @@ def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = 
     out = {}
     for o in OverridesParser.create().parse_overrides([str(x) for x in overrides]):
         key = override_key(o)
-        root = key.split("@")[0].split(".")[0]
-        if root in RUN_KEYS + TRAIN_KEYS or key in CORE_KEYS or o.is_delete():
+        if not is_column_key(key) or o.is_delete():
             continue
         if choices is not None and key in choices:
             out[key] = choices[key]
