@@ -193,7 +193,8 @@ def test_every_top_level_key_says_whether_it_is_part_of_a_run():
     go unnoticed by either."""
     from dataclasses import fields
 
-    from wfmon.app.config import EVALUATION_ONLY_KEYS, RUN_KEYS, TRAIN_KEYS, TRAINING_CONFIG_KEYS, Config
+    from wfmon.analysis.keys import RUN_KEYS, TRAIN_KEYS
+    from wfmon.app.config import EVALUATION_ONLY_KEYS, TRAINING_CONFIG_KEYS, Config
 
     keys = {f.name for f in fields(Config)}
     how = set(RUN_KEYS) - {"hydra"}  # hydra: Hydra's own node, beside the schema's keys

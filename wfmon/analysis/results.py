@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from wfmon.analysis.keys import is_column_key
 from wfmon.analysis.store import (
     COLUMNS,
     CONFIG_COLUMNS,
@@ -33,24 +34,9 @@ from wfmon.stats import t_critical
 log = logging.getLogger(__name__)
 
 
-FIXED_KEYS = frozenset({"controller", "controller.kind", "filter", "filter.kind", "penalty", "penalty.name",
-                        "penalty.over_fire", "camera.error_rate", "profile", "profile_name", "controller.policy",
-                        "controller.label"})
-"""Overrides that the fixed columns already show (an override of one of these is not a column of its own)."""
-
-
 def override_key(override) -> str:
     """A parsed Hydra override's key, without its ``+``/``~`` prefix."""
     return override.get_key_element().lstrip("+~")
-
-
-def is_column_key(key: str) -> bool:
-    """Whether an override of ``key`` is a results column of its own: it changes what is evaluated (not how or
-    where a command runs, nor what only a training reads) and no fixed column shows it."""
-    from wfmon.app.config import RUN_KEYS, TRAIN_KEYS  # the config's own list of what a config hash leaves out
-
-    root = key.split("@")[0].split(".")[0]
-    return root not in RUN_KEYS + TRAIN_KEYS and key not in FIXED_KEYS
 
 
 def as_column(value):

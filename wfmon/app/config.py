@@ -103,19 +103,14 @@ BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetun
                  "filter": tuple(k.value for k in FilterKind)}
 """Names results give the built-in pieces, which a plug-in's ``name`` may not take."""
 
-RUN_KEYS = ("out_dir", "render", "evaluate", "seeds", "first_seed", "seed", "train", "hydra", "policy_suffix")
-"""Top-level config keys left out of an evaluation's config hash: how or where a command runs, what only a
-training reads (``train``), and where the profile's policies are found (``policy_suffix``: a dqn job's hash
-has the policy's path and bytes)."""
-TRAIN_KEYS = ("dqn",)
-"""Top-level keys only a training reads (a dqn job flies its policy file's network, hashed by content)."""
 EVALUATION_ONLY_KEYS = ("controller",)
 """Top-level keys only an evaluation reads (a training learns its own controller)."""
 TRAINING_CONFIG_KEYS = ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
                         "time_limit_s", "profile_name", "fire_model", "reward_model")
 """What a training run is, besides its ``train`` keys (:func:`wfmon.app.train.training_config`), in the order its
-fingerprint was first taken: every top-level key but :data:`RUN_KEYS` and :data:`EVALUATION_ONLY_KEYS`.
-An evaluation is every key but :data:`RUN_KEYS` and :data:`TRAIN_KEYS` (:func:`wfmon.app.evaluate.config_hash`).
+fingerprint was first taken: every top-level key but ``RUN_KEYS`` and :data:`EVALUATION_ONLY_KEYS`. An evaluation
+is every key but ``RUN_KEYS`` and ``TRAIN_KEYS`` (both in :mod:`wfmon.analysis.keys`;
+:func:`wfmon.app.evaluate.config_hash`).
 ``tests/test_config.py`` checks that these lists classify every key of :class:`Config`, so that a new key
 cannot be left out of what tells one run from another."""
 TRAIN_RUN_SUBKEYS = ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples", "validate_every",

@@ -36,9 +36,10 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from wfmon.analysis.results import as_column, is_column_key, override_key
+from wfmon.analysis.keys import RUN_KEYS, TRAIN_KEYS, is_column_key
+from wfmon.analysis.results import as_column, override_key
 from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
-from wfmon.app.config import RUN_KEYS, TRAIN_KEYS, Config, ConfigError, compose_config, drop_later_keys, to_params
+from wfmon.app.config import Config, ConfigError, compose_config, drop_later_keys, to_params
 from wfmon.errors import HarnessError, JobFailed, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 
