@@ -17,3 +17,7 @@ sweeps:
   - {profile: default, controller: "heuristic,receding_horizon", penalty: "off", pf.resample_min_seen: "180"}
   - {profile: default, controller: "heuristic,receding_horizon", penalty: "off", fire.ignition: additive}
   - {profile: reference, controller: "receding_horizon", penalty: "off", pf.ignition: product, pf.kernel_norm: "22", pf.resample_min_seen: "0"}
+  # The DQN + EKF points at 35 % image error (profile=reference, the policies trained at 10 %): the EKF's
+  # observation-noise variance r, which the paper does not give per error rate (reference: 0.25 at every rate).
+  - {profile: reference, controller: dqn, filter: ekf, penalty: "low,high", camera.error_rate: "0.35"}
+  - {profile: reference, controller: dqn, filter: ekf, penalty: "high", camera.error_rate: "0.35", ekf.r: "0.09,1.0"}

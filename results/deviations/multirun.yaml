@@ -154,16 +154,16 @@ hydra:
     - first_seed=100
     - filter.passive_pf=true
     - profile=reference
-    - controller=receding_horizon
-    - penalty=off
-    - pf.ignition=product
-    - pf.kernel_norm=22
-    - pf.resample_min_seen=0
+    - controller=dqn
+    - filter=ekf
+    - penalty=high
+    - camera.error_rate=0.35
+    - ekf.r=0.09,1.0
     - evaluate.n_jobs=1
   job:
     name: evaluate
     chdir: null
-    override_dirname: controller=receding_horizon,filter.passive_pf=true,penalty=off,pf.ignition=product,pf.kernel_norm=22,pf.resample_min_seen=0,profile=reference
+    override_dirname: camera.error_rate=0.35,controller=dqn,ekf.r=0.09,1.0,filter.passive_pf=true,filter=ekf,penalty=high,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -204,8 +204,8 @@ hydra:
       fire_model: null
       dqn: default
       reward: default
-      penalty: 'off'
-      controller: receding_horizon
+      penalty: high
+      controller: dqn
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -263,7 +263,7 @@ camera:
   pixels_x: 30
   pixels_y: 20
   range_m: 300.0
-  error_rate: 0.1
+  error_rate: 0.35
 filter:
   kind: ekf
   passive_pf: true
@@ -290,18 +290,18 @@ pf:
   wind_init_max: 1.0
   wind_walk_var: 0.001
   wind_limit: 1.0
-  ignition: product
-  kernel_norm: 22.0
+  ignition: additive
+  kernel_norm: 25.0
   obs_accuracy: 0.8
   cap_accuracy: false
   likelihood_floor: 0.0002
   resample_every: 20
-  resample_min_seen: 0
+  resample_min_seen: 180
   resample_without_evidence: false
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: receding_horizon
+  kind: dqn
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -313,11 +313,11 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: ''
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
   label: ''
 penalty:
-  name: 'off'
-  over_fire: 0.0
+  name: high
+  over_fire: 5.0
 reward:
   proximity_weight: 1.5
   proximity_scale_m: 100.0

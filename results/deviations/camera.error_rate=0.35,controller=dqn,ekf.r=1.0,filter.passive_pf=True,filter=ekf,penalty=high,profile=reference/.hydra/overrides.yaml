@@ -1,0 +1,12 @@
+- evaluate.dir=results/deviations
+- evaluate.skip_missing_policy=True
+- seeds=20
+- first_seed=100
+- filter.passive_pf=True
+- profile=reference
+- controller=dqn
+- filter=ekf
+- penalty=high
+- camera.error_rate=0.35
+- ekf.r=1.0
+- evaluate.n_jobs=1
