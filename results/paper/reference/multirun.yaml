@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -143,9 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
+    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -153,15 +153,13 @@ hydra:
     - seeds=100
     - filter.passive_pf=true
     - profile=reference
-    - controller=dqn
-    - filter=ekf
-    - penalty=high
-    - camera.error_rate=0.15,0.25,0.35
-    - evaluate.n_jobs=2
+    - controller=receding_horizon,receding_horizon_reward
+    - penalty=off,low,high,max
+    - evaluate.n_jobs=1
   job:
     name: evaluate
     chdir: null
-    override_dirname: camera.error_rate=0.15,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=ekf,penalty=high,profile=reference
+    override_dirname: controller=receding_horizon,receding_horizon_reward,filter.passive_pf=true,penalty=off,low,high,max,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -202,8 +200,8 @@ hydra:
       fire_model: null
       dqn: default
       reward: default
-      penalty: high
-      controller: dqn
+      penalty: 'off'
+      controller: random
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -299,7 +297,7 @@ pf:
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: dqn
+  kind: random
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -311,11 +309,11 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
+  policy: ''
   label: ''
 penalty:
-  name: high
-  over_fire: 5.0
+  name: 'off'
+  over_fire: 0.0
 reward:
   proximity_weight: 1.5
   proximity_scale_m: 100.0
@@ -369,7 +367,7 @@ render:
   dpi: 80
 evaluate:
   dir: results/paper/reference
-  n_jobs: 2
+  n_jobs: 1
   trace_seed: 0
   skip_missing_policy: true
   quiet: false

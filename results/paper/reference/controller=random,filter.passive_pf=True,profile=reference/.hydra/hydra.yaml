@@ -5,7 +5,18 @@ hydra:
     dir: ${evaluate.dir}
     subdir: ${hydra.job.override_dirname}
   launcher:
-    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
+    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
+    n_jobs: 1
+    backend: null
+    prefer: processes
+    require: null
+    verbose: 0
+    timeout: null
+    pre_dispatch: 2*n_jobs
+    batch_size: auto
+    temp_folder: null
+    max_nbytes: null
+    mmap_mode: r
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -85,24 +96,46 @@ hydra:
     disable_existing_loggers: false
   job_logging:
     version: 1
+    disable_existing_loggers: false
     formatters:
-      simple:
+      line:
+        (): wfmon.app.logs.OneLine
+      file:
         format: '[%(asctime)s][%(name)s][%(levelname)s] - %(message)s'
+    filters:
+      below_warning:
+        (): wfmon.app.logs.BelowWarning
     handlers:
-      console:
+      stdout:
         class: logging.StreamHandler
-        formatter: simple
         stream: ext://sys.stdout
+        formatter: line
+        filters:
+        - below_warning
+        level: INFO
+      stderr:
+        class: logging.StreamHandler
+        stream: ext://sys.stderr
+        formatter: line
+        level: WARNING
       file:
         class: logging.FileHandler
-        formatter: simple
+        formatter: file
         filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
+        level: INFO
+    loggers:
+      wfmon:
+        level: INFO
+        handlers:
+        - stdout
+        - stderr
+        - file
+        propagate: false
     root:
-      level: INFO
+      level: WARNING
       handlers:
-      - console
+      - stderr
       - file
-    disable_existing_loggers: false
   env: {}
   mode: MULTIRUN
   searchpath: []
@@ -110,21 +143,23 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
+    - hydra.launcher.n_jobs=1
+    - hydra.job_logging.handlers.stdout.level=INFO
+    - hydra/launcher=joblib
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
     - evaluate.skip_missing_policy=True
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=True
     - profile=reference
     - controller=random
     - evaluate.n_jobs=1
-    - evaluate.quiet=True
   job:
-    name: harness
+    name: evaluate
     chdir: null
     override_dirname: controller=random,filter.passive_pf=True,profile=reference
-    id: '0'
+    id: evaluate_0
     num: 0
     config_name: config
     env_set: {}
@@ -160,6 +195,8 @@ hydra:
     choices:
       profile: reference
       train: default
+      reward_model: null
+      fire_model: null
       dqn: default
       reward: default
       penalty: 'off'
@@ -173,11 +210,11 @@ hydra:
       fire: default
       hydra/env: default
       hydra/callbacks: null
-      hydra/job_logging: default
+      hydra/job_logging: wfmon
       hydra/hydra_logging: default
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: basic
+      hydra/launcher: joblib
       hydra/output: default
   verbose: false
