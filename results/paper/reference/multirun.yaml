@@ -153,13 +153,14 @@ hydra:
     - seeds=100
     - filter.passive_pf=true
     - profile=reference
-    - controller=receding_horizon,receding_horizon_reward
-    - penalty=off,low,high,max
+    - controller=dqn
+    - filter=ekf,pf
+    - penalty=off,low,high
     - evaluate.n_jobs=1
   job:
     name: evaluate
     chdir: null
-    override_dirname: controller=receding_horizon,receding_horizon_reward,filter.passive_pf=true,penalty=off,low,high,max,profile=reference
+    override_dirname: controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high,profile=reference
     id: ???
     num: ???
     config_name: config
@@ -201,7 +202,7 @@ hydra:
       dqn: default
       reward: default
       penalty: 'off'
-      controller: random
+      controller: dqn
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -297,7 +298,7 @@ pf:
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: random
+  kind: dqn
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -309,7 +310,7 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: ''
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
   label: ''
 penalty:
   name: 'off'

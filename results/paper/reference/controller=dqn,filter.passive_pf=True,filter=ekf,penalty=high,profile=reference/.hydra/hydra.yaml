@@ -5,7 +5,18 @@ hydra:
     dir: ${evaluate.dir}
     subdir: ${hydra.job.override_dirname}
   launcher:
-    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
+    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
+    n_jobs: 1
+    backend: null
+    prefer: processes
+    require: null
+    verbose: 0
+    timeout: null
+    pre_dispatch: 2*n_jobs
+    batch_size: auto
+    temp_folder: null
+    max_nbytes: null
+    mmap_mode: r
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -132,7 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
+    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
+    - hydra/launcher=joblib
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -143,13 +156,13 @@ hydra:
     - controller=dqn
     - filter=ekf
     - penalty=high
-    - evaluate.n_jobs=2
+    - evaluate.n_jobs=1
   job:
     name: evaluate
     chdir: null
     override_dirname: controller=dqn,filter.passive_pf=True,filter=ekf,penalty=high,profile=reference
-    id: '0'
-    num: 0
+    id: evaluate_2
+    num: 2
     config_name: config
     env_set: {}
     env_copy: []
@@ -204,6 +217,6 @@ hydra:
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: basic
+      hydra/launcher: joblib
       hydra/output: default
   verbose: false

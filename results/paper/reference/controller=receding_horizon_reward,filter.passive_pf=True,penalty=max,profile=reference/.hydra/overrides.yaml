@@ -1,9 +1,8 @@
 - evaluate.dir=results/paper/reference
 - evaluate.skip_missing_policy=True
-- seeds=20
+- seeds=100
 - filter.passive_pf=True
 - profile=reference
 - controller=receding_horizon_reward
 - penalty=max
 - evaluate.n_jobs=1
-- evaluate.quiet=True
