@@ -156,11 +156,12 @@ hydra:
     - controller=dqn
     - filter=ekf,pf
     - penalty=off,low,high
+    - camera.error_rate=0.15,0.25,0.35
     - evaluate.n_jobs=1
   job:
     name: evaluate
     chdir: null
-    override_dirname: controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high,profile=reference
+    override_dirname: camera.error_rate=0.15,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high,profile=reference
     id: ???
     num: ???
     config_name: config

@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -143,9 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
+    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -157,13 +157,13 @@ hydra:
     - filter=ekf
     - penalty=high
     - camera.error_rate=0.15
-    - evaluate.n_jobs=2
+    - evaluate.n_jobs=1
   job:
     name: evaluate
     chdir: null
     override_dirname: camera.error_rate=0.15,controller=dqn,filter.passive_pf=True,filter=ekf,penalty=high,profile=reference
-    id: evaluate_0
-    num: 0
+    id: evaluate_6
+    num: 6
     config_name: config
     env_set: {}
     env_copy: []

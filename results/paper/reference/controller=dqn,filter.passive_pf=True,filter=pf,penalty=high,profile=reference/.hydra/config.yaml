@@ -11,6 +11,9 @@ fire:
   pre_steps: 30
   step_s: 2.5
   edge_margin: 6
+  width: 0
+  fuel_map: ''
+  wind_field: ''
 aircraft:
   count: 2
   speed_m_s: 20.0
@@ -85,7 +88,7 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
   label: ''
 penalty:
   name: high
@@ -94,6 +97,8 @@ reward:
   proximity_weight: 1.5
   proximity_scale_m: 100.0
   over_radius_m: 40.0
+reward_model: null
+fire_model: null
 dqn:
   image_size: 50
   view_m: 1000.0
@@ -120,6 +125,9 @@ train:
   eps_decay_samples: 500000
   init_policy: ''
   checkpoint_every: 50000
+  log_every: 10
+  tensorboard: false
+  overwrite: false
   double_dqn: false
   n_step: 1
   reward_scale: 1.0
@@ -141,10 +149,11 @@ evaluate:
   n_jobs: 1
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: reference
+policy_suffix: _reference
 seed: 0
-seeds: 20
+seeds: 100
 first_seed: 0
 time_limit_s: 300.0
 out_dir: outputs/simulate/${now:%Y-%m-%d_%H-%M-%S}

@@ -96,24 +96,46 @@ hydra:
     disable_existing_loggers: false
   job_logging:
     version: 1
+    disable_existing_loggers: false
     formatters:
-      simple:
+      line:
+        (): wfmon.app.logs.OneLine
+      file:
         format: '[%(asctime)s][%(name)s][%(levelname)s] - %(message)s'
+    filters:
+      below_warning:
+        (): wfmon.app.logs.BelowWarning
     handlers:
-      console:
+      stdout:
         class: logging.StreamHandler
-        formatter: simple
         stream: ext://sys.stdout
+        formatter: line
+        filters:
+        - below_warning
+        level: INFO
+      stderr:
+        class: logging.StreamHandler
+        stream: ext://sys.stderr
+        formatter: line
+        level: WARNING
       file:
         class: logging.FileHandler
-        formatter: simple
+        formatter: file
         filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
+        level: INFO
+    loggers:
+      wfmon:
+        level: INFO
+        handlers:
+        - stdout
+        - stderr
+        - file
+        propagate: false
     root:
-      level: INFO
+      level: WARNING
       handlers:
-      - console
+      - stderr
       - file
-    disable_existing_loggers: false
   env: {}
   mode: MULTIRUN
   searchpath: []
@@ -121,25 +143,25 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra/launcher=joblib
     - hydra.launcher.n_jobs=1
+    - hydra.job_logging.handlers.stdout.level=INFO
+    - hydra/launcher=joblib
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
     - evaluate.skip_missing_policy=True
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=True
     - profile=reference
     - controller=dqn
     - filter=pf
     - penalty=high
     - evaluate.n_jobs=1
-    - evaluate.quiet=True
   job:
-    name: harness
+    name: evaluate
     chdir: null
     override_dirname: controller=dqn,filter.passive_pf=True,filter=pf,penalty=high,profile=reference
-    id: harness_5
+    id: evaluate_5
     num: 5
     config_name: config
     env_set: {}
@@ -175,6 +197,8 @@ hydra:
     choices:
       profile: reference
       train: default
+      reward_model: null
+      fire_model: null
       dqn: default
       reward: default
       penalty: high
@@ -188,7 +212,7 @@ hydra:
       fire: default
       hydra/env: default
       hydra/callbacks: null
-      hydra/job_logging: default
+      hydra/job_logging: wfmon
       hydra/hydra_logging: default
       hydra/hydra_help: default
       hydra/help: default

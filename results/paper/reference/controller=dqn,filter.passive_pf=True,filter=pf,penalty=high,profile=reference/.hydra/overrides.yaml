@@ -1,10 +1,9 @@
 - evaluate.dir=results/paper/reference
 - evaluate.skip_missing_policy=True
-- seeds=20
+- seeds=100
 - filter.passive_pf=True
 - profile=reference
 - controller=dqn
 - filter=pf
 - penalty=high
 - evaluate.n_jobs=1
-- evaluate.quiet=True

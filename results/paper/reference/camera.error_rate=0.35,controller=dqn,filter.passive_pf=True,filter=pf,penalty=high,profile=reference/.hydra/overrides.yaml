@@ -1,0 +1,10 @@
+- evaluate.dir=results/paper/reference
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- profile=reference
+- controller=dqn
+- filter=pf
+- penalty=high
+- camera.error_rate=0.35
+- evaluate.n_jobs=1
