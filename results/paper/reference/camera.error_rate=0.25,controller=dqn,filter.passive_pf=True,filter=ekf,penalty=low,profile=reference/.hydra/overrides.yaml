@@ -7,4 +7,4 @@
 - filter=ekf
 - penalty=low
 - camera.error_rate=0.25
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2

@@ -7,4 +7,4 @@
 - filter=pf
 - penalty=off
 - camera.error_rate=0.35
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2

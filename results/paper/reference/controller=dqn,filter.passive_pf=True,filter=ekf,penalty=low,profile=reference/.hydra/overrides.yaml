@@ -6,4 +6,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=low
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2

@@ -6,4 +6,4 @@
 - controller=dqn
 - filter=ekf
 - penalty=off
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2

@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 1
+    n_jobs: 2
     backend: null
     prefer: processes
     require: null
@@ -143,9 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
+    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -155,7 +155,7 @@ hydra:
     - profile=reference
     - controller=heuristic
     - penalty=off
-    - evaluate.n_jobs=1
+    - evaluate.n_jobs=2
   job:
     name: evaluate
     chdir: null

@@ -5,4 +5,4 @@
 - profile=reference
 - controller=heuristic
 - penalty=off
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2

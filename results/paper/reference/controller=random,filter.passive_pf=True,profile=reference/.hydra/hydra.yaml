@@ -5,18 +5,7 @@ hydra:
     dir: ${evaluate.dir}
     subdir: ${hydra.job.override_dirname}
   launcher:
-    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 1
-    backend: null
-    prefer: processes
-    require: null
-    verbose: 0
-    timeout: null
-    pre_dispatch: 2*n_jobs
-    batch_size: auto
-    temp_folder: null
-    max_nbytes: null
-    mmap_mode: r
+    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -143,9 +132,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
-    - hydra/launcher=joblib
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/reference
@@ -154,12 +141,12 @@ hydra:
     - filter.passive_pf=True
     - profile=reference
     - controller=random
-    - evaluate.n_jobs=1
+    - evaluate.n_jobs=2
   job:
     name: evaluate
     chdir: null
     override_dirname: controller=random,filter.passive_pf=True,profile=reference
-    id: evaluate_0
+    id: '0'
     num: 0
     config_name: config
     env_set: {}
@@ -215,6 +202,6 @@ hydra:
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: joblib
+      hydra/launcher: basic
       hydra/output: default
   verbose: false

@@ -4,4 +4,4 @@
 - filter.passive_pf=True
 - profile=reference
 - controller=random
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2

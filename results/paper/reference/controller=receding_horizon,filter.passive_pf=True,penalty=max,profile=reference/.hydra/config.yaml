@@ -146,7 +146,7 @@ render:
   dpi: 80
 evaluate:
   dir: results/paper/reference
-  n_jobs: 1
+  n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
   quiet: false

@@ -5,4 +5,4 @@
 - profile=reference
 - controller=receding_horizon_reward
 - penalty=low
-- evaluate.n_jobs=1
+- evaluate.n_jobs=2
