@@ -544,8 +544,7 @@ LARGE_FACTOR = 1.5
 def large_deviations(fidelity: pd.DataFrame, factors: pd.DataFrame) -> tuple[str, set[tuple[str, str]]]:
     """The profile closest to the paper (the smallest "all four" factor of its "Fig. 3, all points" row in
     ``fidelity_factors.csv``) and its (point, metric) pairs further than :data:`LARGE_FACTOR` from the paper's."""
-    fig3 = factors[factors.group == "Fig. 3, all points"]
-    closest = fig3.set.iloc[int(fig3["all four"].to_numpy().argmin())]
+    closest = factors[factors.group == "Fig. 3, all points"].set_index("set")["all four"].idxmin()
     large = fidelity[(fidelity.set == closest) & (fidelity.factor > LARGE_FACTOR)]
     return str(closest).removeprefix("Profile "), {(r.point, r.name) for r in large.itertuples()}
 

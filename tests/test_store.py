@@ -137,8 +137,6 @@ def test_a_job_folder_s_newer_policy_supersedes_the_one_its_overrides_resolved_t
     assert not any(superseded.values()), superseded
 
 
-
-
 def test_a_key_only_the_folder_names_tells_its_jobs_apart(tmp_path):
     """Rows written before a config group at a package (``ekf@reward_ekf``) had a column of their own: the job
     folders' names, also a name that a value with a slash split into folders, keep the two configurations apart
@@ -159,6 +157,8 @@ def test_a_key_only_the_folder_names_tells_its_jobs_apart(tmp_path):
     flown = episodes.groupby(["controller", "ekf@reward_ekf"]).config_hash.unique().map(list).to_dict()
     assert flown == {("dqn", "default"): ["h2"], ("dqn", "reference"): ["h3"],
                      ("random", "default"): ["h0"], ("random", "reference"): ["h1"]}
+
+
 # -- through the CLI ----------------------------------------------------------------------------------------------
 @pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
 def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(cli, tmp_path):

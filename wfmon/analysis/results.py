@@ -164,8 +164,8 @@ def _superseded(episodes: pd.DataFrame) -> pd.Series:
     created = _created(episodes)
     order = {h: i for i, h in enumerate(dict.fromkeys(episodes.config_hash))}
     out = pd.Series(False, index=episodes.index)
-    named = {d: bool(o) and "controller.policy" not in o
-             for d, o in ((d, folder_overrides(Path(d))) for d in episodes["_dir"].unique())}
+    overrides = {d: folder_overrides(Path(d)) for d in episodes["_dir"].unique()}
+    named = {d: bool(o) and "controller.policy" not in o for d, o in overrides.items()}
     jobs = episodes[episodes["_dir"].map(named)]
     same_job = [k for k in keys if k != "policy"] + ["_dir"]
     groups = [rows for frame, key in ((episodes, keys), (jobs, same_job))

@@ -46,7 +46,6 @@ from wfmon.files import atomic_write, write_csv
 log = logging.getLogger(__name__)
 
 
-
 def config_hash(raw: DictConfig) -> str:
     """A short hash of what a job evaluates (not how or where it runs)."""
     what = evaluated_config(raw)
