@@ -21,3 +21,9 @@ sweeps:
   # observation-noise variance r, which the paper does not give per error rate (reference: 0.25 at every rate).
   - {profile: reference, controller: dqn, filter: ekf, penalty: "low,high", camera.error_rate: "0.35"}
   - {profile: reference, controller: dqn, filter: ekf, penalty: "high", camera.error_rate: "0.35", ekf.r: "0.09,1.0"}
+  # DQN + PF high under noise (profile=reference, its policy trained at 10 %): the reference PF trusts every
+  # image at the literal 0.8, also where the camera is right only 75 % (25 %) or 65 % (35 %) of the time;
+  # and the policy trained under profile=default flown on the same beliefs (policy_suffix='').
+  - {profile: reference, controller: dqn, filter: pf, penalty: "high", camera.error_rate: "0.1,0.25,0.35"}
+  - {profile: reference, controller: dqn, filter: pf, penalty: "high", camera.error_rate: "0.25,0.35", pf.cap_accuracy: "true"}
+  - {profile: reference, controller: dqn, filter: pf, penalty: "high", camera.error_rate: "0.1,0.25,0.35", policy_suffix: "''"}

@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 1
+    n_jobs: 2
     backend: null
     prefer: processes
     require: null
@@ -143,9 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.launcher.n_jobs=1
     - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
+    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/deviations
@@ -155,15 +155,14 @@ hydra:
     - filter.passive_pf=true
     - profile=reference
     - controller=dqn
-    - filter=ekf
+    - filter=pf
     - penalty=high
-    - camera.error_rate=0.35
-    - ekf.r=0.09,1.0
-    - evaluate.n_jobs=1
+    - camera.error_rate=0.1,0.25,0.35
+    - policy_suffix=''
   job:
     name: evaluate
     chdir: null
-    override_dirname: camera.error_rate=0.35,controller=dqn,ekf.r=0.09,1.0,filter.passive_pf=true,filter=ekf,penalty=high,profile=reference
+    override_dirname: camera.error_rate=0.1,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=pf,penalty=high,policy_suffix='',profile=reference
     id: ???
     num: ???
     config_name: config
@@ -209,7 +208,7 @@ hydra:
       pf: default
       ekf@reward_ekf: reference
       ekf: default
-      filter: ekf
+      filter: pf
       camera: default
       aircraft: default
       fire: default
@@ -263,9 +262,9 @@ camera:
   pixels_x: 30
   pixels_y: 20
   range_m: 300.0
-  error_rate: 0.35
+  error_rate: 0.1
 filter:
-  kind: ekf
+  kind: pf
   passive_pf: true
 ekf:
   q: 0.01
@@ -371,12 +370,12 @@ render:
   dpi: 80
 evaluate:
   dir: results/deviations
-  n_jobs: 1
+  n_jobs: 2
   trace_seed: 0
   skip_missing_policy: true
   quiet: false
 profile_name: reference
-policy_suffix: _reference
+policy_suffix: ''
 seed: 0
 seeds: 20
 first_seed: 100

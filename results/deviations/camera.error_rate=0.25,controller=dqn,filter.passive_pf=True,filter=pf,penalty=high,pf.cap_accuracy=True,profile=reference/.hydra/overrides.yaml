@@ -1,0 +1,11 @@
+- evaluate.dir=results/deviations
+- evaluate.skip_missing_policy=True
+- seeds=20
+- first_seed=100
+- filter.passive_pf=True
+- profile=reference
+- controller=dqn
+- filter=pf
+- penalty=high
+- camera.error_rate=0.25
+- pf.cap_accuracy=True
