@@ -18,6 +18,10 @@ class HarnessError(UserError):
     """Bad harness input (sweep file, results folder, CSV); the message is one line naming the file."""
 
 
+class PolicyError(UserError):
+    """A missing, corrupt or mismatched policy or checkpoint file; the message is one line naming it."""
+
+
 class JobFailed(BaseException):
     """A Hydra job stopped on a user error; ``args[0]`` is its one-line message."""
 

@@ -40,7 +40,7 @@ from wfmon.analysis.keys import RUN_KEYS, TRAIN_KEYS, is_column_key
 from wfmon.analysis.results import as_column, override_key
 from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
 from wfmon.app.config import Config, ConfigError, compose_config, drop_later_keys, to_params
-from wfmon.errors import HarnessError, JobFailed, UserError, first_line
+from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 
 log = logging.getLogger(__name__)
@@ -212,10 +212,9 @@ def check_policy(cfg: Config) -> bool:
     Raises:
         PolicyError: the policy file is missing (outside sweeps), unreadable, or not a policy.
     """
-    from wfmon.control.dqn import PolicyError, load_policy
-
     if str(cfg.controller.kind) != "dqn":
         return True
+    from wfmon.control.dqn import load_policy
     if not Path(cfg.controller.policy).is_file():
         if cfg.evaluate.skip_missing_policy:
             return False
@@ -397,7 +396,6 @@ def evaluate_task(raw: DictConfig) -> None:
     from hydra.types import RunMode
 
     from wfmon.app.workers import watch_cli
-    from wfmon.control.dqn import PolicyError
 
     watch_cli()
     hc = HydraConfig.get()

@@ -20,7 +20,7 @@ import torch
 from torch import nn
 
 from wfmon.control.features import N_CHANNELS, N_SCALARS, DQNParams, encode_states
-from wfmon.errors import UserError, first_line
+from wfmon.errors import PolicyError, first_line
 from wfmon.files import atomic_write
 from wfmon.task.decision import DecisionContext, World
 
@@ -55,10 +55,6 @@ class QNetwork(nn.Module):
             images = images.float() / 255.0
         images = images.contiguous(memory_format=torch.channels_last)
         return self.head(torch.cat([self.image(images), self.scalars(scalars)], dim=1))
-
-
-class PolicyError(UserError):
-    """A missing, corrupt or mismatched policy or checkpoint file; the message is one line naming it."""
 
 
 POLICY_FORMAT = "wfmon-dqn-policy/1"
