@@ -8,15 +8,33 @@ What it promises:
   policy) are never removed; the reader decides which hash of a configuration
   is current (:func:`wfmon.analysis.results.gather` keeps every row and marks
   those of all but the newest hash ``superseded``).
-- **Locked.** Every read-merge-write holds an exclusive lock on
-  ``.episodes.csv.lock`` beside the file, so processes writing into one folder
-  never overwrite each other's rows.
+- **Appended, not rewritten.** A finished episode's row is one line written
+  at the end of the file (``O_APPEND``, one ``write``, then ``fsync``) under the
+  lock, so storing a row costs the same at 100 rows as at 100,000. The seeds
+  already stored are known from a per-process index of the file that reads only
+  the lines added since it last looked. A row with a column the header lacks
+  (a new swept key in an old folder) rewrites the file once, atomically, with
+  the wider header.
+- **Read in one order.** Readers sort the rows as the file used to hold them:
+  grouped by config hash in order of first appearance, each hash's by seed. So
+  the order episodes finished in (two workers, two processes) changes nothing
+  that is read or exported.
+- **Locked.** Every write holds an exclusive lock on ``.episodes.csv.lock``
+  beside the file, so processes writing into one folder never overwrite each
+  other's rows. A reader that finds the last line without its line end (a row
+  being written) reads again under the lock.
+- **A torn last line.** A kill cannot cut a row short (one ``write`` of a line
+  is not interrupted); a crash of the machine can. A last line without its line
+  end, found while holding the lock, was cut off by a crash: readers report it
+  (file and line); the next append moves it to ``episodes.csv.torn`` with a
+  warning and appends after the last whole row. Its episode was never marked
+  stored, so it is flown again.
 - **Claimed.** An episode being flown holds a lock on
   ``.claims/<config_hash>.seed<N>.lock``; a second process asked for the same
   episode skips it while the first flies it, and flies it itself only if the
   first died (the kernel drops a dead process's locks).
-- **Atomic.** The file is rewritten through a temporary file and a rename, so a
-  kill leaves the old file or the new one, never half of one.
+- **Atomic.** A rewrite (a new file, a wider header) goes through a temporary
+  file and a rename, so a kill leaves the old file or the new one, never half of one.
 
 Each config hash that wrote rows also leaves ``configs/<config_hash>.yaml``:
 what it evaluated (the resolved config), its Hydra group choices and overrides,
@@ -28,10 +46,12 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import io
+import logging
 import math
 import os
 from collections.abc import Iterator
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -45,6 +65,7 @@ from wfmon.files import atomic_write, write_csv
 from wfmon.task.metrics import EpisodeMetrics
 
 EPISODE_FILE = "episodes.csv"
+TORN_FILE = "episodes.csv.torn"
 CONFIG_COLUMNS = ["controller", "filter", "penalty", "over_fire", "error_rate", "profile"]
 METRIC_COLUMNS = [f.name for f in fields(EpisodeMetrics)]
 TAIL_COLUMNS = ["wall_time_s", "config_hash", "policy"]
@@ -111,13 +132,69 @@ def validate_rows(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
     return frame
 
 
+log = logging.getLogger(__name__)
+
+
 def read_episodes(path: str | os.PathLike) -> pd.DataFrame:
-    """One episodes CSV, every row validated (:func:`validate_rows`).
+    """One episodes CSV, every row validated (:func:`validate_rows`), in the canonical order (module docstring).
 
     Raises:
         HarnessError: the file cannot be read or parsed, or a row is bad; the message names the file (and line).
     """
     path = Path(path)
+    if _unterminated(path):  # a row being appended, or one a crash cut off: look again with no writer at work
+        with _folder_lock(path.parent, quiet=True):
+            return _read_episodes(path)
+    return _read_episodes(path)
+
+
+def _unterminated(path: Path) -> bool:
+    """Whether the file's last byte is not a line end (False when it cannot be read: the reader says why)."""
+    try:
+        with open(path, "rb") as handle:
+            handle.seek(0, os.SEEK_END)
+            if handle.tell() == 0:
+                return False
+            handle.seek(-1, os.SEEK_END)
+            return handle.read(1) != b"\n"
+    except OSError:
+        return False
+
+
+@contextlib.contextmanager
+def _folder_lock(job_dir: Path, quiet: bool = False) -> Iterator[None]:
+    """The folder's write lock; ``quiet``: a reader's, taken only where a writer made the lock file (else none)."""
+    path = job_dir / f".{EPISODE_FILE}.lock"
+    if quiet and not path.exists():  # no writer has worked here (a reader leaves nothing behind)
+        yield
+        return
+    lock = FileLock(path, timeout=LOCK_TIMEOUT_S)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise HarnessError(f"{job_dir / EPISODE_FILE} stayed locked by another process for {LOCK_TIMEOUT_S:.0f} s"
+                           ) from None
+    except OSError:
+        if not quiet:
+            raise
+        yield  # a read-only folder: nobody writes there either
+        return
+    try:
+        yield
+    finally:
+        lock.release()
+
+
+def canonical_order(frame: pd.DataFrame) -> pd.DataFrame:
+    """Rows grouped by config hash in order of first appearance, each hash's sorted by seed (stable)."""
+    if frame.empty:
+        return frame
+    rank = {h: i for i, h in enumerate(dict.fromkeys(frame.config_hash))}
+    ordered = frame.assign(_rank=frame.config_hash.map(rank)).sort_values(["_rank", "seed"], kind="stable")
+    return ordered.drop(columns="_rank").reset_index(drop=True)
+
+
+def _read_episodes(path: Path) -> pd.DataFrame:
     try:
         _check_field_counts(path)
         frame = pd.read_csv(path, dtype={c: str for c in TEXT_COLUMNS}, index_col=False)
@@ -128,7 +205,7 @@ def read_episodes(path: str | os.PathLike) -> pd.DataFrame:
     except (OSError, pd.errors.ParserError, UnicodeDecodeError, ValueError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else first_line(exc)
         raise HarnessError(f"cannot read {path}: {reason}") from exc
-    return validate_rows(frame, path)
+    return canonical_order(validate_rows(frame, path))
 
 
 def _check_field_counts(path: Path) -> None:
@@ -142,12 +219,92 @@ def _check_field_counts(path: Path) -> None:
             if values and len(values) != len(header):
                 raise HarnessError(f"{path}, line {reader.line_num}: {len(values)} fields where the header has "
                                    f"{len(header)} (a truncated or damaged row)")
+    if _unterminated(path):
+        raise HarnessError(f"{path}, line {reader.line_num}: the last row lacks its line end (cut off by a crash; "
+                           f"the next wfmon evaluate into this folder moves it to {TORN_FILE})")
 
 
 def order_columns(columns) -> list[str]:
     """Config columns, then the swept keys in name order, then seed, the metrics and the tail."""
     extra = sorted(c for c in columns if c not in COLUMNS)
     return [*CONFIG_COLUMNS, *extra, "seed", *METRIC_COLUMNS, *TAIL_COLUMNS]
+
+
+@dataclass
+class _Index:
+    """What this process knows of one episodes CSV without reading it again: its header, its keys, how far it read.
+
+    ``refresh`` reads only the bytes added since the last call, and starts over when the file was replaced (a
+    rewrite) or its header changed.
+    """
+
+    header: bytes = b""
+    columns: list[str] = field(default_factory=list)
+    identity: tuple[int, int] = (-1, -1)  # (device, inode)
+    offset: int = 0  # the end of the last whole line read
+    keys: dict[str, set[int]] = field(default_factory=dict)
+    rows: int = 0
+
+    def refresh(self, path: Path) -> int:
+        """Read the lines added since the last call; returns the file's size (beyond ``offset``: a torn tail)."""
+        try:
+            stat = os.stat(path)
+        except FileNotFoundError:
+            self.__init__()
+            return 0
+        with open(path, "rb") as handle:
+            if (stat.st_dev, stat.st_ino) != self.identity or stat.st_size < self.offset or (
+                    self.header and handle.read(len(self.header)) != self.header):
+                self.__init__()
+                self.identity = (stat.st_dev, stat.st_ino)
+            handle.seek(self.offset)
+            data = handle.read()
+        whole = data.rfind(b"\n") + 1
+        if whole:
+            self._add(path, data[:whole])
+        return self.offset + len(data)
+
+    def _add(self, path: Path, chunk: bytes) -> None:
+        lines = csv.reader(io.StringIO(chunk.decode("utf-8", errors="replace"), newline=""))
+        if not self.header:
+            self.columns = next(lines, [])
+            self.header = chunk[:chunk.index(b"\n") + 1]
+            if "config_hash" not in self.columns or "seed" not in self.columns:
+                raise HarnessError(f"{path} lacks the columns config_hash, seed")
+        at_hash, at_seed = self.columns.index("config_hash"), self.columns.index("seed")
+        for values in lines:
+            if len(values) == len(self.columns):  # a damaged line is the validating reader's to report
+                with contextlib.suppress(ValueError):
+                    self.keys.setdefault(values[at_hash], set()).add(int(float(values[at_seed])))
+                    self.rows += 1
+        self.offset += len(chunk)
+
+    def add(self, rows: list[dict], written: int) -> None:
+        for r in rows:
+            self.keys.setdefault(str(r["config_hash"]), set()).add(int(r["seed"]))
+        self.rows += len(rows)
+        self.offset += written
+
+
+_INDEXES: dict[Path, _Index] = {}
+"""This process's index of each episodes CSV it has read or written, by absolute path."""
+
+
+def _index(path: Path) -> _Index:
+    return _INDEXES.setdefault(path.absolute(), _Index())
+
+
+def _field(value) -> str:
+    """A value as ``DataFrame.to_csv`` writes it: empty for None and NaN, floats by their shortest repr."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (np.integer, int)):
+        return str(int(value))
+    if isinstance(value, (np.floating, float)):
+        return "" if math.isnan(value) else repr(float(value))
+    return str(value)
 
 
 @dataclass(frozen=True)
@@ -162,39 +319,117 @@ class EpisodeStore:
 
     @contextlib.contextmanager
     def locked(self) -> Iterator[None]:
-        """Hold the folder's write lock (waits for another process's read-merge-write)."""
+        """Hold the folder's write lock (waits for another process's write)."""
         self.job_dir.mkdir(parents=True, exist_ok=True)
-        lock = FileLock(self.job_dir / f".{EPISODE_FILE}.lock", timeout=LOCK_TIMEOUT_S)
-        try:
-            with lock:
-                yield
-        except Timeout:
-            raise HarnessError(f"{self.path} stayed locked by another process for {LOCK_TIMEOUT_S:.0f} s") from None
+        with _folder_lock(self.job_dir):
+            yield
 
     def read(self) -> pd.DataFrame:
-        """Every row the file holds (an empty frame when there is no file)."""
+        """Every row the file holds, validated, in the canonical order (an empty frame when there is no file)."""
         return read_episodes(self.path) if self.path.exists() else pd.DataFrame(columns=COLUMNS)
 
     def seeds(self, digest: str) -> set[int]:
-        """The seeds of ``digest`` the file holds."""
-        rows = self.read()
-        return set(rows.seed[rows.config_hash == digest].astype(int)) if len(rows) else set()
+        """The seeds of ``digest`` the file holds (from this process's index: only new lines are read)."""
+        index = _index(self.path)
+        index.refresh(self.path)
+        return set(index.keys.get(digest, ()))
+
+    def count(self) -> int:
+        """How many rows the file holds (from the index, as :meth:`seeds`)."""
+        index = _index(self.path)
+        index.refresh(self.path)
+        return index.rows
 
     def append(self, rows: list[dict]) -> int:
         """Add ``rows`` under the lock, keeping every row already there; returns how many were new."""
         with self.locked():
-            old = self.read()
-            new = pd.DataFrame(rows)
-            merged = pd.concat([old, new], ignore_index=True) if len(old) else new
-            merged = merged.drop_duplicates(["config_hash", "seed"], keep="first", ignore_index=True)
-            # rows stay grouped by config hash (in order of first appearance), each hash's sorted by seed, so the
-            # file is the same whatever the order the episodes finished in
-            rank = {h: i for i, h in enumerate(dict.fromkeys(merged.config_hash))}
-            merged = merged.assign(_rank=merged.config_hash.map(rank)).sort_values(["_rank", "seed"], kind="stable")
-            merged = merged.drop(columns="_rank")
-            merged = merged.reindex(columns=order_columns(merged.columns))
-            write_csv(merged, self.path)
-            return len(merged) - len(old)
+            index = _index(self.path)
+            size = index.refresh(self.path)
+            if not index.header:
+                return self._rewrite(rows)
+            if size > index.offset:
+                self._set_aside_torn_tail(index.offset)
+            new, seen = [], set()
+            for r in rows:
+                key = (str(r["config_hash"]), int(r["seed"]))
+                if key[1] not in index.keys.get(key[0], ()) and key not in seen:
+                    seen.add(key)
+                    new.append(r)
+            if not new:
+                return 0
+            if any(set(r) - set(index.columns) for r in new):
+                return self._rewrite(new)
+            out = io.StringIO()
+            writer = csv.writer(out, lineterminator="\n")
+            for r in new:
+                writer.writerow([_field(r.get(c)) for c in index.columns])
+            data = out.getvalue().encode("utf-8")
+            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+            try:
+                written = 0
+                while written < len(data):  # one write of a line; a loop only for a write the kernel cut short
+                    written += os.write(fd, data[written:])
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+            index.add(new, len(data))
+            return len(new)
+
+    def settle(self) -> bool:
+        """Put the file's lines in the canonical order, once a job's appends are done; whether it was rewritten.
+
+        The lines are moved as they are (no value is parsed and written again), by one atomic rewrite, and only
+        when they are out of order.
+        """
+        with self.locked():
+            if not self.path.exists():
+                return False
+            data = self.path.read_bytes()
+            if not data.endswith(b"\n"):
+                return False  # a torn tail: the next append sets it aside, then a settle orders the rest
+            header, *lines = data[:-1].split(b"\n")
+            columns = next(csv.reader([header.decode("utf-8")]))
+            at_hash, at_seed = columns.index("config_hash"), columns.index("seed")
+            records = list(csv.reader(line.decode("utf-8") for line in lines))
+            if any(len(r) != len(columns) for r in records):
+                return False  # a damaged line (or a field holding a line end): the validating reader reports it
+            rank: dict[str, int] = {}
+            keys = [(rank.setdefault(r[at_hash], len(rank)), float(r[at_seed])) for r in records]
+            order = sorted(range(len(lines)), key=keys.__getitem__)
+            if order == sorted(order):
+                return False
+            with atomic_write(self.path, "wb") as handle:
+                handle.write(b"\n".join([header, *(lines[i] for i in order)]) + b"\n")
+            index = _index(self.path)
+            stat = os.stat(self.path)
+            index.identity, index.offset = (stat.st_dev, stat.st_ino), stat.st_size
+            return True
+
+    def _rewrite(self, rows: list[dict]) -> int:
+        """Merge ``rows`` into the file by a whole atomic rewrite (a new file, or a column the header lacks)."""
+        old = self.read()
+        new = pd.DataFrame(rows)
+        merged = pd.concat([old, new], ignore_index=True) if len(old) else new
+        merged = canonical_order(merged.drop_duplicates(["config_hash", "seed"], keep="first", ignore_index=True))
+        merged = merged.reindex(columns=order_columns(merged.columns))
+        write_csv(merged, self.path)
+        _index(self.path).__init__()
+        return len(merged) - len(old)
+
+    def _set_aside_torn_tail(self, end: int) -> None:
+        """Move the bytes after the last whole line (a write a crash cut off) to ``episodes.csv.torn``."""
+        with open(self.path, "rb+") as handle:
+            handle.seek(end)
+            tail = handle.read()
+            with open(self.job_dir / TORN_FILE, "ab") as torn:
+                torn.write(tail + b"\n")
+                torn.flush()
+                os.fsync(torn.fileno())
+            handle.truncate(end)
+            handle.flush()
+            os.fsync(handle.fileno())
+        log.warning(f"{self.path}: its last line was cut off (a crash while it was written); moved to "
+                    f"{self.job_dir / TORN_FILE}, its episode is flown again")
 
     def ensure_file(self) -> None:
         """Create an empty episodes CSV (header only) if there is none."""

@@ -24,6 +24,7 @@ is its own. Every row records the 1-minute load average when it started.
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import shutil
@@ -540,6 +541,124 @@ def _size_bench(name: str) -> Callable[[float], Timing]:
     return measure
 
 
+# -- the harness around the episodes: the store, the start-up, the command's overhead --------------------------
+HARNESS = ["controller=heuristic", "filter.passive_pf=false", "evaluate.n_jobs=1"]
+"""The fastest configuration (heuristic, the EKF only), one worker: where the harness's share is largest."""
+
+
+def _scratch(prefix: str) -> Path:
+    folder = Path(tempfile.mkdtemp(prefix=prefix))
+    atexit.register(shutil.rmtree, folder, True)
+    return folder
+
+
+def _store_row(seed: int) -> dict:
+    from wfmon.analysis.store import COLUMNS
+
+    row = {c: 0.123456789 * (i + 1) for i, c in enumerate(COLUMNS)}
+    row.update(controller="heuristic", filter="ekf", penalty="off", over_fire=0.0, error_rate=0.1, profile="default",
+               seed=seed, fire_cells_flown_over=2808, fire_cells_observed=1743, fire_steps=40, cells_burned_total=2500,
+               config_hash="0123456789ab", policy="")
+    return row
+
+
+def _store_case(rows: int) -> Case:
+    """Append one row to a folder holding ``rows`` of one config, the store's index warm (as in a job)."""
+    import pandas as pd
+
+    from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, order_columns
+    from wfmon.files import write_csv
+
+    folder = _scratch("wfmon-bench-store-")
+    frame = pd.DataFrame([_store_row(s) for s in range(rows)])
+    write_csv(frame.reindex(columns=order_columns(frame.columns)), folder / EPISODE_FILE)
+    store = EpisodeStore(folder)
+    store.seeds("0123456789ab")  # a job reads its folder's seeds once before its first episode
+    state = {"seed": rows}
+
+    def run() -> None:
+        store.append([_store_row(state["seed"])])
+        state["seed"] += 1
+
+    return (lambda: None), run
+
+
+def _evaluate_command(folder: Path, *args: str) -> dict:
+    """A real ``wfmon evaluate`` of :data:`HARNESS` in a fresh process: its start-up, and the rest against its
+    episodes' own times (``wall_time_s`` of the rows it flew)."""
+    import pandas as pd
+
+    started = time.time()
+    result = _collect(_child({"job": "evaluate", "args": ["evaluate", "-q", *HARNESS, f"evaluate.dir={folder}",
+                                                         *args]}))
+    ended = time.time()
+    if result["first_episode_at"] is None:
+        raise RuntimeError(f"wfmon evaluate {' '.join(args)} flew no episode")
+    first, n = (int(next((a.split("=", 1)[1] for a in args if a.startswith(f"{key}=")), default))
+                for key, default in (("first_seed", 0), ("seeds", 20)))
+    rows = pd.read_csv(folder / "episodes.csv")
+    episodes = float(rows.wall_time_s[rows.seed.between(first, first + n - 1)].sum())
+    return {"startup_s": result["first_episode_at"] - started, "rest_s": ended - result["first_episode_at"],
+            "episodes_s": episodes, "torch_loaded": result["torch_loaded"]}
+
+
+def _overhead_bench(existing: int, seeds: int = 50) -> Callable[[float], Timing]:
+    """From the first episode's start to the command's end, over the sum of its episodes' own times."""
+
+    def measure(scale: float) -> Timing:
+        import pandas as pd
+
+        ratios, runs = [], []
+        for _ in range(max(1, round(2 * scale))):
+            folder = _scratch("wfmon-bench-overhead-")
+            if existing:  # a folder already holding ``existing`` rows of this config: fly 50, copy them out
+                _evaluate_command(folder, f"seeds={seeds}", f"first_seed={10 * existing}")
+                rows = pd.read_csv(folder / "episodes.csv")
+                many = pd.concat([rows] * (existing // len(rows)), ignore_index=True)
+                many["seed"] = range(10 * existing, 10 * existing + len(many))
+                many.to_csv(folder / "episodes.csv", index=False)
+            run = _evaluate_command(folder, f"seeds={seeds}", "first_seed=0")
+            ratios.append(run["rest_s"] / run["episodes_s"])
+            runs.append(run)
+        last = runs[-1]
+        return Timing("", "", float(np.median(ratios)), float(np.min(ratios)), float(np.max(ratios)), len(ratios),
+                      unit="x", target=1.05,
+                      note=f"{seeds} episodes, {last['episodes_s']:.1f} s of their own; after the first episode "
+                           f"started {last['rest_s']:.1f} s; start-up {last['startup_s']:.2f} s"
+                           f"{'; torch was imported' if last['torch_loaded'] else ''}")
+
+    return measure
+
+
+def _startup_bench(repeats: int = 5) -> Callable[[float], Timing]:
+    """A non-DQN ``wfmon evaluate``: from starting the process to its first episode's start (compose, checks)."""
+
+    def measure(scale: float) -> Timing:
+        times = [_evaluate_command(_scratch("wfmon-bench-startup-"), "seeds=1", "time_limit_s=5")["startup_s"]
+                 for _ in range(max(3, round(repeats * scale)))]
+        return Timing("", "", float(np.median(times)), float(np.percentile(times, 10)),
+                      float(np.percentile(times, 90)), len(times), unit="s", target=2.0)
+
+    return measure
+
+
+def _help_bench(repeats: int = 5) -> Callable[[float], Timing]:
+    """``wfmon --help`` in a fresh process, start to end (the installed command where there is one)."""
+    script = Path(sys.executable).with_name("wfmon")
+    command = [str(script)] if script.exists() else [sys.executable, "-m", "wfmon.app.cli"]
+
+    def measure(scale: float) -> Timing:
+        times = []
+        for _ in range(max(3, round(repeats * scale))):
+            start = time.perf_counter()
+            subprocess.run([*command, "--help"], check=True, capture_output=True)
+            times.append(time.perf_counter() - start)
+        return Timing("", "", float(np.median(times)), float(np.percentile(times, 10)),
+                      float(np.percentile(times, 90)), len(times), unit="s", target=0.5)
+
+    return measure
+
+
 def _rss_bench(size: int, target_mb: float) -> Callable[[float], Timing]:
     def measure(scale: float) -> Timing:
         r = _collect(_child({"job": "pf_episode", "size": size}))
@@ -590,8 +709,24 @@ BENCHMARKS = [
       for name in NETWORKS],
     Benchmark("evaluate_1_worker", "wfmon evaluate, 20 random episodes with EKF + PF, 1 worker, per episode",
               timed(lambda: _evaluate(1), 3, warmup=1, per=20), slow=True),
-    Benchmark("evaluate_2_workers", "the same on 2 workers (target: 1.7x faster), per episode",
-              timed(lambda: _evaluate(2), 3, warmup=1, per=20), slow=True),
+    Benchmark("evaluate_2_workers", "the same on 2 workers, per episode, beside 1 worker (target: 1.9x faster)",
+              timed(lambda: _evaluate(2), 3, warmup=1, per=20, reference=("1 worker", lambda: _evaluate(1)),
+                    target_ratio=1 / 1.9), slow=True),
+    Benchmark("store_append_100", "store one episode's row into a folder of 100 rows", timed(lambda: _store_case(100),
+              300, target=5000.0)),
+    Benchmark("store_append_10000", "the same into a folder of 10,000 rows", timed(
+              lambda: _store_case(10_000), 300, reference=("100 rows", lambda: _store_case(100)), target=5000.0)),
+    Benchmark("store_append_100000", "the same into a folder of 100,000 rows", timed(
+              lambda: _store_case(100_000), 300, reference=("100 rows", lambda: _store_case(100)), target=5000.0),
+              slow=True),
+    Benchmark("help_startup", "wfmon --help, a fresh process, start to end", _help_bench()),
+    Benchmark("evaluate_startup", "wfmon evaluate (heuristic, EKF only): process start to its first episode",
+              _startup_bench(), slow=True),
+    Benchmark("harness_overhead", "wfmon evaluate, 50 heuristic EKF-only episodes, 1 worker, into an empty folder: "
+              "first episode's start to the command's end over the episodes' own times", _overhead_bench(0),
+              slow=True),
+    Benchmark("harness_overhead_10k", "the same, 50 more into a folder of 10,000 rows of that config",
+              _overhead_bench(10_000), slow=True),
     Benchmark("sweep_quick", "wfmon evaluate --sweep sweeps/quick.yaml, whole sweep, fresh folder",
               timed(lambda: _sweep("quick"), 3, warmup=0), slow=True),
 ]

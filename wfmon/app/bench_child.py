@@ -1,4 +1,4 @@
-"""The child side of ``wfmon bench``'s trainings and peak-memory runs: ``python -m wfmon.app.bench_child JSON``.
+"""The child side of ``wfmon bench``'s trainings, peak memory and commands: ``python -m wfmon.app.bench_child JSON``.
 
 Each job runs in a fresh process and prints its numbers as one JSON line. A
 particle-filter episode imports only what an episode needs (no torch, no
@@ -80,9 +80,33 @@ def train(job: dict) -> dict:
     return {"per_sample_us": per, "threads": trainer.workers}
 
 
+def evaluate(args: list[str]) -> dict:
+    """A real ``wfmon evaluate ARGS`` in this process, through the command line; when its first episode started.
+
+    The only thing added to the command is a clock on :func:`wfmon.app.evaluate.episode_row` (``time.time()``
+    at its first call), so the parent can split the command's time into start-up and the rest.
+    """
+    import wfmon.app.evaluate as evaluate
+    from wfmon.app.cli import app
+
+    first: list[float] = []
+    fly = evaluate.episode_row
+
+    def clocked(*a, **kw):
+        if not first:
+            first.append(time.time())
+        return fly(*a, **kw)
+
+    evaluate.episode_row = clocked
+    app(args, prog_name="wfmon", standalone_mode=False)
+    return {"first_episode_at": first[0] if first else None, "torch_loaded": "torch" in sys.modules}
+
+
 def main(job: dict) -> dict:
     if job["job"] == "pf_episode":
         return pf_episode(job["size"])
+    if job["job"] == "evaluate":
+        return evaluate(job["args"])
     return train(job)
 
 

@@ -202,8 +202,8 @@ def default_dir(overrides: list[str]) -> str:
 
 
 def count_rows(folder: Path) -> int:
-    """The episodes stored under ``folder`` (every job's ``episodes.csv``)."""
-    return sum(len(read_episodes(f)) for f in sorted(Path(folder).rglob(EPISODE_FILE)))
+    """The episodes stored under ``folder`` (every job's ``episodes.csv``, each counted from the store's index)."""
+    return sum(EpisodeStore(f.parent).count() for f in sorted(Path(folder).rglob(EPISODE_FILE)))
 
 
 def check_policy(cfg: Config) -> bool:
@@ -247,7 +247,7 @@ class LineProgress:
 
 def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label: str = "evaluate",
                  show_progress: bool = True, overrides: list[str] | None = None,
-                 choices: dict | None = None, side_by_side: int = 1) -> pd.DataFrame | None:
+                 choices: dict | None = None, side_by_side: int = 1) -> int | None:
     """Fly every seed of one config that ``job_dir/episodes.csv`` does not hold yet (see :mod:`wfmon.analysis.store`).
 
     Args:
@@ -260,7 +260,8 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         overrides, choices: the job's Hydra overrides and group choices (its swept keys become columns).
 
     Returns:
-        The job's rows, or None when a dqn job is skipped for want of its policy.
+        How many episodes of the job's config the folder holds, or None when a dqn job is skipped for want of
+        its policy.
     """
     from joblib import Parallel, delayed
     from tqdm import tqdm
@@ -275,7 +276,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     store = EpisodeStore(job_dir)
     digest = config_hash(raw)
     columns = swept_columns(raw, overrides or [], choices)
-    have = store.seeds(digest)  # no lock to read: every write is an atomic rename
+    have = store.seeds(digest)  # a line being appended is read once it is whole
     store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides or []],
                             "choices": dict(choices or {}), "config": evaluated_config(raw, enum_to_str=True)})
     store.ensure_file()
@@ -304,11 +305,12 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         counts[status] += 1
         bar.update(1)
     bar.close()
-    rows = store.read()
-    rows = rows[rows.config_hash == digest]
-    log.info(f"{label}: {len(rows)} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
+    if counts["flown"]:
+        store.settle()  # the rows in their canonical order, once a job (appended in the order they finished)
+    n = len(store.seeds(digest))
+    log.info(f"{label}: {n} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
              f"{cfg.seeds - counts['flown']} already there or flown by another process)")
-    return rows
+    return n
 
 
 # -- sweeps -------------------------------------------------------------------------------------------------------
