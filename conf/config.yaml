@@ -36,6 +36,7 @@ render:
 evaluate:
   dir: outputs/evaluate/default  # a run's folder, or a multirun's (one subfolder per job); wfmon evaluate names it by its overrides
   n_jobs: 2                  # processes for one job's episodes (a multirun's launcher takes them instead)
+  threads: 0                 # threads of each of them; 0: the cores shared among the processes computing now
   trace_seed: 0              # keep this seed's trajectory and final maps for the trajectory figures (-1: none)
   skip_missing_policy: false # sweeps: skip a dqn job whose policy is not trained yet
   quiet: false
@@ -51,5 +52,5 @@ hydra:
       override_dirname:
         kv_sep: "="
         item_sep: ","
-        exclude_keys: [seeds, first_seed, evaluate.dir, evaluate.n_jobs, evaluate.trace_seed,
+        exclude_keys: [seeds, first_seed, evaluate.dir, evaluate.n_jobs, evaluate.threads, evaluate.trace_seed,
                        evaluate.skip_missing_policy, evaluate.quiet, hydra.launcher.n_jobs]

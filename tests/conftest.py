@@ -10,6 +10,7 @@ use :mod:`cli_run`'s subprocess instead. Tests of a minute or more are marked ``
 
 from __future__ import annotations
 
+import gc
 import sys
 from dataclasses import dataclass
 
@@ -41,6 +42,7 @@ def cli(capfd):
         finally:
             sys.argv = saved
             release_slot()  # a command's compute slot ends with it, as its process would
+            gc.unfreeze()  # main's exit froze every object (its process would end there); these tests go on
         out = capfd.readouterr()
         return Run(code, out.out, out.err)
 

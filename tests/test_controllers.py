@@ -162,6 +162,22 @@ def test_the_ever_channel_comes_from_the_reward_map_or_the_controllers_own():
         DQNParams(ever_source="both")
 
 
+def test_the_aircraft_channel_shows_every_other_aircraft_in_the_view():
+    belief = np.zeros((100, 100), bool)
+    pos = np.array([[105.0, 505.0], [205.0, 505.0], [105.0, 305.0], [805.0, 505.0]])  # 100 m ahead, 200 m right,
+    ctx = DecisionContext(pos, np.zeros(4), np.zeros(4), 0.0, belief, belief, np.zeros((100, 100)))  # 700 m ahead
+    nearest = encode_states(ctx, WORLD, DQNParams())
+    images, scalars = encode_states(ctx, WORLD, DQNParams(others="channel"))
+    assert images.shape == (4, 4, 50, 50) and nearest[0].shape == (4, 3, 50, 50)
+    assert np.array_equal(images[:, :3], nearest[0]) and np.array_equal(scalars, nearest[1])  # the same, and more
+    marks = images[0, 3] > 0
+    centre, ahead, right = marks[23:27, 23:27], marks[27:32, 23:27], marks[23:27, 12:17]
+    assert centre.any() and ahead.any() and right.any()  # its own, the one 100 m ahead, the one 200 m right
+    assert marks.sum() == centre.sum() + ahead.sum() + right.sum()  # not the one 700 m ahead: out of the view
+    with pytest.raises(ValueError, match="others=all must be one of nearest, channel"):
+        DQNParams(others="all")
+
+
 def test_relative_pose_scalars():
     ctx = DecisionContext(np.array([[0.0, 0.0], [0.0, 300.0]]), np.array([0.0, np.pi]), np.deg2rad([10.0, -20.0]),
                           0.0, None, np.zeros((100, 100), bool), np.zeros((100, 100)))

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 from cli_run import start
 
+from wfmon.analysis import store as store_module
 from wfmon.analysis.store import COLUMNS, EpisodeStore, read_episodes
 from wfmon.errors import HarnessError
 
@@ -57,6 +58,21 @@ def test_concurrent_appends_lose_no_row(tmp_path):
         p.join(60)
     assert [p.exitcode for p in procs] == [0, 0, 0]
     assert sorted(EpisodeStore(tmp_path).read().seed) == [*range(15), *range(100, 115), *range(200, 215)]
+
+
+def test_a_store_reads_the_lines_another_process_appended_and_sets_aside_only_a_torn_tail(tmp_path, caplog):
+    mine, theirs = EpisodeStore(tmp_path), EpisodeStore(tmp_path)
+    mine.append([row(0)])
+    store_module._INDEXES.clear()  # what another process's store knows: nothing yet
+    assert theirs.seeds("h1") == {0} and theirs.append([row(1)]) == 1
+    store_module._INDEXES.clear()
+    assert mine.append([row(2), row(1)]) == 1 and mine.count() == 3
+    assert not (tmp_path / "episodes.csv.torn").exists() and "cut off" not in caplog.text
+    with open(mine.path, "a") as handle:
+        handle.write("random,ekf,off")  # a crash in the middle of a row's line
+    assert mine.append([row(3)]) == 1
+    assert sorted(mine.read().seed) == [0, 1, 2, 3] and "cut off" in caplog.text
+    assert (tmp_path / "episodes.csv.torn").read_text() == "random,ekf,off\n"
 
 
 def _hold_claim(folder: str, ready, release) -> None:
@@ -219,7 +235,9 @@ def test_sigkill_at_random_points_loses_and_duplicates_nothing(cli, tmp_path):
     The moment is drawn in rows written, not seconds, so that a fast machine cannot finish before the kill: wait
     for a random number of rows, then a random fraction of a second more (mid-episode, mid-write)."""
     seeds = 16
-    args = ["evaluate", "controller=random", f"seeds={seeds}", "evaluate.n_jobs=2", *FAST]
+    # 60 s episodes (not FAST's 10): with the harness's per-episode cost down from about 0.1 s to a few ms,
+    # sixteen 10 s episodes end within the half second this test may wait after its rows
+    args = ["evaluate", "controller=random", f"seeds={seeds}", "evaluate.n_jobs=2", "time_limit_s=60", *FAST[1:]]
     reference = cli(*args, f"evaluate.dir={tmp_path / 'ref'}")
     assert reference.returncode == 0, reference.stderr
     expected = pd.read_csv(tmp_path / "ref" / "episodes.csv").drop(columns="wall_time_s")

@@ -114,6 +114,7 @@ def release_slot() -> None:
     process ends)."""
     while _held:
         _held.pop().release()
+    _last_configured.clear()  # the next configure_now_and_then takes a slot again
 
 
 def active_slots() -> int:
@@ -143,6 +144,9 @@ def share_threads(workers: int = 1) -> int:
     return max(1, usable_cores() // max(active_slots(), workers, 1))
 
 
+_blas_threads: list[int] = []  # the count this process last gave the BLAS/OpenMP libraries
+
+
 def set_threads(n: int, torch_threads: int | None = None) -> int:
     """Use ``n`` threads in torch (if loaded; ``torch_threads`` if given), numba and the BLAS/OpenMP libraries;
     returns ``n``."""
@@ -151,12 +155,14 @@ def set_threads(n: int, torch_threads: int | None = None) -> int:
     import numba
 
     numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
-    try:
-        from threadpoolctl import threadpool_limits
+    if _blas_threads != [n]:  # threadpoolctl looks through every loaded library: milliseconds a call
+        try:
+            from threadpoolctl import threadpool_limits
 
-        threadpool_limits(n)
-    except ImportError:  # threadpoolctl is a dependency; without it BLAS keeps its own count
-        pass
+            threadpool_limits(n)
+            _blas_threads[:] = [n]
+        except ImportError:  # threadpoolctl is a dependency; without it BLAS keeps its own count
+            pass
     # torch last: threadpoolctl's limit reaches torch's OpenMP pool too
     if "torch" in sys.modules:
         import torch
@@ -165,6 +171,22 @@ def set_threads(n: int, torch_threads: int | None = None) -> int:
         if torch.get_num_threads() != want:
             torch.set_num_threads(want)
     return n
+
+
+_last_configured: dict = {}
+
+
+def configure_now_and_then(every_s: float, workers: int = 1, torch_threads: int | None = None,
+                           threads: int = 0) -> int:
+    """:func:`configure` with a slot, again only when ``every_s`` seconds have passed or the arguments changed
+    (an evaluation worker calls it per episode; counting the slots costs a few milliseconds a call)."""
+    import time
+
+    now, key = time.monotonic(), (workers, torch_threads, threads)
+    if _last_configured.get("key") != key or now - _last_configured["at"] >= every_s:
+        _last_configured.update(key=key, at=now, threads=configure(threads, workers=workers, slot=True,
+                                                                    torch_threads=torch_threads))
+    return _last_configured["threads"]
 
 
 def configure(threads: int = 0, workers: int = 1, slot: bool = False, torch_threads: int | None = None) -> int:

@@ -15,3 +15,5 @@ scalar_dense: 64        # two layers on the five scalars
 head_dense: 128         # two layers after the concatenation
 ever_source: reward     # third channel, ever believed burning: the reward EKF's map (the cells the
                         # penalty counts; the reference's), or belief: the controller's own filter's
+others: nearest         # the other aircraft: nearest (the five scalars, the paper's) or channel (the same
+                        # scalars and a fourth image channel marking every aircraft in the view)

@@ -259,10 +259,11 @@ class _Index:
                 self.identity = (stat.st_dev, stat.st_ino)
             handle.seek(self.offset)
             data = handle.read()
+        size = self.offset + len(data)
         whole = data.rfind(b"\n") + 1
         if whole:
             self._add(path, data[:whole])
-        return self.offset + len(data)
+        return size
 
     def _add(self, path: Path, chunk: bytes) -> None:
         lines = csv.reader(io.StringIO(chunk.decode("utf-8", errors="replace"), newline=""))

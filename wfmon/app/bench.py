@@ -306,7 +306,7 @@ def _pf_update() -> Case:
     return (lambda: np.copyto(pf.b, saved)), (lambda: pf.update(obs))
 
 
-def _evaluate(n_jobs: int) -> Case:
+def _evaluate(n_jobs: int, threads: int = 0) -> Case:
     from wfmon.app.config import load_config
     from wfmon.app.evaluate import evaluate_job
 
@@ -316,7 +316,8 @@ def _evaluate(n_jobs: int) -> Case:
         state["dir"] = Path(tempfile.mkdtemp(prefix="wfmon-bench-"))
 
     def run() -> None:
-        raw, cfg = load_config(["seeds=20", "filter.passive_pf=true", f"evaluate.dir={state['dir']}"])
+        raw, cfg = load_config(["seeds=20", "filter.passive_pf=true", f"evaluate.dir={state['dir']}",
+                                f"evaluate.threads={threads}"])
         evaluate_job(raw, cfg, state["dir"], n_jobs, show_progress=False)
         shutil.rmtree(state["dir"], ignore_errors=True)
 
@@ -709,9 +710,9 @@ BENCHMARKS = [
       for name in NETWORKS],
     Benchmark("evaluate_1_worker", "wfmon evaluate, 20 random episodes with EKF + PF, 1 worker, per episode",
               timed(lambda: _evaluate(1), 3, warmup=1, per=20), slow=True),
-    Benchmark("evaluate_2_workers", "the same on 2 workers, per episode, beside 1 worker (target: 1.9x faster)",
-              timed(lambda: _evaluate(2), 3, warmup=1, per=20, reference=("1 worker", lambda: _evaluate(1)),
-                    target_ratio=1 / 1.9), slow=True),
+    Benchmark("evaluate_2_workers", "the same on 2 workers (one thread each), per episode, beside 1 worker of one "
+              "thread (target: 1.9x faster)", timed(lambda: _evaluate(2), 3, warmup=1, per=20, reference=(
+                  "1 worker, 1 thread", lambda: _evaluate(1, threads=1)), target_ratio=1 / 1.9), slow=True),
     Benchmark("store_append_100", "store one episode's row into a folder of 100 rows", timed(lambda: _store_case(100),
               300, target=5000.0)),
     Benchmark("store_append_10000", "the same into a folder of 10,000 rows", timed(

@@ -81,13 +81,14 @@ def train(job: dict) -> dict:
 
 
 def evaluate(args: list[str]) -> dict:
-    """A real ``wfmon evaluate ARGS`` in this process, through the command line; when its first episode started.
+    """A real ``wfmon evaluate ARGS`` in this process, through the console script's ``main``; when its first
+    episode started.
 
     The only thing added to the command is a clock on :func:`wfmon.app.evaluate.episode_row` (``time.time()``
     at its first call), so the parent can split the command's time into start-up and the rest.
     """
     import wfmon.app.evaluate as evaluate
-    from wfmon.app.cli import app
+    from wfmon.app.cli import main
 
     first: list[float] = []
     fly = evaluate.episode_row
@@ -98,7 +99,12 @@ def evaluate(args: list[str]) -> dict:
         return fly(*a, **kw)
 
     evaluate.episode_row = clocked
-    app(args, prog_name="wfmon", standalone_mode=False)
+    sys.argv = ["wfmon", *args]
+    try:
+        main()  # the console script's own entry, its exit included
+    except SystemExit as exc:
+        if exc.code:
+            raise
     return {"first_episode_at": first[0] if first else None, "torch_loaded": "torch" in sys.modules}
 
 

@@ -8,6 +8,7 @@ A bad config, count or file ends with a one-line ``error:`` and exit code 2.
 from __future__ import annotations
 
 import contextlib
+import gc
 import math
 import sys
 from collections.abc import Iterator
@@ -475,6 +476,8 @@ def _compare(old_path: Path, new_path: Path) -> None:
 
 
 def _fmt(value: float, unit: str = "us") -> str:
+    if unit in ("x", "s"):  # ratios and start-up times are read to the hundredth
+        return f"{value:8.2f} {unit:<2}"
     if unit != "us":
         return f"{value:8.1f} {unit:<2}"
     us = value
@@ -494,24 +497,33 @@ def main() -> None:
     tune_allocator()  # no result changes; a third off a DQN update here (wfmon.runtime)
     setup_logging()
     try:
-        code = app(standalone_mode=False)
+        # the name, not Click's guess from how Python was started (`python -m pytest` would make it the
+        # completion variable's name and the usage line's)
+        code = app(prog_name="wfmon", standalone_mode=False)
     except KeyboardInterrupt:  # Ctrl-C outside Typer's own handling
         _interrupted()
     except JobFailed as exc:  # raised where no command's guard was
         typer.echo(f"error: {exc.message}", err=True)
-        sys.exit(2)
+        _exit(2)
     except Exception as exc:
         if not (hasattr(exc, "format_message") and hasattr(exc, "exit_code")):  # not a usage error: a bug
             raise
         if not exc.format_message().strip():  # no arguments: the help was shown
-            sys.exit(exc.exit_code)
+            _exit(exc.exit_code)
         ctx = getattr(exc, "ctx", None)
         where = f" (see `{ctx.command_path} --help`)" if ctx is not None else ""
         typer.echo(f"error: {' '.join(exc.format_message().split())}{where}", err=True)
-        sys.exit(2)
+        _exit(2)
     if code == 130:  # Typer turns Ctrl-C into a silent exit 130
         _interrupted()
-    sys.exit(code if isinstance(code, int) else 0)
+    _exit(code if isinstance(code, int) else 0)
+
+
+def _exit(code: int) -> None:
+    """Exit with ``code``, without the interpreter's last garbage collection over every object the command
+    made (``gc.freeze``): 0.6 s of a 5 s evaluation here, with nothing left to free but the process."""
+    gc.freeze()
+    sys.exit(code)
 
 
 def _interrupted() -> None:

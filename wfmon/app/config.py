@@ -54,6 +54,7 @@ class EvaluateParams:
 
     dir: str = "outputs/evaluate"
     n_jobs: int = field(default=2, metadata={"min": 1})
+    threads: int = field(default=0, metadata={"min": 0})  # each worker's; 0: share the cores (wfmon.runtime)
     trace_seed: int = 0  # this seed's trajectory and final maps are kept for the trajectory figures (-1: none)
     skip_missing_policy: bool = False  # a dqn job without its policy file is skipped (sweeps) instead of failing
     quiet: bool = False

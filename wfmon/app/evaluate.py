@@ -8,10 +8,14 @@ keeps one ``episodes.csv`` (a row per episode), stored as each episode ends by
 the (config hash, seed) pairs it already holds, so a killed sweep resumes and
 never duplicates a row, and two processes never fly one episode twice. The
 job's swept keys (``fire.wind_max=0.2``) are columns of its rows. Episodes of a job run on
-``evaluate.n_jobs`` processes with joblib, unless the job is one of a
+``evaluate.n_jobs`` processes (joblib's reusable loky executor), unless the job is one of a
 multirun's, whose launcher already runs jobs side by side (one level of
-parallelism, never both). Rows are sorted by seed, so the CSV is the same
-whatever the number of workers (but for ``wall_time_s``).
+parallelism, never both). Each worker goes through the job's seeds in order
+and flies every one it can claim, so the claims that keep two processes off one
+episode also share the seeds among a job's workers, and a worker never waits
+to be handed its next episode. Rows are read sorted by seed (and a job sorts
+its file once at its end), so the CSV is the same whatever the number of
+workers (but for ``wall_time_s``).
 
 A sweep file (``sweeps/*.yaml``) lists blocks of overrides, each a product::
 
@@ -29,6 +33,7 @@ import itertools
 import logging
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -140,24 +145,88 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     """
     from wfmon.app.build import uses_torch
     from wfmon.app.workers import watch_parent
-    from wfmon.runtime import configure
+    from wfmon.runtime import configure_now_and_then
 
     watch_parent(job.parent_pid)
-    # One thread each for two workers on two cores (wfmon.runtime); a DQN's forward pass of two states: one.
-    configure(workers=job.workers, slot=True, torch_threads=1 if uses_torch(job.cfg) else None)
+    # One thread each for two workers on two cores (wfmon.runtime), counted again every 2 s as other jobs come
+    # and go; a DQN's forward pass of two states: one.
+    configure_now_and_then(2.0, workers=job.workers, torch_threads=1 if uses_torch(job.cfg) else None,
+                           threads=job.cfg.evaluate.threads)
     store = EpisodeStore(job.job_dir)
     with store.claim(job.digest, seed, wait=wait) as mine:
         if not mine:
             return "busy", seed
         if seed in store.seeds(job.digest):
             return "stored", seed
-        row, trace, maps = episode_row(job.cfg, seed, seed == job.cfg.evaluate.trace_seed)
+        try:
+            row, trace, maps = episode_row(job.cfg, seed, seed == job.cfg.evaluate.trace_seed)
+        except SystemError as exc:  # Ctrl-C inside a C callback (numba's) arrives wrapped: a Ctrl-C still
+            if _interrupted(exc):
+                raise KeyboardInterrupt from None
+            raise
         if trace is not None:
             write_csv(trace, job.job_dir / f"trace_seed{seed}.csv")
             with atomic_write(job.job_dir / f"maps_seed{seed}.npz", "wb") as handle:
                 np.savez_compressed(handle, config_hash=np.array(job.digest), **maps)
         store.append([{**row, **job.columns, "config_hash": job.digest}])
     return "flown", seed
+
+
+def _interrupted(exc: BaseException | None) -> bool:
+    """Whether ``exc`` was caused by a KeyboardInterrupt somewhere down its chain."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def fly_seeds(job: Job, seeds: list[int], done: Callable[[], None] | None = None) -> dict[str, int]:
+    """Fly, in order, each of ``seeds`` that is neither stored nor claimed by another process (a worker's loop);
+    ``done`` is called after each episode flown or found stored. Returns how many were flown, stored, busy."""
+    counts = {"flown": 0, "stored": 0, "busy": 0}
+    for seed in seeds:
+        status, _ = fly_and_store(job, seed)
+        counts[status] += 1
+        if done is not None and status != "busy":
+            done()
+    return counts
+
+
+def fly_side_by_side(job: Job, seeds: list[int], workers: int, stored: Callable[[], int], bar,
+                     poll_s: float = 0.5) -> list[dict[str, int]]:
+    """:func:`fly_seeds` on ``workers`` joblib processes at once, all over the same seeds; a thread moves the bar
+    to ``stored()`` every ``poll_s``.
+
+    A worker that finishes an episode claims the next free seed itself, so no worker waits for the parent to
+    hand it one (joblib's per-episode tasks left each worker idle 0.1 s every other episode here).
+    """
+    import threading
+
+    from joblib import Parallel, delayed
+
+    shown = [0]
+
+    def follow() -> None:
+        now = min(stored(), len(seeds))
+        bar.update(now - shown[0])
+        shown[0] = now
+
+    stop = threading.Event()
+
+    def watch() -> None:
+        while not stop.wait(poll_s):
+            follow()
+
+    watcher = threading.Thread(target=watch, name="progress", daemon=True)
+    watcher.start()
+    try:
+        return list(Parallel(n_jobs=workers, return_as="generator_unordered", batch_size=1)(
+            delayed(fly_seeds)(job, seeds) for _ in range(workers)))
+    finally:
+        stop.set()
+        watcher.join()
+        follow()
 
 
 def check_results_dir(folder: Path) -> None:
@@ -263,7 +332,6 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         How many episodes of the job's config the folder holds, or None when a dqn job is skipped for want of
         its policy.
     """
-    from joblib import Parallel, delayed
     from tqdm import tqdm
 
     from wfmon.app.build import code_version
@@ -291,17 +359,14 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         bar = tqdm(total=cfg.seeds, initial=cfg.seeds - len(seeds), desc=label, unit="episode",
                    disable=not show_progress)
     counts = {"flown": 0, "stored": 0, "busy": 0}
-    busy = []
-    tasks = (delayed(fly_and_store)(job, s) for s in seeds)
-    for status, seed in Parallel(n_jobs=min(n_jobs, max(len(seeds), 1)), return_as="generator_unordered",
-                                 batch_size=1)(tasks):
-        if status == "busy":
-            busy.append(seed)
-            continue
-        counts[status] += 1
-        bar.update(1)
-    for seed in sorted(busy):  # another process flies these: wait for it, and fly the seed if it died
-        status, _ = fly_and_store(job, seed, wait=True)
+    workers = min(n_jobs, max(len(seeds), 1))
+    if workers == 1:
+        counts = fly_seeds(job, seeds, lambda: bar.update(1))
+    else:  # each worker flies, in order, every seed it can claim; the claims share the seeds out (module docstring)
+        for part in fly_side_by_side(job, seeds, workers, lambda: len(store.seeds(digest)) - len(have), bar):
+            counts = {k: counts[k] + part[k] for k in counts}
+    for seed in [s for s in seeds if s not in store.seeds(digest)]:  # another process flies these: wait for it,
+        status, _ = fly_and_store(job, seed, wait=True)  # and fly the seed if it died
         counts[status] += 1
         bar.update(1)
     bar.close()

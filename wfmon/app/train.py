@@ -94,7 +94,7 @@ def train_task(raw: DictConfig) -> None:
 
 
 LATER_KEYS = {("train", "double_dqn"): False, ("train", "n_step"): 1, ("train", "reward_scale"): 1.0,
-              ("pf", "resample_without_evidence"): False}
+              ("pf", "resample_without_evidence"): False, ("dqn", "others"): "nearest"}
 """Keys added after runs had been started: left out of a run's fingerprint at these values (the stabilisers
 off; the particle filter's resampling waiting for evidence), so that such runs resume. (A particle-filter
 run started before that fix would resume under it: none had been committed.)"""

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from wfmon.control.features import N_CHANNELS, N_SCALARS, DQNParams, encode_states
+from wfmon.control.features import N_SCALARS, DQNParams, encode_states
 from wfmon.errors import PolicyError, first_line
 from wfmon.files import atomic_write
 from wfmon.task.decision import DecisionContext, World
@@ -31,7 +31,7 @@ class QNetwork(nn.Module):
     def __init__(self, params: DQNParams):
         super().__init__()
         layers: list[nn.Module] = []
-        channels = N_CHANNELS
+        channels = params.channels
         for _ in range(params.conv_layers):
             layers += [nn.Conv2d(channels, params.conv_filters, 3, padding=1), nn.MaxPool2d(2), nn.ReLU(inplace=True)]
             channels = params.conv_filters

@@ -6,7 +6,11 @@ the belief map relative to the aircraft: a ``view_m`` square centred on it,
 rotated to its heading, in three channels (believed burning, time since last
 seen, ever believed burning: in the reward's map or the controller's own, by
 ``ever_source``), max-pooled from the 10 m grid to
-``view_m / image_size`` per pixel; outside the grid every channel is 0.
+``view_m / image_size`` per pixel; outside the grid every channel is 0. With
+``others="channel"`` a fourth channel marks every aircraft within the view
+(a disk of ``AIRCRAFT_MARK_M`` about each; its own always at the centre), so
+that with more than two aircraft each sees all the others near it, not only the
+nearest one the scalars describe.
 """
 
 from __future__ import annotations
@@ -23,9 +27,12 @@ N_SCALARS = 3 + 2
 
 
 N_CHANNELS = 3
+"""The belief channels; ``others="channel"`` adds one (:attr:`DQNParams.channels`)."""
 
 
 EVER_SOURCES = ("reward", "belief")
+OTHERS = ("nearest", "channel")
+AIRCRAFT_MARK_M = 20.0
 
 
 @dataclass
@@ -42,6 +49,10 @@ class DQNParams:
     EKF's (the cells the penalty counts; the reference's choice), or ``belief``,
     the controller's own filter's. The two differ when the filters do: at 35 %
     observation error the reward EKF's map fills with speckle that never burned.
+
+    ``others`` picks how an aircraft sees the other aircraft: ``nearest``, the
+    nearest one in the five scalars (the paper's, for two aircraft); ``channel``,
+    the same scalars and every aircraft in the view as a fourth image channel.
     """
 
     image_size: int = field(default=50, metadata={"min": 8})
@@ -53,13 +64,21 @@ class DQNParams:
     scalar_dense: int = field(default=64, metadata={"min": 1})
     head_dense: int = field(default=128, metadata={"min": 1})
     ever_source: str = "reward"
+    others: str = "nearest"
 
     def __post_init__(self) -> None:
         check_bounds(self)
         if self.ever_source not in EVER_SOURCES:
             raise ValueError(f"ever_source={self.ever_source} must be one of {', '.join(EVER_SOURCES)}")
+        if self.others not in OTHERS:
+            raise ValueError(f"others={self.others} must be one of {', '.join(OTHERS)}")
         if self.image_size // 2**self.conv_layers < 1:
             raise ValueError(f"image_size={self.image_size} is too small for conv_layers={self.conv_layers}")
+
+    @property
+    def channels(self) -> int:
+        """The image channels: the three belief channels, and the aircraft channel with ``others="channel"``."""
+        return N_CHANNELS + (self.others == "channel")
 
     def same_network(self, other: DQNParams) -> bool:
         """Whether ``other``'s network is this one's: the same in every field but which map feeds a channel."""
@@ -115,13 +134,32 @@ def relative_pose_scalars(ctx: DecisionContext, bank_limit_rad: float, range_m: 
     return out
 
 
+def aircraft_map(pos_m: np.ndarray, shape: tuple[int, int], cell_m: float) -> np.ndarray:
+    """1 in the cells within :data:`AIRCRAFT_MARK_M` of any aircraft, 0 elsewhere (rows are y, columns x)."""
+    out = np.zeros(shape, dtype=np.float32)
+    reach = int(np.ceil(AIRCRAFT_MARK_M / cell_m))
+    offsets = np.arange(-reach, reach + 1)
+    for x, y in pos_m:
+        col, row = int(np.floor(x / cell_m)), int(np.floor(y / cell_m))
+        rows, cols = row + offsets[:, None], col + offsets[None, :]
+        centres_x, centres_y = (cols + 0.5) * cell_m, (rows + 0.5) * cell_m
+        near = (centres_x - x) ** 2 + (centres_y - y) ** 2 <= AIRCRAFT_MARK_M ** 2
+        inside = near & (rows >= 0) & (rows < shape[0]) & (cols >= 0) & (cols < shape[1])
+        out[np.broadcast_to(rows, inside.shape)[inside], np.broadcast_to(cols, inside.shape)[inside]] = 1.0
+    return out
+
+
 def encode_states(ctx: DecisionContext, world: World, params: DQNParams) -> tuple[np.ndarray, np.ndarray]:
-    """Each aircraft's state: images ``(N, 3, S, S)`` uint8 and scalars ``(N, 5)`` float32."""
+    """Each aircraft's state: images ``(N, C, S, S)`` uint8 (``C``: :attr:`DQNParams.channels`) and scalars
+    ``(N, 5)`` float32."""
     belief = ctx.belief if ctx.belief is not None else ctx.ever
     ever = ctx.belief_ever if params.ever_source == "belief" and ctx.belief_ever is not None else ctx.ever
     stale = np.clip((ctx.time_s - ctx.last_seen_s) / params.stale_scale_s, 0.0, 1.0)
-    maps = np.stack([belief, stale, ever]).astype(np.float32)
-    images = np.empty((len(ctx.pos_m), N_CHANNELS, params.image_size, params.image_size), dtype=np.uint8)
+    layers = [belief, stale, ever]
+    if params.others == "channel":
+        layers.append(aircraft_map(ctx.pos_m, belief.shape, world.fire.cell_m))
+    maps = np.stack(layers).astype(np.float32)
+    images = np.empty((len(ctx.pos_m), params.channels, params.image_size, params.image_size), dtype=np.uint8)
     _relative_images(maps, np.ascontiguousarray(ctx.pos_m), np.ascontiguousarray(ctx.heading_rad),
                      world.fire.cell_m, params.view_m, images)
     scalars = relative_pose_scalars(ctx, np.deg2rad(world.aircraft.bank_limit_deg))

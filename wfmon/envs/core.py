@@ -17,7 +17,7 @@ from wfmon.analysis.render import TERRAIN_CMAP, bare_cells, fire_state_image
 from wfmon.app.build import filter_choice, make_env, make_filters_for, make_world, reward_fn_for
 from wfmon.app.config import Config, ConfigError, load_config
 from wfmon.belief import FilterKind
-from wfmon.control.features import N_CHANNELS, N_SCALARS, encode_states
+from wfmon.control.features import N_SCALARS, encode_states
 from wfmon.task.episode import Episode
 
 BELIEF_FILTERS = (FilterKind.ekf.value, FilterKind.pf.value)
@@ -47,7 +47,7 @@ def observation_space(cfg: Config) -> spaces.Dict:
     """One aircraft's observation: the DQN's belief image and its five pose scalars."""
     size = cfg.dqn.image_size
     return spaces.Dict({
-        "image": spaces.Box(0, 255, (N_CHANNELS, size, size), np.uint8),
+        "image": spaces.Box(0, 255, (cfg.dqn.channels, size, size), np.uint8),
         "scalars": spaces.Box(-1.0, 1.0, (N_SCALARS,), np.float32),
     })
 

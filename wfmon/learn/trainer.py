@@ -31,7 +31,7 @@ import numpy as np
 import torch
 
 from wfmon.control.dqn import PolicyError, QNetwork
-from wfmon.control.features import DQNParams
+from wfmon.control.features import N_SCALARS, DQNParams
 from wfmon.errors import first_line
 from wfmon.learn.checkpoint import Checkpointer, pack_in_flight, unpack_in_flight
 from wfmon.learn.episodes import EpisodeBatch
@@ -81,7 +81,7 @@ class Trainer:
         self.rng = np.random.default_rng(params.seed)  # the exploration's and the replay sampling's
         self.learner = Learner(params, dqn)
         self.checkpointer = Checkpointer(run_dir, fingerprint, dqn, meta)
-        self.replay = ReplayBuffer(params.replay_size, (3, dqn.image_size, dqn.image_size), 5,
+        self.replay = ReplayBuffer(params.replay_size, (dqn.channels, dqn.image_size, dqn.image_size), N_SCALARS,
                                    discounts=params.n_step > 1)
         self.batch = EpisodeBatch(make_episode, params.envs, world, dqn, params.seed)
         self.samples = self.updates = self.episodes = 0
