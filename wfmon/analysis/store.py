@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import gc
 import io
 import logging
 import math
@@ -185,6 +186,19 @@ def _folder_lock(job_dir: Path, quiet: bool = False) -> Iterator[None]:
         lock.release()
 
 
+@contextlib.contextmanager
+def _no_gc() -> Iterator[None]:
+    """No garbage collection while a file's lines are cut up: they make tens of thousands of small objects, none
+    of them cyclic, and each collection they set off walks every object of the process (0.1 s at 10,000 rows)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def canonical_order(frame: pd.DataFrame) -> pd.DataFrame:
     """Rows grouped by config hash in order of first appearance, each hash's sorted by seed (stable)."""
     if frame.empty:
@@ -266,6 +280,10 @@ class _Index:
         return size
 
     def _add(self, path: Path, chunk: bytes) -> None:
+        with _no_gc():
+            self._add_lines(path, chunk)
+
+    def _add_lines(self, path: Path, chunk: bytes) -> None:
         lines = csv.reader(io.StringIO(chunk.decode("utf-8", errors="replace"), newline=""))
         if not self.header:
             self.columns = next(lines, [])
@@ -382,7 +400,7 @@ class EpisodeStore:
         The lines are moved as they are (no value is parsed and written again), by one atomic rewrite, and only
         when they are out of order.
         """
-        with self.locked():
+        with self.locked(), _no_gc():
             if not self.path.exists():
                 return False
             data = self.path.read_bytes()
@@ -391,11 +409,16 @@ class EpisodeStore:
             header, *lines = data[:-1].split(b"\n")
             columns = next(csv.reader([header.decode("utf-8")]))
             at_hash, at_seed = columns.index("config_hash"), columns.index("seed")
-            records = list(csv.reader(line.decode("utf-8") for line in lines))
-            if any(len(r) != len(columns) for r in records):
+            if b'"' in data:  # a quoted field: the csv module splits it
+                records = [(len(r), r[at_hash], r[at_seed]) for r in csv.reader(line.decode() for line in lines)]
+            else:  # no field holds a comma: the two keys cut out of each line (no list of every field: a
+                after = len(columns) - 1 - at_hash  # full split made 0.3 s of garbage collection at 10,000 rows)
+                records = [(line.count(b",") + 1, line.rsplit(b",", after + 1)[1],
+                            line.split(b",", at_seed + 1)[at_seed]) for line in lines]
+            if any(n != len(columns) for n, _, _ in records):
                 return False  # a damaged line (or a field holding a line end): the validating reader reports it
-            rank: dict[str, int] = {}
-            keys = [(rank.setdefault(r[at_hash], len(rank)), float(r[at_seed])) for r in records]
+            rank: dict = {}
+            keys = [(rank.setdefault(digest, len(rank)), float(seed)) for _, digest, seed in records]
             order = sorted(range(len(lines)), key=keys.__getitem__)
             if order == sorted(order):
                 return False
