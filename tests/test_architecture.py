@@ -21,8 +21,11 @@ LAYERS = [
     {"wfmon.control"},
     {"wfmon.learn"},
     {"wfmon.analysis"},
-    {"wfmon.app"},
+    {"wfmon.compose"},
     {"wfmon.envs"},
+    {"wfmon.app"},
+    {"wfmon.bench"},
+    {"wfmon.app.cli"},
 ]
 """From the bottom up: a module may import its own layer and those below it, never one above."""
 
@@ -45,10 +48,16 @@ def layer_of(module: str) -> int:
     raise AssertionError(f"{module} is in no layer of tests/test_architecture.py")
 
 
-def wfmon_imports(path: Path) -> list[tuple[int, str]]:
-    """Every wfmon module the file imports, at the top or inside a function, with its line."""
+def wfmon_imports(path: Path, runtime_only: bool = False) -> list[tuple[int, str]]:
+    """Every wfmon module the file imports, at the top or inside a function, with its line (``runtime_only``:
+    not those under ``if TYPE_CHECKING:``, which only a type checker runs)."""
     found = []
-    for node in ast.walk(ast.parse(path.read_text())):
+    tree = ast.parse(path.read_text())
+    if runtime_only:
+        for node in ast.walk(tree):
+            if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+                node.body = []
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             found += [(node.lineno, a.name) for a in node.names if a.name.split(".")[0] == "wfmon"]
         elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "wfmon":
@@ -102,8 +111,42 @@ def test_the_simulation_core_loads_no_heavy_library():
 
 def test_a_config_and_the_objects_it_builds_load_without_torch_or_matplotlib():
     """A config, and what it builds for any controller but the DQN (an evaluation worker's whole job)."""
-    code = ("import sys; from wfmon.app.config import load_config; import wfmon.app.build, wfmon.app.evaluate; "
+    code = ("import sys; from wfmon.compose.config import load_config; import wfmon.compose.build, wfmon.app.evaluate; "
             "load_config(['controller=dqn']); "
             "print(' '.join(m for m in ('torch', 'matplotlib') if m in sys.modules))")
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert loaded == []
+
+
+def _module_of(target: str) -> str:
+    """The module an import names (``wfmon.a.b.name`` -> ``wfmon.a.b`` when ``name`` is not a module)."""
+    try:
+        if importlib.util.find_spec(target) is not None:
+            return target
+    except ModuleNotFoundError:
+        pass
+    return target.rpartition(".")[0]
+
+
+def test_no_import_cycle_between_modules_counting_function_local_imports():
+    """A package's ``__init__`` re-exporting its own modules is not a cycle; any other loop is."""
+    graph: dict[str, set[str]] = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        me = module_name(path)
+        targets = {_module_of(t) for _, t in wfmon_imports(path, runtime_only=True)}
+        graph[me] = {t for t in targets if t != me and not me.startswith(t + ".") and not t.startswith(me + ".")}
+    cycles, state = [], {}
+
+    def visit(node: str, stack: list[str]) -> None:
+        state[node] = "open"
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                cycles.append(" -> ".join(stack[stack.index(nxt):] + [nxt]))
+            elif nxt not in state:
+                visit(nxt, [*stack, nxt])
+        state[node] = "done"
+
+    for module in sorted(graph):
+        if module not in state:
+            visit(module, [module])
+    assert not cycles, "import cycles:\n" + "\n".join(cycles)

@@ -118,7 +118,7 @@ def test_an_ablation_family_of_dqn_points_gets_its_own_verdicts():
 
 
 def test_the_controller_column_names_the_label():
-    from wfmon.app.config import load_config
+    from wfmon.compose.config import load_config
 
     _, cfg = load_config(["controller=dqn_finetune", "filter=pf", "penalty=low"])
     assert cfg.controller.results_name == "dqn_finetune"

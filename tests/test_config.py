@@ -2,11 +2,13 @@
 
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
+import yaml
 
-from wfmon.app.config import Config, ConfigError, RenderParams, load_config
 from wfmon.belief import EKFParams, FilterKind, PFParams
+from wfmon.compose.config import Config, ConfigError, RenderParams, load_config
 from wfmon.control import ControllerKind
 from wfmon.control.features import DQNParams
 from wfmon.control.heuristic import HeuristicParams
@@ -187,28 +189,37 @@ def test_cli_unwritable_out_dir_is_one_line(cli, tmp_path):
     assert proc.stderr.startswith("error: cannot write") and len(proc.stderr.splitlines()) == 1
 
 
-def test_every_top_level_key_says_whether_it_is_part_of_a_run():
-    """The config hash of an evaluation and the fingerprint of a training each leave out what says how or where
-    a command runs; every key of the config is in exactly one of the lists that decide it, so a new key cannot
-    go unnoticed by either."""
+def test_every_key_of_every_schema_has_a_role():
+    """A new top-level key or ``train`` key without a role in wfmon.identity fails here: it would otherwise be in,
+    or out of, the config hash and the training fingerprint by accident."""
     from dataclasses import fields
 
-    from wfmon.analysis.keys import RUN_KEYS, TRAIN_KEYS
-    from wfmon.app.config import EVALUATION_ONLY_KEYS, TRAINING_CONFIG_KEYS, Config
+    from wfmon.compose.config import Config
+    from wfmon.identity import KEYS, TRAIN_SUBKEYS
+    from wfmon.learn.params import TrainParams
 
-    keys = {f.name for f in fields(Config)}
-    how = set(RUN_KEYS) - {"hydra"}  # hydra: Hydra's own node, beside the schema's keys
-    assert how <= keys and set(TRAINING_CONFIG_KEYS) <= keys and set(EVALUATION_ONLY_KEYS) <= keys
-    assert set(TRAIN_KEYS) <= set(TRAINING_CONFIG_KEYS)
-    assert keys == how | set(TRAINING_CONFIG_KEYS) | set(EVALUATION_ONLY_KEYS)
-    assert not how & set(TRAINING_CONFIG_KEYS) and not set(EVALUATION_ONLY_KEYS) & set(TRAINING_CONFIG_KEYS)
+    assert {f.name for f in fields(Config)} == set(KEYS) - {"hydra"}  # hydra: Hydra's own node
+    assert {f.name for f in fields(TrainParams)} == set(TRAIN_SUBKEYS)
+
+
+def test_the_folder_names_of_a_multirun_leave_out_what_identity_says():
+    from dataclasses import fields
+
+    from wfmon.compose.config import EvaluateParams
+    from wfmon.identity import folder_name_excludes
+
+    conf = yaml.safe_load((Path(__file__).parents[1] / "conf" / "config.yaml").read_text())
+    excluded = conf["hydra"]["job"]["config"]["override_dirname"]["exclude_keys"]
+    expected = folder_name_excludes([f.name for f in fields(EvaluateParams)])
+    assert excluded == expected
 
 
 def test_every_train_key_is_part_of_a_run_s_fingerprint_or_said_not_to_be():
     from dataclasses import fields
 
-    from wfmon.app.config import TRAIN_RUN_SUBKEYS, load_config
     from wfmon.app.train import training_config
+    from wfmon.compose.config import load_config
+    from wfmon.identity import TRAIN_RUN_SUBKEYS
     from wfmon.learn.params import TrainParams
 
     assert set(TRAIN_RUN_SUBKEYS) < {f.name for f in fields(TrainParams)}

@@ -7,9 +7,9 @@ import torch
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test, parallel_seed_test
 
-from wfmon.app.build import make_controller_for, make_env
-from wfmon.app.config import ConfigError, load_config
 from wfmon.belief import FilterChoice, make_filters
+from wfmon.compose.build import make_controller_for, make_env
+from wfmon.compose.config import ConfigError, load_config
 from wfmon.envs import ENV_ID, WildfireParallelEnv, WildfireSurveillanceEnv, parallel_env
 from wfmon.task.episode import run_episode
 

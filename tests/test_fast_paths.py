@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import torch
 
-from wfmon.app.baseline_trainer import BaselineTrainer, relu_then_pool
-from wfmon.app.bench import _trainer, numpy_fire_step, numpy_ignition_probability
 from wfmon.app.verify import ROUNDING
 from wfmon.belief import ParticleFilter, PFParams
+from wfmon.bench.baseline_trainer import BaselineTrainer, relu_then_pool
+from wfmon.bench.suite import _trainer, numpy_fire_step, numpy_ignition_probability
 from wfmon.control.dqn import QNetwork
 from wfmon.control.features import DQNParams
 from wfmon.learn.params import TrainParams
@@ -68,14 +68,14 @@ def test_the_baseline_trainer_still_trains_as_before():
 
 @pytest.mark.slow
 def test_the_baseline_loop_runs_a_whole_training_from_the_command_line(tmp_path, capsys):
-    """``python -m wfmon.app.baseline_trainer`` trains from the same config as ``wfmon train`` and writes its policy."""
-    from wfmon.app import baseline_trainer
+    """``python -m wfmon.bench.baseline_trainer`` trains from ``wfmon train``'s config and writes its policy."""
+    from wfmon.bench import baseline_trainer
 
     baseline_trainer.main(["train.name=old", "train.samples=96", "train.learning_starts=64", "time_limit_s=5",
                            f"train.run_dir={tmp_path / 'runs'}", f"train.policy_dir={tmp_path}"])
     assert "96 samples, 5 updates" in capsys.readouterr().out
     assert (tmp_path / "old.pt").exists() and (tmp_path / "runs" / "old" / "curve.csv").exists()
-    bad = subprocess.run([sys.executable, "-m", "wfmon.app.baseline_trainer", "train.bogus=1"], capture_output=True,
+    bad = subprocess.run([sys.executable, "-m", "wfmon.bench.baseline_trainer", "train.bogus=1"], capture_output=True,
                          text=True, timeout=120)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "bogus" in bad.stderr
 

@@ -256,8 +256,8 @@ def test_false_alarms_in_the_map_the_reward_counts(params, most):
                                                  (["camera.error_rate=0.35", "profile=reference"], 0.8),
                                                  (["camera.error_rate=0.7"], 0.5)])
 def test_the_pf_is_never_surer_of_an_image_than_the_camera(overrides, accuracy):
-    from wfmon.app.build import make_filters_for
-    from wfmon.app.config import load_config
+    from wfmon.compose.build import make_filters_for
+    from wfmon.compose.config import load_config
 
     _, cfg = load_config(["filter=pf", *overrides])
     assert make_filters_for(cfg).belief.params.obs_accuracy == pytest.approx(accuracy)

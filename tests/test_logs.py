@@ -43,8 +43,8 @@ def test_a_warning_is_one_stderr_line_and_no_info_goes_to_stderr(cli, tmp_path):
 
 ALLOWED_PRINTS = {
     "app/hydra_cli.py": "--cfg prints the composed config, as Hydra does: the command's output",
-    "app/bench_child.py": "a child process answers its parent in JSON on stdout",
-    "app/baseline_trainer.py": "a `python -m` script's own result lines",
+    "bench/child.py": "a child process answers its parent in JSON on stdout",
+    "bench/baseline_trainer.py": "a `python -m` script's own result lines",
 }
 
 

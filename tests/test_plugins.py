@@ -11,8 +11,8 @@ import pytest
 from cli_run import wfmon
 from tiny import TINY, dirs
 
-from wfmon.app.build import make_controller_for, make_env, make_filters_for
-from wfmon.app.config import load_config
+from wfmon.compose.build import make_controller_for, make_env, make_filters_for
+from wfmon.compose.config import load_config
 from wfmon.task.episode import run_episode
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "plugins"

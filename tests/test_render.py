@@ -10,8 +10,8 @@ from wfmon.analysis.render import _Animation
 
 @pytest.fixture(scope="module")
 def frames(tmp_path_factory):
-    from wfmon.app.config import load_config
     from wfmon.app.simulate import simulate
+    from wfmon.compose.config import load_config
 
     kept = {}
 

@@ -4,9 +4,9 @@ import tracemalloc
 
 import pytest
 
-from wfmon.app.build import make_controller_for, make_env, make_filters_for
-from wfmon.app.config import ConfigError, load_config
-from wfmon.app.resources import (
+from wfmon.compose.build import make_controller_for, make_env, make_filters_for
+from wfmon.compose.config import ConfigError, load_config
+from wfmon.compose.resources import (
     LIMIT_ENV,
     _cgroup_available,
     _meminfo_available,

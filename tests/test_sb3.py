@@ -36,8 +36,8 @@ def sb3_model(tmp_path_factory):
 
 
 def test_the_sb3_controller_acts_as_the_model_does_on_the_envs_observations(sb3_model):
-    from wfmon.app.build import make_controller_for
-    from wfmon.app.config import load_config
+    from wfmon.compose.build import make_controller_for
+    from wfmon.compose.config import load_config
     from wfmon.envs.core import SurveillanceCore
 
     path, model = sb3_model

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from wfmon.app.build import make_env, make_filters_for, make_world
-from wfmon.app.config import load_config
+from wfmon.compose.build import make_env, make_filters_for, make_world
+from wfmon.compose.config import load_config
 from wfmon.control.dqn import DQNController, load_policy
 from wfmon.task.episode import Episode
 

@@ -10,8 +10,8 @@ import torch
 from cli_run import start
 from tiny import TINY, dirs
 
-from wfmon.app.build import make_training_episodes, make_world
-from wfmon.app.config import ConfigError, load_config
+from wfmon.compose.build import make_training_episodes, make_world
+from wfmon.compose.config import ConfigError, load_config
 from wfmon.control.dqn import PolicyError, load_policy, save_policy
 from wfmon.learn.checkpoint import pack_in_flight
 from wfmon.learn.params import TrainParams

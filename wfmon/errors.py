@@ -18,6 +18,10 @@ class HarnessError(UserError):
     """Bad harness input (sweep file, results folder, CSV); the message is one line naming the file."""
 
 
+class ConfigError(UserError):
+    """A bad config: the message is one line that names the key."""
+
+
 class PolicyError(UserError):
     """A missing, corrupt or mismatched policy or checkpoint file; the message is one line naming it."""
 

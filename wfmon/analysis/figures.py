@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from wfmon.files import atomic_write
+from wfmon.identity import NEUTRAL_COLUMNS
 from wfmon.sim.camera import PAPER_ERROR_RATE
 
 
@@ -109,8 +110,6 @@ every baseline and DQN + EKF, the paper's "EKF + PF"; the PF's own: DQN + PF), t
 MIN_SEEDS_FOR_CI = 5
 """Below this many seeds a point gets no interval bars and the figure says so."""
 PAPER_TIME_LIMIT_S = 300.0
-NEUTRAL_KEYS = frozenset({"filter.passive_pf", "controller.policy", "controller.label"})
-"""Swept keys that leave the simulated setting the paper's (which maps are kept, which policy file flies)."""
 
 
 OTHER_LABELS = {"sb3": "Stable-Baselines3 model"}
@@ -169,7 +168,7 @@ def paper_mismatch(data) -> str:
 
     reasons = []
     for key in swept_keys(data):
-        if key in NEUTRAL_KEYS or data[key].isna().all():
+        if key in NEUTRAL_COLUMNS or data[key].isna().all():
             continue
         values = sorted({str(v) for v in data[key].dropna()})
         if key == "time_limit_s":

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wfmon.analysis.keys import is_column_key
 from wfmon.analysis.store import (
     COLUMNS,
     CONFIG_COLUMNS,
@@ -29,6 +28,7 @@ from wfmon.analysis.store import (
 )
 from wfmon.errors import HarnessError, first_line
 from wfmon.files import write_csv
+from wfmon.identity import is_column_key
 from wfmon.stats import t_critical
 
 log = logging.getLogger(__name__)

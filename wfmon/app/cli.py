@@ -7,11 +7,9 @@ A bad config, count or file ends with a one-line ``error:`` and exit code 2.
 
 from __future__ import annotations
 
-import contextlib
 import gc
 import math
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
@@ -30,7 +28,8 @@ from wfmon.app.hydra_cli import (
 from wfmon.app.logs import hydra_overrides as hydra_log_overrides
 from wfmon.app.logs import level_for
 from wfmon.app.logs import setup as setup_logging
-from wfmon.errors import JobFailed, UserError, os_error_message
+from wfmon.app.report import fail, reported
+from wfmon.errors import JobFailed, UserError
 
 app = typer.Typer(
     add_completion=True,
@@ -50,35 +49,8 @@ Overrides = Annotated[list[str] | None, typer.Argument(
     help="Config overrides and Hydra flags (see below).")]
 
 
-def fail(message: str) -> None:
-    """Print one line to stderr and exit with status 2."""
-    typer.echo(f"error: {' '.join(str(message).split())}", err=True)
-    raise typer.Exit(2)
-
-
-@contextlib.contextmanager
-def reported(path: object, verb: str = "write") -> Iterator[None]:
-    """Turn a user error raised inside into its one line and exit status 2 (``path``: the file an OSError meant)."""
-    try:
-        yield
-    except UserError as exc:
-        fail(str(exc))
-    except JobFailed as exc:
-        fail(exc.message)
-    except OSError as exc:
-        fail(os_error_message(exc, path, verb))
-
-
 _RESUME = {"hint": ""}
 """What the running command keeps if interrupted, and how to go on (printed on Ctrl-C)."""
-
-
-def check_overrides(args: list[str]) -> list[str]:
-    """The config overrides of a command line; one line and exit status 2 for anything that looks like an option."""
-    bad = [a for a in args if a.startswith("-")]
-    if bad:
-        fail(f"unknown option {bad[0]!r}; config overrides look like key=value")
-    return list(args)
 
 
 def _hydra_args(overrides: list[str] | None) -> HydraArgs:
@@ -163,9 +135,9 @@ def train(
 def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     """``wfmon train --multirun``: every job checked first (its config, a run name of its own, no policy it would
     replace), then one Hydra job per training, each resuming from its checkpoint if it has one."""
-    from wfmon.app.config import register_schemas
     from wfmon.app.evaluate import validate_jobs
     from wfmon.app.train import multirun_name, policy_file, swept_keys, train_task
+    from wfmon.compose.config import register_schemas
     from wfmon.runtime import usable_cores
 
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
@@ -217,7 +189,6 @@ def evaluate(
     verbose: Verbose = False,
 ) -> None:
     """Fly a configuration over seeds (default 20) and write its episodes CSV; resumes what a kill left."""
-    from wfmon.app.config import register_schemas
     from wfmon.app.evaluate import (
         check_policy,
         check_results_dir,
@@ -227,6 +198,7 @@ def evaluate(
         load_sweep,
         validate_jobs,
     )
+    from wfmon.compose.config import register_schemas
 
     level = level_for(quiet, verbose)
     setup_logging(level)
@@ -384,7 +356,7 @@ def plot(
 
 def _load(args: HydraArgs):
     """The command's config; with ``--cfg`` or ``--info``, Hydra prints it instead and the command ends here."""
-    from wfmon.app.config import load_config
+    from wfmon.compose.config import load_config
 
     with reported("the config", "read"):
         loaded = load_config(args.overrides)
@@ -410,7 +382,7 @@ def bench(
     """
     import pandas as pd
 
-    from wfmon.app.bench import BENCHMARKS, run_benchmarks
+    from wfmon.bench.suite import BENCHMARKS, run_benchmarks
     from wfmon.files import check_writable, write_csv
 
     if compare is not None:

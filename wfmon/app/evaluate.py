@@ -41,12 +41,12 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from wfmon.analysis.keys import RUN_KEYS, TRAIN_KEYS, is_column_key
 from wfmon.analysis.results import as_column, override_key
 from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
-from wfmon.app.config import Config, ConfigError, compose_config, drop_later_keys, to_params
+from wfmon.compose.config import Config, ConfigError, compose_config, to_params
 from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
+from wfmon.identity import drop_later_keys, in_folder_name, is_column_key, not_evaluated
 
 log = logging.getLogger(__name__)
 
@@ -71,7 +71,7 @@ def config_hash(raw: DictConfig) -> str:
 def evaluated_config(raw: DictConfig, enum_to_str: bool = False) -> dict:
     """The resolved config without the keys that say how or where to run (``enum_to_str``: plain values only)."""
     resolved = OmegaConf.to_container(raw, resolve=True, enum_to_str=enum_to_str)
-    return drop_later_keys({k: v for k, v in resolved.items() if k not in RUN_KEYS + TRAIN_KEYS})
+    return drop_later_keys({k: v for k, v in resolved.items() if k not in not_evaluated()})
 
 
 def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = None) -> dict:
@@ -112,7 +112,7 @@ class Job:
 
 def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.DataFrame | None, dict | None]:
     """Fly one episode of a config; the CSV row, and for the trace seed its trace and final maps."""
-    from wfmon.app.build import make_controller_for, make_env, make_filters_for, reward_fn_for
+    from wfmon.compose.build import make_controller_for, make_env, make_filters_for, reward_fn_for
     from wfmon.task.episode import Trace, run_episode
 
     start = time.perf_counter()
@@ -143,8 +143,8 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     Returns:
         ``("flown", seed)``, ``("stored", seed)`` (already there) or ``("busy", seed)`` (another process holds it).
     """
-    from wfmon.app.build import uses_torch
     from wfmon.app.workers import watch_parent
+    from wfmon.compose.build import uses_torch
     from wfmon.runtime import configure_now_and_then
 
     watch_parent(job.parent_pid)
@@ -252,7 +252,6 @@ def check_results_dir(folder: Path) -> None:
 
 
 DEFAULT_ROOT = "outputs/evaluate"
-_NOT_IN_NAME = ("hydra.", "hydra/", "evaluate.", "seeds=", "first_seed=")
 
 
 def default_dir(overrides: list[str]) -> str:
@@ -262,7 +261,7 @@ def default_dir(overrides: list[str]) -> str:
     seeds, where and how it runs are not in the name). The overrides are sorted and joined with ``,``; a name
     that needed characters replaced, or is long, ends with a hash of the overrides so that two never meet.
     """
-    keep = sorted(str(o) for o in overrides if not str(o).startswith(_NOT_IN_NAME))
+    keep = sorted(str(o) for o in overrides if in_folder_name(str(o)))
     raw = ",".join(keep) or "default"
     safe = "".join(c if c.isalnum() or c in "=,._+-" else "_" for c in raw)
     if safe != raw or len(safe) > 100:
@@ -334,7 +333,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     """
     from tqdm import tqdm
 
-    from wfmon.app.build import code_version
+    from wfmon.compose.build import code_version
 
     if not check_policy(cfg):
         profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
@@ -360,6 +359,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
                    disable=not show_progress)
     counts = {"flown": 0, "stored": 0, "busy": 0}
     workers = min(n_jobs, max(len(seeds), 1))
+    log.debug(f"{label}: the first episode starts at {time.time():.3f} (epoch s)")  # wfmon bench reads this
     if workers == 1:
         counts = fly_seeds(job, seeds, lambda: bar.update(1))
     else:  # each worker flies, in order, every seed it can claim; the claims share the seeds out (module docstring)
@@ -434,7 +434,7 @@ SEARCHPATH = "hydra.searchpath="
 
 def validate_jobs(overrides: list[str]) -> list[tuple[list[str], Config]]:
     """Compose and check every job of a (multi)run before anything starts; one-line errors."""
-    from wfmon.app.build import check_plugins
+    from wfmon.compose.build import check_plugins
 
     jobs = []
     for job in expand(overrides):

@@ -88,7 +88,7 @@ def run_hydra(task: Callable, args: list[str], multirun: bool) -> None:
     """Call ``task`` as a ``@hydra.main`` app with ``args`` (flags and overrides) as its command line."""
     import hydra
 
-    from wfmon.app.config import register_schemas
+    from wfmon.compose.config import register_schemas
 
     register_schemas()
     main_fn = hydra.main(version_base="1.3", config_path=CONFIG_PACKAGE, config_name="config")(task)
@@ -114,7 +114,7 @@ def show(args: HydraArgs) -> None:
     from hydra._internal.utils import create_config_search_path
     from hydra.core.global_hydra import GlobalHydra
 
-    from wfmon.app.config import register_schemas
+    from wfmon.compose.config import register_schemas
 
     register_schemas()
     GlobalHydra.instance().clear()
@@ -207,7 +207,7 @@ def complete_override(ctx, incomplete: str) -> list[str]:
         from hydra._internal.core_plugins.bash_completion import BashCompletion
         from hydra._internal.utils import create_config_search_path
 
-        from wfmon.app.config import register_schemas
+        from wfmon.compose.config import register_schemas
 
         register_schemas()
         loader = ConfigLoaderImpl(config_search_path=create_config_search_path(CONFIG_PACKAGE))

@@ -11,8 +11,8 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from wfmon.analysis.render import Frame, bare_cells, write_gif
-from wfmon.app.build import make_controller_for, make_env, make_filters_for, reward_fn_for
-from wfmon.app.config import Config
+from wfmon.compose.build import make_controller_for, make_env, make_filters_for, reward_fn_for
+from wfmon.compose.config import Config
 from wfmon.files import atomic_write, write_csv
 from wfmon.task.episode import Episode, Trace, run_episode
 from wfmon.task.metrics import EpisodeMetrics

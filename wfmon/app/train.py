@@ -10,8 +10,10 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from wfmon import identity
 from wfmon.analysis.figures import plot_training_curve, plot_validation
-from wfmon.app.build import (
+from wfmon.app.monitor import CURVE_COLUMNS, TrainingMonitor
+from wfmon.compose.build import (
     code_version,
     make_env,
     make_filters_for,
@@ -20,10 +22,8 @@ from wfmon.app.build import (
     reward_fn_for,
     training_filters,
 )
-from wfmon.app.config import LATER_KEYS as CONFIG_LATER_KEYS
-from wfmon.app.config import TRAIN_RUN_SUBKEYS, TRAINING_CONFIG_KEYS, Config, drop_later_keys
-from wfmon.app.monitor import CURVE_COLUMNS, TrainingMonitor
-from wfmon.app.plugins import Plugin
+from wfmon.compose.config import Config
+from wfmon.compose.plugins import Plugin
 from wfmon.control.dqn import DQNController, load_policy, save_policy
 from wfmon.files import atomic_write, write_csv
 from wfmon.learn import validation
@@ -72,7 +72,7 @@ def train_task(raw: DictConfig) -> None:
     when SLURM requeues it). A user error ends the job as :class:`~wfmon.errors.JobFailed` (one line)."""
     from hydra.core.hydra_config import HydraConfig
 
-    from wfmon.app.config import to_params
+    from wfmon.compose.config import to_params
     from wfmon.errors import JobFailed, UserError, os_error_message
 
     hc = HydraConfig.get()
@@ -93,22 +93,15 @@ def train_task(raw: DictConfig) -> None:
     log.info(f"{name}: {result.samples} samples, {result.episodes} episodes; policy: {policy}")
 
 
-LATER_KEYS = {("train", "double_dqn"): False, ("train", "n_step"): 1, ("train", "reward_scale"): 1.0,
-              ("pf", "resample_without_evidence"): False, ("dqn", "others"): "nearest"}
-"""Keys added after runs had been started: left out of a run's fingerprint at these values (the stabilisers
-off; the particle filter's resampling waiting for evidence), so that such runs resume. (A particle-filter
-run started before that fix would resume under it: none had been committed.)"""
-
-
 def training_config(raw: DictConfig) -> str:
     """The parts of the config that shape a training run (not where files go), as YAML: its fingerprint's."""
     keep = {k: OmegaConf.to_container(raw[k], resolve=True) if OmegaConf.is_config(raw[k]) else raw[k]
-            for k in TRAINING_CONFIG_KEYS}
+            for k in identity.training_keys()}
     train = OmegaConf.to_container(raw.train, resolve=True)
     # Where files go, how often to save, the thread count, the total length and the validation after the
     # training may change on resume.
-    keep["train"] = {k: v for k, v in train.items() if k not in TRAIN_RUN_SUBKEYS}
-    drop_later_keys(keep, {**LATER_KEYS, **CONFIG_LATER_KEYS})
+    keep["train"] = {k: v for k, v in train.items() if k not in identity.TRAIN_RUN_SUBKEYS}
+    identity.drop_later_keys(keep, {**identity.LATER_IN_TRAINING, **identity.LATER})
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
@@ -116,7 +109,7 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
           trainer_cls: type[Trainer] = Trainer) -> tuple[TrainResult, Path, Path]:
     """Train a DQN; resumes from ``<run_dir>/<name>/checkpoint.pt`` if one exists.
 
-    ``trainer_cls`` is :class:`~wfmon.learn.trainer.Trainer`; :mod:`wfmon.app.baseline_trainer` passes the old loop.
+    ``trainer_cls`` is :class:`~wfmon.learn.trainer.Trainer`; :mod:`wfmon.bench.baseline_trainer` passes the old loop.
 
     Returns:
         The result, the run folder (curve CSV and PNG, checkpoint) and the policy file.

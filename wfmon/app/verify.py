@@ -24,9 +24,9 @@ from pathlib import Path
 import pandas as pd
 
 from wfmon.analysis.store import EPISODE_FILE, METRIC_COLUMNS, read_registry
-from wfmon.app.build import uses_torch
-from wfmon.app.config import ConfigError, compose_config, to_params
 from wfmon.app.evaluate import config_hash, episode_row
+from wfmon.compose.build import uses_torch
+from wfmon.compose.config import ConfigError, compose_config, to_params
 from wfmon.errors import HarnessError, UserError, first_line
 from wfmon.runtime import configure
 

@@ -14,9 +14,9 @@ import numpy as np
 from gymnasium import spaces
 
 from wfmon.analysis.render import TERRAIN_CMAP, bare_cells, fire_state_image
-from wfmon.app.build import filter_choice, make_env, make_filters_for, make_world, reward_fn_for
-from wfmon.app.config import Config, ConfigError, load_config
 from wfmon.belief import FilterKind
+from wfmon.compose.build import filter_choice, make_env, make_filters_for, make_world, reward_fn_for
+from wfmon.compose.config import Config, ConfigError, load_config
 from wfmon.control.features import N_SCALARS, encode_states
 from wfmon.task.episode import Episode
 

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from wfmon.app.build import make_controller_for
+from wfmon.compose.build import make_controller_for
 from wfmon.envs.core import RENDER_MODES, SurveillanceCore, check_render_mode, env_config, observation_space
 
 OTHER_CONTROLLERS = ("random", "heuristic", "receding_horizon", "dqn")

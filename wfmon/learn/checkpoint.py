@@ -42,9 +42,12 @@ MOVED_MODULES = {
     "wfmon.filters.particle": "wfmon.belief.particle", "wfmon.reward": "wfmon.task.reward",
     "wfmon.metrics": "wfmon.task.metrics", "wfmon.episode": "wfmon.task.episode",
     "wfmon.controllers.base": "wfmon.task.decision",
+    "wfmon.app.build": "wfmon.compose.build", "wfmon.app.plugins": "wfmon.compose.plugins",
+    "wfmon.app.config": "wfmon.compose.config", "wfmon.app.resources": "wfmon.compose.resources",
 }
 """Where the classes a checkpoint pickles lived before the package was split into sub-packages
-(2026-12-17): a checkpoint written before the move resumes after it."""
+(2026-12-17) and before the composition layer left ``app`` (2026-12-21, a plug-in fire's factory): a checkpoint
+written before a move resumes after it."""
 
 
 class _EpisodeUnpickler(pickle.Unpickler):

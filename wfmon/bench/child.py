@@ -1,4 +1,4 @@
-"""The child side of ``wfmon bench``'s trainings, peak memory and commands: ``python -m wfmon.app.bench_child JSON``.
+"""The child side of ``wfmon bench``'s trainings and peak-memory runs: ``python -m wfmon.bench.child JSON``.
 
 Each job runs in a fresh process and prints its numbers as one JSON line. A
 particle-filter episode imports only what an episode needs (no torch, no
@@ -58,13 +58,13 @@ def pf_episode(size: int) -> dict:
 
 def train(job: dict) -> dict:
     """A short training from sample 0 with learning throughout: time per sample, and the threads it took."""
-    from wfmon.app.bench import NETWORKS, _trainer
     from wfmon.belief import FilterKind
+    from wfmon.bench.suite import NETWORKS, _trainer
     from wfmon.learn.trainer import Trainer
 
     trainer_cls: type[Trainer] = Trainer
     if job["baseline"]:
-        from wfmon.app.baseline_trainer import BaselineTrainer as trainer_cls
+        from wfmon.bench.baseline_trainer import BaselineTrainer as trainer_cls
     else:
         from wfmon.runtime import tune_allocator
 
@@ -80,39 +80,9 @@ def train(job: dict) -> dict:
     return {"per_sample_us": per, "threads": trainer.workers}
 
 
-def evaluate(args: list[str]) -> dict:
-    """A real ``wfmon evaluate ARGS`` in this process, through the console script's ``main``; when its first
-    episode started.
-
-    The only thing added to the command is a clock on :func:`wfmon.app.evaluate.episode_row` (``time.time()``
-    at its first call), so the parent can split the command's time into start-up and the rest.
-    """
-    import wfmon.app.evaluate as evaluate
-    from wfmon.app.cli import main
-
-    first: list[float] = []
-    fly = evaluate.episode_row
-
-    def clocked(*a, **kw):
-        if not first:
-            first.append(time.time())
-        return fly(*a, **kw)
-
-    evaluate.episode_row = clocked
-    sys.argv = ["wfmon", *args]
-    try:
-        main()  # the console script's own entry, its exit included
-    except SystemExit as exc:
-        if exc.code:
-            raise
-    return {"first_episode_at": first[0] if first else None, "torch_loaded": "torch" in sys.modules}
-
-
 def main(job: dict) -> dict:
     if job["job"] == "pf_episode":
         return pf_episode(job["size"])
-    if job["job"] == "evaluate":
-        return evaluate(job["args"])
     return train(job)
 
 

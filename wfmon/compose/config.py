@@ -16,11 +16,12 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import InterpolationResolutionError
 
-from wfmon.app.plugins import is_plugin, plugin_from
 from wfmon.belief import EKFParams, FilterChoice, FilterKind, PFParams
+from wfmon.compose.plugins import is_plugin, plugin_from
+from wfmon.compose.resources import check_memory
 from wfmon.control import ControllerKind, ControllerParams
 from wfmon.control.features import DQNParams
-from wfmon.errors import UserError
+from wfmon.errors import ConfigError, UserError
 from wfmon.learn.params import TrainParams
 from wfmon.params import check_bounds
 from wfmon.sim.aircraft import AircraftParams
@@ -29,10 +30,6 @@ from wfmon.sim.fire import FireParams
 from wfmon.task.reward import PenaltyParams, RewardParams
 
 CONFIG_MODULE = "wfmon.conf"
-
-
-class ConfigError(UserError):
-    """A bad config: the message is one line that names the key."""
 
 
 @dataclass
@@ -104,40 +101,6 @@ BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetun
                  "filter": tuple(k.value for k in FilterKind)}
 """Names results give the built-in pieces, which a plug-in's ``name`` may not take."""
 
-EVALUATION_ONLY_KEYS = ("controller",)
-"""Top-level keys only an evaluation reads (a training learns its own controller)."""
-TRAINING_CONFIG_KEYS = ("fire", "aircraft", "camera", "filter", "ekf", "reward_ekf", "pf", "penalty", "reward", "dqn",
-                        "time_limit_s", "profile_name", "fire_model", "reward_model")
-"""What a training run is, besides its ``train`` keys (:func:`wfmon.app.train.training_config`), in the order its
-fingerprint was first taken: every top-level key but ``RUN_KEYS`` and :data:`EVALUATION_ONLY_KEYS`. An evaluation
-is every key but ``RUN_KEYS`` and ``TRAIN_KEYS`` (both in :mod:`wfmon.analysis.keys`;
-:func:`wfmon.app.evaluate.config_hash`).
-``tests/test_config.py`` checks that these lists classify every key of :class:`Config`, so that a new key
-cannot be left out of what tells one run from another."""
-TRAIN_RUN_SUBKEYS = ("run_dir", "policy_dir", "checkpoint_every", "threads", "device", "samples", "validate_every",
-                     "validation_seeds", "validation_first_seed", "log_every", "tensorboard", "overwrite")
-"""``train`` keys left out of a training's fingerprint: where files go, how often to save, the thread count, the
-total length and the validation after the training may change on resume."""
-
-
-LATER_KEYS = {("fire_model",): None, ("reward_model",): None, ("fire", "width"): 0, ("fire", "fuel_map"): "",
-              ("fire", "wind_field"): ""}
-"""Keys added after results were stored, left out of a job's config hash and a training's fingerprint at these
-values, so that those results keep their hash and those runs resume."""
-
-
-def drop_later_keys(config: dict, later: dict[tuple[str, ...], Any] = LATER_KEYS) -> dict:
-    """``config`` (a plain dict, changed in place) without the :data:`LATER_KEYS` at their first values."""
-    for path, value in later.items():
-        *parents, last = path
-        node = config
-        for part in parents:
-            node = node.get(part, {}) if isinstance(node, dict) else {}
-        if isinstance(node, dict) and last in node and node[last] == value:
-            del node[last]
-    return config
-
-
 def register_schemas() -> None:
     """Make ``base_config`` available to the defaults list of ``conf/config.yaml``, and each pluggable group's
     schema (``base_controller``, ``base_filter``) to its built-in options.
@@ -190,7 +153,7 @@ def to_params(cfg: DictConfig) -> Config:
 
     Raises:
         ConfigError: naming the first bad key, as ``camera.error_rate=1.5 must be <= 1``,
-            or the keys of a config too big for the machine (:func:`wfmon.app.resources.check_memory`).
+            or the keys of a config too big for the machine (:func:`wfmon.compose.resources.check_memory`).
     """
     values: dict[str, Any] = {}
     top = {f.name for f in dataclasses.fields(Config)}
@@ -218,7 +181,6 @@ def to_params(cfg: DictConfig) -> Config:
         params = Config(**values)
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
-    from wfmon.app.resources import check_memory  # here: wfmon.app.resources needs this module's ConfigError
 
     check_memory(params)  # a config too big for the machine fails here, not in numpy or in swap
     return params

@@ -13,12 +13,12 @@ machines, where the medians do not. The references:
 - the DQN update: a bare forward and backward pass of the network at batch 32;
   the row's note also gives the floor its FLOPs imply at the GFLOP/s that a
   plain torch matmul reaches in the same run;
-- training per sample: the trainer as it was (:mod:`wfmon.app.baseline_trainer`),
+- training per sample: the trainer as it was (:mod:`wfmon.bench.baseline_trainer`),
   each in a fresh process of its own, one after the other; trainings side by
   side: two of today's against two of the old one's.
 
 Trainings and the particle filter's peak memory run in child processes
-(``python -m wfmon.app.bench_child JSON``), so that each starts clean and the memory
+(``python -m wfmon.bench.child JSON``), so that each starts clean and the memory
 is its own. Every row records the 1-minute load average when it started.
 """
 
@@ -207,8 +207,8 @@ def _episode(kind: FilterKind = FilterKind.none, controller_kind: str = "random"
 
 def _gif_frames() -> tuple[list, dict]:
     """The animation frames of ``wfmon simulate controller=heuristic filter=pf`` (four panels, 121 frames)."""
-    from wfmon.app.config import load_config
     from wfmon.app.simulate import simulate
+    from wfmon.compose.config import load_config
 
     kept: dict = {}
 
@@ -307,8 +307,8 @@ def _pf_update() -> Case:
 
 
 def _evaluate(n_jobs: int, threads: int = 0) -> Case:
-    from wfmon.app.config import load_config
     from wfmon.app.evaluate import evaluate_job
+    from wfmon.compose.config import load_config
 
     state: dict[str, Path] = {}
 
@@ -442,7 +442,7 @@ def _update_bench(name: str) -> Callable[[float], Timing]:
 def _child(job: dict, start_at: float | None = None) -> subprocess.Popen:
     job = {**job, "start_at": start_at}
     env = {**os.environ, "PYTHONHASHSEED": "0"}
-    return subprocess.Popen([sys.executable, "-m", "wfmon.app.bench_child", json.dumps(job)], stdout=subprocess.PIPE,
+    return subprocess.Popen([sys.executable, "-m", "wfmon.bench.child", json.dumps(job)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env)
 
 
@@ -584,23 +584,32 @@ def _store_case(rows: int) -> Case:
     return (lambda: None), run
 
 
+def _wfmon() -> list[str]:
+    """The installed ``wfmon`` command where there is one (else ``python -m wfmon.app.cli``)."""
+    script = Path(sys.executable).with_name("wfmon")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "wfmon.app.cli"]
+
+
 def _evaluate_command(folder: Path, *args: str) -> dict:
-    """A real ``wfmon evaluate`` of :data:`HARNESS` in a fresh process: its start-up, and the rest against its
-    episodes' own times (``wall_time_s`` of the rows it flew)."""
+    """A real ``wfmon evaluate`` of :data:`HARNESS` in a fresh process: its start-up (to the first episode's start,
+    which ``-v`` logs), and the rest against its episodes' own times (``wall_time_s`` of the rows it flew)."""
     import pandas as pd
 
     started = time.time()
-    result = _collect(_child({"job": "evaluate", "args": ["evaluate", "-q", *HARNESS, f"evaluate.dir={folder}",
-                                                         *args]}))
+    done = subprocess.run([*_wfmon(), "evaluate", "-v", "evaluate.quiet=true", *HARNESS, f"evaluate.dir={folder}",
+                           *args], capture_output=True, text=True)
     ended = time.time()
-    if result["first_episode_at"] is None:
+    if done.returncode != 0:
+        raise RuntimeError(f"wfmon evaluate {' '.join(args)} failed: {done.stderr.strip().splitlines()[-1:]}")
+    marks = [line for line in done.stdout.splitlines() if "the first episode starts at " in line]
+    if not marks:
         raise RuntimeError(f"wfmon evaluate {' '.join(args)} flew no episode")
+    first_at = float(marks[0].split("the first episode starts at ")[1].split()[0])
     first, n = (int(next((a.split("=", 1)[1] for a in args if a.startswith(f"{key}=")), default))
                 for key, default in (("first_seed", 0), ("seeds", 20)))
     rows = pd.read_csv(folder / "episodes.csv")
     episodes = float(rows.wall_time_s[rows.seed.between(first, first + n - 1)].sum())
-    return {"startup_s": result["first_episode_at"] - started, "rest_s": ended - result["first_episode_at"],
-            "episodes_s": episodes, "torch_loaded": result["torch_loaded"]}
+    return {"startup_s": first_at - started, "rest_s": ended - first_at, "episodes_s": episodes}
 
 
 def _overhead_bench(existing: int, seeds: int = 50) -> Callable[[float], Timing]:
@@ -625,8 +634,7 @@ def _overhead_bench(existing: int, seeds: int = 50) -> Callable[[float], Timing]
         return Timing("", "", float(np.median(ratios)), float(np.min(ratios)), float(np.max(ratios)), len(ratios),
                       unit="x", target=1.05,
                       note=f"{seeds} episodes, {last['episodes_s']:.1f} s of their own; after the first episode "
-                           f"started {last['rest_s']:.1f} s; start-up {last['startup_s']:.2f} s"
-                           f"{'; torch was imported' if last['torch_loaded'] else ''}")
+                           f"started {last['rest_s']:.1f} s; start-up {last['startup_s']:.2f} s")
 
     return measure
 
@@ -645,8 +653,7 @@ def _startup_bench(repeats: int = 5) -> Callable[[float], Timing]:
 
 def _help_bench(repeats: int = 5) -> Callable[[float], Timing]:
     """``wfmon --help`` in a fresh process, start to end (the installed command where there is one)."""
-    script = Path(sys.executable).with_name("wfmon")
-    command = [str(script)] if script.exists() else [sys.executable, "-m", "wfmon.app.cli"]
+    command = _wfmon()
 
     def measure(scale: float) -> Timing:
         times = []

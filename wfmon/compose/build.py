@@ -2,7 +2,7 @@
 
 The packages below the app layer never see a config: each takes its own parameter dataclasses
 (``FireParams``, ``PFParams``, ``ControllerParams``, ...). This module is where a
-:class:`~wfmon.app.config.Config` is read and each piece gets its part: the world (:func:`make_env`), what a
+:class:`~wfmon.compose.config.Config` is read and each piece gets its part: the world (:func:`make_env`), what a
 controller may know of it (:func:`make_world`), the belief filters (:func:`make_filters_for`), the controller
 (:func:`make_controller_for`) and the training episodes (:func:`make_training_episodes`). The commands
 (simulate, evaluate, train, verify) and the Gymnasium facades build through it, and nothing here calls back up
@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 import wfmon
-from wfmon.app import plugins
-from wfmon.app.config import Config
-from wfmon.app.plugins import Plugin
 from wfmon.belief import EKFBelief, FilterChoice, FilterKind, FilterSet, make_filters
+from wfmon.compose import plugins
+from wfmon.compose.config import Config
+from wfmon.compose.plugins import Plugin
 from wfmon.control import Controller, make_controller
 from wfmon.learn.episodes import make_training_episode
 from wfmon.sim.fire import FireModel, FireParams

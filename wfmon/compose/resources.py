@@ -24,11 +24,12 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from wfmon.app.plugins import Plugin
 from wfmon.belief import FilterKind
+from wfmon.compose.plugins import Plugin
+from wfmon.errors import ConfigError
 
-if TYPE_CHECKING:  # wfmon.app.config calls this module: a run-time import would be a cycle
-    from wfmon.app.config import Config
+if TYPE_CHECKING:  # wfmon.compose.config calls this module: a run-time import would be a cycle
+    from wfmon.compose.config import Config
 
 LIMIT_ENV = "WFMON_MEMORY_LIMIT_BYTES"
 """An environment variable that sets the memory available, in bytes (for tests and shared machines)."""
@@ -246,7 +247,6 @@ def check_memory(cfg: Config) -> None:
             about 170.5 GiB per worker x 2 workers (evaluate.n_jobs) = 341.0 GiB,
             more than the 21.0 GiB available``.
     """
-    from wfmon.app.config import ConfigError  # here: wfmon.app.config imports this module's caller
 
     try:
         limit = available_memory_bytes()

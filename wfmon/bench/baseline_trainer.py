@@ -10,7 +10,7 @@ process should also leave glibc's allocator as it is
 (:func:`wfmon.runtime.tune_allocator` not called): ``wfmon bench`` runs it in a
 fresh process of its own for that.
 
-``python -m wfmon.app.baseline_trainer [key=value ...]`` runs a whole training with
+``python -m wfmon.bench.baseline_trainer [key=value ...]`` runs a whole training with
 it, from the same config and overrides as ``wfmon train`` (resuming from its
 checkpoint likewise), so that a full-length run can be set beside the new
 trainer's on the same seed. Give it its own ``train.name`` or ``train.run_dir``:
@@ -98,9 +98,9 @@ class BaselineTrainer(Trainer):
 
 def main(overrides: list[str]) -> None:
     """Train with the old loop, as ``wfmon train`` would with the same overrides (glibc's allocator untouched)."""
-    from wfmon.app.cli import check_overrides, reported
-    from wfmon.app.config import load_config
+    from wfmon.app.report import check_overrides, reported
     from wfmon.app.train import train
+    from wfmon.compose.config import load_config
 
     with reported("the config", "read"):
         raw, cfg = load_config(check_overrides(overrides))

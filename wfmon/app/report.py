@@ -1,0 +1,38 @@
+"""How a command says that its input was bad: one line on stderr, exit status 2 (the CLI, and the ``python -m``
+scripts beside it)."""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+
+import typer
+
+from wfmon.errors import JobFailed, UserError, os_error_message
+
+
+def fail(message: str) -> None:
+    """Print one line to stderr and exit with status 2."""
+    typer.echo(f"error: {' '.join(str(message).split())}", err=True)
+    raise typer.Exit(2)
+
+
+@contextlib.contextmanager
+def reported(path: object, verb: str = "write") -> Iterator[None]:
+    """Turn a user error raised inside into its one line and exit status 2 (``path``: the file an OSError meant)."""
+    try:
+        yield
+    except UserError as exc:
+        fail(str(exc))
+    except JobFailed as exc:
+        fail(exc.message)
+    except OSError as exc:
+        fail(os_error_message(exc, path, verb))
+
+
+def check_overrides(args: list[str]) -> list[str]:
+    """The config overrides of a command line; one line and exit status 2 for anything that looks like an option."""
+    bad = [a for a in args if a.startswith("-")]
+    if bad:
+        fail(f"unknown option {bad[0]!r}; config overrides look like key=value")
+    return list(args)
