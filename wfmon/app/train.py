@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
@@ -105,64 +106,89 @@ def training_config(raw: DictConfig) -> str:
     return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
-def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
-          trainer_cls: type[Trainer] = Trainer) -> tuple[TrainResult, Path, Path]:
-    """Train a DQN; resumes from ``<run_dir>/<name>/checkpoint.pt`` if one exists.
+@dataclass
+class TrainingRun:
+    """What a training run is before its trainer exists: its name, folders, fingerprint, world and episodes."""
 
-    ``trainer_cls`` is :class:`~wfmon.learn.trainer.Trainer`; :mod:`wfmon.bench.baseline_trainer` passes the old loop.
+    raw: DictConfig
+    cfg: Config
+    name: str
+    run_dir: Path
+    policy_path: Path
+    config_yaml: str
+    monitor: TrainingMonitor
+
+    @classmethod
+    def prepare(cls, raw: DictConfig, cfg: Config) -> TrainingRun:
+        """Name the run and check that its policy may be written; nothing is written yet."""
+        name = run_name(cfg)
+        run_dir = Path(cfg.train.run_dir) / name
+        policy_path = policy_file(cfg, name)
+        if policy_path.exists() and not cfg.train.overwrite:
+            raise FileExistsError(17, "a policy of this name exists; train.overwrite=true replaces it, "
+                                      "train.name=NEW writes beside it", str(policy_path))
+        monitor = TrainingMonitor(run_dir, cfg.train.log_every, cfg.train.tensorboard)
+        return cls(raw, cfg, name, run_dir, policy_path, training_config(raw), monitor)
+
+    @property
+    def meta(self) -> dict:
+        return {"config": self.config_yaml, "version": code_version(), "name": self.name}
+
+    def trainer_args(self, progress) -> tuple[tuple, dict]:
+        """The arguments of a :class:`~wfmon.learn.trainer.Trainer` for this run (``progress``: its callback)."""
+        cfg = self.cfg
+        return ((cfg.train, cfg.dqn, make_world(cfg), make_training_episodes(cfg), self.run_dir,
+                 fingerprint(self.config_yaml), progress, self.meta),
+                {"monitor": self.monitor, "trusted_modules": plugin_modules(cfg)})
+
+
+def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+    """Train a DQN; resumes from ``<run_dir>/<name>/checkpoint.pt`` if one exists.
 
     Returns:
         The result, the run folder (curve CSV and PNG, checkpoint) and the policy file.
     """
-    name = run_name(cfg)
-    run_dir = Path(cfg.train.run_dir) / name
-    policy_path = policy_file(cfg, name)
-    if policy_path.exists() and not cfg.train.overwrite:
-        raise FileExistsError(17, "a policy of this name exists; train.overwrite=true replaces it, train.name=NEW "
-                                  "writes beside it", str(policy_path))
-    config_yaml = training_config(raw)
-    world = make_world(cfg)
-    factory = make_training_episodes(cfg)
-    monitor = TrainingMonitor(run_dir, cfg.train.log_every, cfg.train.tensorboard)
-    bar = None
+    run = TrainingRun.prepare(raw, cfg)
+    bar = Bar()
+    args, kwargs = run.trainer_args(bar.progress)
+    return fly(run, Trainer(*args, **kwargs), bar, show_progress)
 
-    def progress(n: int, status: dict) -> None:
-        bar.update(n)
-        bar.set_postfix(episodes=status["episodes"], eps=f"{status['eps']:.3f}", ret=f"{status['return']:.1f}",
-                        loss=f"{status['loss']:.3f}", refresh=False)
 
-    run_meta = {"config": config_yaml, "version": code_version(), "name": name}
-    trainer = trainer_cls(cfg.train, cfg.dqn, world, factory, run_dir, fingerprint(config_yaml), progress, run_meta,
-                          monitor=monitor, trusted_modules=plugin_modules(cfg))
+class Bar:
+    """The training's progress bar, made once the trainer knows where it resumes."""
+
+    def __init__(self):
+        self.bar = None
+
+    def progress(self, n: int, status: dict) -> None:
+        self.bar.update(n)
+        self.bar.set_postfix(episodes=status["episodes"], eps=f"{status['eps']:.3f}", ret=f"{status['return']:.1f}",
+                             loss=f"{status['loss']:.3f}", refresh=False)
+
+
+def fly(run: TrainingRun, trainer: Trainer, bar: Bar, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+    """Train ``run`` with ``trainer`` (resumed from its checkpoint), choose its snapshot and write its policy."""
+    cfg, name, run_dir, monitor = run.cfg, run.name, run.run_dir, run.monitor
     if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
         log.info(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
     run_dir.mkdir(parents=True, exist_ok=True)
     with atomic_write(run_dir / "config.yaml") as handle:
-        handle.write(config_yaml)
+        handle.write(run.config_yaml)
     monitor.start(trainer.curve, trainer.samples)
     log.info(f"training {name}: {run_dir / 'curve.csv'} grows every {cfg.train.log_every} episodes"
              + (f"; TensorBoard: tensorboard --logdir {run_dir / 'tensorboard'}" if cfg.train.tensorboard else ""))
-    bar = tqdm(total=cfg.train.samples, initial=trainer.samples, desc=f"train {name}", unit="sample",
-               disable=not show_progress, smoothing=0.05, mininterval=0.5)
+    bar.bar = tqdm(total=cfg.train.samples, initial=trainer.samples, desc=f"train {name}", unit="sample",
+                   disable=not show_progress, smoothing=0.05, mininterval=0.5)
     try:  # the monitor's last curve rows and TensorBoard events are written whatever ends the run
         try:
             result = trainer.run() if trainer.samples < cfg.train.samples else None
         finally:
-            bar.close()
+            bar.bar.close()
         plot_curve(trainer.curve, run_dir)
-        meta = {**run_meta, "samples": trainer.samples, "updates": trainer.updates, "episodes": trainer.episodes}
-        network = trainer.policy_network
-        if cfg.train.validate_every:
-            selection = validate_snapshots(cfg, trainer, run_dir, show_progress)
-            for samples, mean in zip(selection.table["samples"], selection.table["return_mean"], strict=True):
-                monitor.validation(int(samples), float(mean))
-            network, _, meta = load_policy(selection.path)
-            meta = {**meta, "chosen": {"rule": validation.RULE, "samples": selection.samples, "of": trainer.samples,
-                                       "seeds": [cfg.train.validation_first_seed, cfg.train.validation_seeds]}}
-            log.info(f"{name}: the snapshot at {selection.samples} samples is the policy ({validation.RULE})")
+        network, meta = choose_policy(run, trainer, show_progress)
     finally:
         monitor.close()
-    policy = save_policy(policy_path, network, cfg.dqn, meta)
+    policy = save_policy(run.policy_path, network, cfg.dqn, meta)
     if result is None:  # the run had already reached its samples: nothing trained now
         result = TrainResult(trainer.samples, trainer.updates, trainer.episodes, trainer.curve, trainer.resumed_from)
     for extra in validation.COMPANIONS:
@@ -171,6 +197,22 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True,
             with atomic_write(Path(cfg.train.policy_dir) / f"{name}.{extra}", "wb") as handle:
                 handle.write(src.read_bytes())
     return result, run_dir, policy
+
+
+def choose_policy(run: TrainingRun, trainer: Trainer, show_progress: bool) -> tuple:
+    """The network to save and its meta: the last one, or the snapshot the validation seeds choose."""
+    cfg = run.cfg
+    meta = {**run.meta, "samples": trainer.samples, "updates": trainer.updates, "episodes": trainer.episodes}
+    if not cfg.train.validate_every:
+        return trainer.policy_network, meta
+    selection = validate_snapshots(cfg, trainer, run.run_dir, show_progress)
+    for samples, mean in zip(selection.table["samples"], selection.table["return_mean"], strict=True):
+        run.monitor.validation(int(samples), float(mean))
+    network, _, meta = load_policy(selection.path)
+    meta = {**meta, "chosen": {"rule": validation.RULE, "samples": selection.samples, "of": trainer.samples,
+                               "seeds": [cfg.train.validation_first_seed, cfg.train.validation_seeds]}}
+    log.info(f"{run.name}: the snapshot at {selection.samples} samples is the policy ({validation.RULE})")
+    return network, meta
 
 
 def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progress: bool = True
