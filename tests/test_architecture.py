@@ -14,7 +14,8 @@ import wfmon
 PACKAGE = Path(wfmon.__file__).parent
 
 LAYERS = [
-    {"wfmon", "wfmon.errors", "wfmon.files", "wfmon.params", "wfmon.runtime", "wfmon.seeding", "wfmon.stats"},
+    {"wfmon", "wfmon.errors", "wfmon.files", "wfmon.params", "wfmon.runtime", "wfmon.seeding", "wfmon.stats",
+     "wfmon.identity", "wfmon.resolve"},
     {"wfmon.sim"},
     {"wfmon.belief"},
     {"wfmon.task"},

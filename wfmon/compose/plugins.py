@@ -9,13 +9,13 @@ the aircraft, the penalty, ...) as further keyword arguments, each only when the
 
 from __future__ import annotations
 
-import importlib
 import inspect
 import re
 from dataclasses import dataclass, field
 from typing import Any
 
 from wfmon.errors import UserError, first_line
+from wfmon.resolve import resolve
 
 RESERVED = ("_target_", "name", "passive_pf")
 """Keys of a plug-in's node that wfmon reads and does not pass on: ``name`` (its results column; default: the
@@ -101,30 +101,11 @@ def resolve_target(target: str, key: str) -> Any:
     Raises:
         PluginError: naming the key and why it does not import (the module missing, or the attribute).
     """
-    parts = target.split(".")
-    reason = f"no module {parts[0]!r}"
-    for i in range(len(parts), 0, -1):  # the longest prefix that imports is the module
-        module_name = ".".join(parts[:i])
-        try:
-            obj = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name is not None and not module_name.startswith(exc.name):  # it imports, but not what it needs
-                reason = f"{module_name}: {first_line(exc)}"
-                break
-            reason = first_line(exc)
-            continue
-        except Exception as exc:  # the module itself fails on import
-            reason = f"importing {module_name} failed: {type(exc).__name__}: {first_line(exc)}"
-            break
-        try:
-            for attr in parts[i:]:
-                obj = getattr(obj, attr)
-            return obj
-        except AttributeError:
-            reason = f"module {module_name} has no {'.'.join(parts[i:])}"
-            break
-    raise PluginError(f"{key}._target_={target}: cannot import it ({reason}); is its package installed or on "
-                      f"PYTHONPATH?")
+    try:
+        return resolve(target)
+    except LookupError as exc:
+        raise PluginError(f"{key}._target_={target}: cannot import it ({exc.args[0]}); is its package installed "
+                          f"or on PYTHONPATH?") from None
 
 
 def build(plugin: Plugin, methods: tuple[str, ...], **context: Any) -> Any:

@@ -16,7 +16,6 @@ from __future__ import annotations
 import copy
 import enum
 import functools
-import importlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +26,7 @@ import numpy as np
 
 from wfmon.errors import first_line
 from wfmon.params import check_bounds
+from wfmon.resolve import resolve
 
 RADIUS = 2
 """The neighbourhood is the 5 x 5 box around a cell: |dx|, |dy| <= 2."""
@@ -182,12 +182,11 @@ def _wind_field(spec: str, mtime_ns: int, shape: tuple[int, int], cell_m: float)
     if spec.endswith(".npy"):
         data = _load_npy(spec, "wind_field")
     else:  # a function of position: module.function(x_m, y_m) -> (wx, wy)
-        module, _, name = spec.rpartition(".")
         try:
-            function = getattr(importlib.import_module(module), name)
-        except (ImportError, AttributeError, ValueError) as exc:
+            function = resolve(spec)
+        except LookupError as exc:
             raise ValueError(f"wind_field={spec}: neither a .npy file nor an importable function "
-                             f"({first_line(exc)})") from None
+                             f"({exc.args[0]})") from None
         rows, cols = np.indices(shape)
         try:
             wx, wy = function((cols + 0.5) * cell_m, (rows + 0.5) * cell_m)
