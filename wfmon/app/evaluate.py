@@ -44,6 +44,7 @@ from omegaconf import DictConfig, OmegaConf
 from wfmon.analysis.results import as_column, override_key
 from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
 from wfmon.compose.config import Config, ConfigError, compose_config, to_params
+from wfmon.control import flies_network
 from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 from wfmon.identity import drop_later_keys, in_folder_name, is_column_key, not_evaluated
@@ -55,7 +56,7 @@ def config_hash(raw: DictConfig) -> str:
     """A short hash of what a job evaluates (not how or where it runs)."""
     what = evaluated_config(raw)
     policy = Path(str(what.get("controller", {}).get("policy", "")))
-    if what.get("controller", {}).get("kind") == "dqn" and policy.is_file():
+    if flies_network(what.get("controller", {}).get("kind")) and policy.is_file():
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
     # The files a config reads, by their bytes: a regenerated map or a retrained model is new.
     files = [("fire", key) for key in ("fuel_map", "wind_field")]
@@ -124,7 +125,7 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
         "controller": cfg.controller.results_name, "filter": str(cfg.filter.kind), "penalty": cfg.penalty.name,
         "over_fire": cfg.penalty.over_fire, "error_rate": cfg.camera.error_rate, "profile": cfg.profile_name,
         "seed": seed, **metrics.as_dict(), "wall_time_s": round(time.perf_counter() - start, 3),
-        "policy": cfg.controller.policy if str(cfg.controller.kind) == "dqn" else "",
+        "policy": cfg.controller.policy if cfg.controller.flies_network else "",
     }
     if trace is None:
         return row, None, None
@@ -280,7 +281,7 @@ def check_policy(cfg: Config) -> bool:
     Raises:
         PolicyError: the policy file is missing (outside sweeps), unreadable, or not a policy.
     """
-    if str(cfg.controller.kind) != "dqn":
+    if not cfg.controller.flies_network:
         return True
     from wfmon.control.dqn import load_policy
     if not Path(cfg.controller.policy).is_file():

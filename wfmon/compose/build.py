@@ -113,7 +113,7 @@ def refuse_paper_reward_planner(cfg: Config) -> None:
     Raises:
         PluginError: ``controller=receding_horizon_reward`` with a ``reward_model``.
     """
-    if cfg.reward_model is not None and str(cfg.controller.kind) == "receding_horizon_reward":
+    if cfg.reward_model is not None and cfg.controller.plans_on_the_paper_reward:
         raise plugins.PluginError(f"controller=receding_horizon_reward plans on the paper's reward; with "
                                   f"reward_model={cfg.reward_model.name} use controller=receding_horizon")
 
@@ -145,7 +145,7 @@ def make_training_episodes(cfg: Config) -> Callable[[], Episode]:
 def uses_torch(cfg: Config) -> bool:
     """Whether a job's controller may run torch (the DQN, or a plug-in such as an SB3 model): one torch thread
     per worker process then."""
-    return isinstance(cfg.controller, Plugin) or str(cfg.controller.kind) == "dqn"
+    return isinstance(cfg.controller, Plugin) or cfg.controller.flies_network
 
 
 def check_plugins(cfg: Config) -> None:

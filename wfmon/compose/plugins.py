@@ -49,6 +49,9 @@ class Plugin:
         """The name, where a built-in piece has its kind."""
         return self.name
 
+    flies_network = False  # a plug-in controller builds itself (an SB3 model loads its own file)
+    plans_on_the_paper_reward = False
+
     @property
     def results_name(self) -> str:
         return self.name

@@ -40,6 +40,21 @@ class ControllerParams:
         """The ``controller`` column of this controller's episodes."""
         return f"{self.kind}_{self.label}" if self.label else str(self.kind)
 
+    @property
+    def flies_network(self) -> bool:
+        """Whether it flies a trained network from its ``policy`` file."""
+        return flies_network(self.kind)
+
+    @property
+    def plans_on_the_paper_reward(self) -> bool:
+        """Whether it plans on the paper's reward, compiled (no reward of one's own can replace it)."""
+        return self.kind == ControllerKind.receding_horizon_reward
+
+
+def flies_network(kind: str) -> bool:
+    """Whether a controller of ``kind`` (a config's ``controller.kind``) flies a trained network."""
+    return kind == ControllerKind.dqn
+
 
 def make_controller(params: ControllerParams, world: World, penalty: PenaltyParams, reward: RewardParams) -> Controller:
     """The controller a config names.
@@ -61,4 +76,4 @@ def make_controller(params: ControllerParams, world: World, penalty: PenaltyPara
 
 
 __all__ = ["Controller", "ControllerKind", "ControllerParams", "DecisionContext", "HeuristicController",
-           "RandomController", "RecedingHorizonController", "World", "make_controller"]
+           "RandomController", "RecedingHorizonController", "World", "flies_network", "make_controller"]
