@@ -235,9 +235,9 @@ def test_sigkill_at_random_points_loses_and_duplicates_nothing(cli, tmp_path):
     The moment is drawn in rows written, not seconds, so that a fast machine cannot finish before the kill: wait
     for a random number of rows, then a random fraction of a second more (mid-episode, mid-write)."""
     seeds = 16
-    # 60 s episodes (not FAST's 10): with the harness's per-episode cost down from about 0.1 s to a few ms,
-    # sixteen 10 s episodes end within the half second this test may wait after its rows
-    args = ["evaluate", "controller=random", f"seeds={seeds}", "evaluate.n_jobs=2", "time_limit_s=60", *FAST[1:]]
+    # Whole 300 s episodes (not FAST's 10): with the harness's per-episode cost down from about 0.1 s to a few
+    # ms, sixteen short episodes can end within the half second this test may wait after its rows
+    args = ["evaluate", "controller=random", f"seeds={seeds}", "evaluate.n_jobs=2", *FAST[1:]]
     reference = cli(*args, f"evaluate.dir={tmp_path / 'ref'}")
     assert reference.returncode == 0, reference.stderr
     expected = pd.read_csv(tmp_path / "ref" / "episodes.csv").drop(columns="wall_time_s")

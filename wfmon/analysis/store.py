@@ -259,18 +259,21 @@ class _Index:
     keys: dict[str, set[int]] = field(default_factory=dict)
     rows: int = 0
 
+    def reset(self, identity: tuple[int, int] = (-1, -1)) -> None:
+        """Forget the file (it was replaced, or is gone)."""
+        self.header, self.columns, self.identity, self.offset, self.keys, self.rows = b"", [], identity, 0, {}, 0
+
     def refresh(self, path: Path) -> int:
         """Read the lines added since the last call; returns the file's size (beyond ``offset``: a torn tail)."""
         try:
             stat = os.stat(path)
         except FileNotFoundError:
-            self.__init__()
+            self.reset()
             return 0
         with open(path, "rb") as handle:
             if (stat.st_dev, stat.st_ino) != self.identity or stat.st_size < self.offset or (
                     self.header and handle.read(len(self.header)) != self.header):
-                self.__init__()
-                self.identity = (stat.st_dev, stat.st_ino)
+                self.reset((stat.st_dev, stat.st_ino))
             handle.seek(self.offset)
             data = handle.read()
         size = self.offset + len(data)
@@ -280,21 +283,15 @@ class _Index:
         return size
 
     def _add(self, path: Path, chunk: bytes) -> None:
-        with _no_gc():
-            self._add_lines(path, chunk)
-
-    def _add_lines(self, path: Path, chunk: bytes) -> None:
-        lines = csv.reader(io.StringIO(chunk.decode("utf-8", errors="replace"), newline=""))
         if not self.header:
-            self.columns = next(lines, [])
-            self.header = chunk[:chunk.index(b"\n") + 1]
-            if "config_hash" not in self.columns or "seed" not in self.columns:
-                raise HarnessError(f"{path} lacks the columns config_hash, seed")
-        at_hash, at_seed = self.columns.index("config_hash"), self.columns.index("seed")
-        for values in lines:
-            if len(values) == len(self.columns):  # a damaged line is the validating reader's to report
+            end = chunk.index(b"\n") + 1
+            self.header, chunk = chunk[:end], chunk[end:]
+            self.columns = _columns(self.header[:-1], path)
+            self.offset += end
+        for n, digest, seed in _line_keys(chunk[:-1].split(b"\n") if chunk else [], self.columns):
+            if n == len(self.columns):  # a damaged line is the validating reader's to report
                 with contextlib.suppress(ValueError):
-                    self.keys.setdefault(values[at_hash], set()).add(int(float(values[at_seed])))
+                    self.keys.setdefault(digest, set()).add(int(float(seed)))
                     self.rows += 1
         self.offset += len(chunk)
 
@@ -303,6 +300,35 @@ class _Index:
             self.keys.setdefault(str(r["config_hash"]), set()).add(int(r["seed"]))
         self.rows += len(rows)
         self.offset += written
+
+
+def _columns(header: bytes, path: Path) -> list[str]:
+    """The header line's column names; the file must have the two key columns."""
+    columns = next(csv.reader([header.decode("utf-8", errors="replace")]))
+    if "config_hash" not in columns or "seed" not in columns:
+        raise HarnessError(f"{path} lacks the columns config_hash, seed")
+    return columns
+
+
+def _line_keys(lines: list[bytes], columns: list[str]) -> list[tuple[int, str, str]]:
+    """Each line's field count, config hash and seed (as text), the lines given without their line ends.
+
+    With no quoted field in them (no field holds a comma), the two keys are cut out of each line: splitting every
+    field made 0.3 s of garbage collection at 10,000 rows. Otherwise the csv module reads them.
+    """
+    width, at_hash, at_seed = len(columns), columns.index("config_hash"), columns.index("seed")
+    after = width - 1 - at_hash  # the fields after the hash
+    out = []
+    with _no_gc():
+        if any(b'"' in line for line in lines):
+            for r in csv.reader(line.decode("utf-8", errors="replace") for line in lines):
+                out.append((len(r), r[at_hash], r[at_seed]) if len(r) == width else (len(r), "", ""))
+            return out
+        for line in lines:
+            n = line.count(b",") + 1
+            out.append((n, line.rsplit(b",", after + 1)[1].decode(), line.split(b",", at_seed + 1)[at_seed].decode())
+                       if n == width else (n, "", ""))
+    return out
 
 
 _INDEXES: dict[Path, _Index] = {}
@@ -315,7 +341,7 @@ def _index(path: Path) -> _Index:
 
 def _field(value) -> str:
     """A value as ``DataFrame.to_csv`` writes it: empty for None and NaN, floats by their shortest repr."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+    if value is None:
         return ""
     if isinstance(value, (bool, np.bool_)):
         return str(bool(value))
@@ -347,17 +373,23 @@ class EpisodeStore:
         """Every row the file holds, validated, in the canonical order (an empty frame when there is no file)."""
         return read_episodes(self.path) if self.path.exists() else pd.DataFrame(columns=COLUMNS)
 
+    def _fresh_index(self) -> _Index:
+        index = _index(self.path)
+        index.refresh(self.path)
+        return index
+
     def seeds(self, digest: str) -> set[int]:
         """The seeds of ``digest`` the file holds (from this process's index: only new lines are read)."""
-        index = _index(self.path)
-        index.refresh(self.path)
-        return set(index.keys.get(digest, ()))
+        return set(self._fresh_index().keys.get(digest, ()))
 
-    def count(self) -> int:
-        """How many rows the file holds (from the index, as :meth:`seeds`)."""
-        index = _index(self.path)
-        index.refresh(self.path)
-        return index.rows
+    def holds(self, digest: str, seed: int) -> bool:
+        """Whether the file holds ``seed`` of ``digest`` (as :meth:`seeds`, without copying them)."""
+        return seed in self._fresh_index().keys.get(digest, ())
+
+    def count(self, digest: str | None = None) -> int:
+        """How many rows the file holds, of ``digest`` or of every hash (as :meth:`seeds`)."""
+        index = self._fresh_index()
+        return index.rows if digest is None else len(index.keys.get(digest, ()))
 
     def append(self, rows: list[dict]) -> int:
         """Add ``rows`` under the lock, keeping every row already there; returns how many were new."""
@@ -400,27 +432,21 @@ class EpisodeStore:
         The lines are moved as they are (no value is parsed and written again), by one atomic rewrite, and only
         when they are out of order.
         """
-        with self.locked(), _no_gc():
+        with self.locked():
             if not self.path.exists():
                 return False
             data = self.path.read_bytes()
             if not data.endswith(b"\n"):
                 return False  # a torn tail: the next append sets it aside, then a settle orders the rest
             header, *lines = data[:-1].split(b"\n")
-            columns = next(csv.reader([header.decode("utf-8")]))
-            at_hash, at_seed = columns.index("config_hash"), columns.index("seed")
-            if b'"' in data:  # a quoted field: the csv module splits it
-                records = [(len(r), r[at_hash], r[at_seed]) for r in csv.reader(line.decode() for line in lines)]
-            else:  # no field holds a comma: the two keys cut out of each line (no list of every field: a
-                after = len(columns) - 1 - at_hash  # full split made 0.3 s of garbage collection at 10,000 rows)
-                records = [(line.count(b",") + 1, line.rsplit(b",", after + 1)[1],
-                            line.split(b",", at_seed + 1)[at_seed]) for line in lines]
+            columns = _columns(header, self.path)
+            records = _line_keys(lines, columns)
             if any(n != len(columns) for n, _, _ in records):
                 return False  # a damaged line (or a field holding a line end): the validating reader reports it
-            rank: dict = {}
+            rank: dict[str, int] = {}
             keys = [(rank.setdefault(digest, len(rank)), float(seed)) for _, digest, seed in records]
             order = sorted(range(len(lines)), key=keys.__getitem__)
-            if order == sorted(order):
+            if order == list(range(len(lines))):
                 return False
             with atomic_write(self.path, "wb") as handle:
                 handle.write(b"\n".join([header, *(lines[i] for i in order)]) + b"\n")
@@ -437,7 +463,7 @@ class EpisodeStore:
         merged = canonical_order(merged.drop_duplicates(["config_hash", "seed"], keep="first", ignore_index=True))
         merged = merged.reindex(columns=order_columns(merged.columns))
         write_csv(merged, self.path)
-        _index(self.path).__init__()
+        _index(self.path).reset()
         return len(merged) - len(old)
 
     def _set_aside_torn_tail(self, end: int) -> None:

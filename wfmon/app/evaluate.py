@@ -157,7 +157,7 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     with store.claim(job.digest, seed, wait=wait) as mine:
         if not mine:
             return "busy", seed
-        if seed in store.seeds(job.digest):
+        if store.holds(job.digest, seed):
             return "stored", seed
         try:
             row, trace, maps = episode_row(job.cfg, seed, seed == job.cfg.evaluate.trace_seed)
@@ -364,16 +364,17 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     if workers == 1:
         counts = fly_seeds(job, seeds, lambda: bar.update(1))
     else:  # each worker flies, in order, every seed it can claim; the claims share the seeds out (module docstring)
-        for part in fly_side_by_side(job, seeds, workers, lambda: len(store.seeds(digest)) - len(have), bar):
+        for part in fly_side_by_side(job, seeds, workers, lambda: store.count(digest) - len(have), bar):
             counts = {k: counts[k] + part[k] for k in counts}
-    for seed in [s for s in seeds if s not in store.seeds(digest)]:  # another process flies these: wait for it,
-        status, _ = fly_and_store(job, seed, wait=True)  # and fly the seed if it died
+    stored = store.seeds(digest)
+    for seed in [s for s in seeds if s not in stored]:  # another process flies these: wait for it, and fly the
+        status, _ = fly_and_store(job, seed, wait=True)  # seed if it died
         counts[status] += 1
         bar.update(1)
     bar.close()
     if counts["flown"]:
         store.settle()  # the rows in their canonical order, once a job (appended in the order they finished)
-    n = len(store.seeds(digest))
+    n = store.count(digest)
     log.info(f"{label}: {n} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
              f"{cfg.seeds - counts['flown']} already there or flown by another process)")
     return n

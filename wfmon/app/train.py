@@ -6,6 +6,7 @@ import functools
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
@@ -108,7 +109,8 @@ def training_config(raw: DictConfig) -> str:
 
 @dataclass
 class TrainingRun:
-    """What a training run is before its trainer exists: its name, folders, fingerprint, world and episodes."""
+    """What a training run is before its trainer exists: its name, folders, training config (its fingerprint's),
+    monitor and the meta its policy files carry."""
 
     raw: DictConfig
     cfg: Config
@@ -117,6 +119,8 @@ class TrainingRun:
     policy_path: Path
     config_yaml: str
     monitor: TrainingMonitor
+    meta: dict
+    bar: Any = None  # the progress bar, made once the trainer knows where it resumes
 
     @classmethod
     def prepare(cls, raw: DictConfig, cfg: Config) -> TrainingRun:
@@ -128,18 +132,21 @@ class TrainingRun:
             raise FileExistsError(17, "a policy of this name exists; train.overwrite=true replaces it, "
                                       "train.name=NEW writes beside it", str(policy_path))
         monitor = TrainingMonitor(run_dir, cfg.train.log_every, cfg.train.tensorboard)
-        return cls(raw, cfg, name, run_dir, policy_path, training_config(raw), monitor)
+        config_yaml = training_config(raw)
+        return cls(raw, cfg, name, run_dir, policy_path, config_yaml, monitor,
+                   {"config": config_yaml, "version": code_version(), "name": name})
 
-    @property
-    def meta(self) -> dict:
-        return {"config": self.config_yaml, "version": code_version(), "name": self.name}
-
-    def trainer_args(self, progress) -> tuple[tuple, dict]:
-        """The arguments of a :class:`~wfmon.learn.trainer.Trainer` for this run (``progress``: its callback)."""
+    def trainer(self, kind: type[Trainer] = Trainer) -> Trainer:
+        """This run's trainer: a :class:`~wfmon.learn.trainer.Trainer`, or a subclass of one (the bench's old loop)."""
         cfg = self.cfg
-        return ((cfg.train, cfg.dqn, make_world(cfg), make_training_episodes(cfg), self.run_dir,
-                 fingerprint(self.config_yaml), progress, self.meta),
-                {"monitor": self.monitor, "trusted_modules": plugin_modules(cfg)})
+        return kind(cfg.train, cfg.dqn, make_world(cfg), make_training_episodes(cfg), self.run_dir,
+                    fingerprint(self.config_yaml), self.progress, self.meta, monitor=self.monitor,
+                    trusted_modules=plugin_modules(cfg))
+
+    def progress(self, n: int, status: dict) -> None:
+        self.bar.update(n)
+        self.bar.set_postfix(episodes=status["episodes"], eps=f"{status['eps']:.3f}", ret=f"{status['return']:.1f}",
+                             loss=f"{status['loss']:.3f}", refresh=False)
 
 
 def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
@@ -149,24 +156,10 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
         The result, the run folder (curve CSV and PNG, checkpoint) and the policy file.
     """
     run = TrainingRun.prepare(raw, cfg)
-    bar = Bar()
-    args, kwargs = run.trainer_args(bar.progress)
-    return fly(run, Trainer(*args, **kwargs), bar, show_progress)
+    return fly(run, run.trainer(), show_progress)
 
 
-class Bar:
-    """The training's progress bar, made once the trainer knows where it resumes."""
-
-    def __init__(self):
-        self.bar = None
-
-    def progress(self, n: int, status: dict) -> None:
-        self.bar.update(n)
-        self.bar.set_postfix(episodes=status["episodes"], eps=f"{status['eps']:.3f}", ret=f"{status['return']:.1f}",
-                             loss=f"{status['loss']:.3f}", refresh=False)
-
-
-def fly(run: TrainingRun, trainer: Trainer, bar: Bar, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+def fly(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
     """Train ``run`` with ``trainer`` (resumed from its checkpoint), choose its snapshot and write its policy."""
     cfg, name, run_dir, monitor = run.cfg, run.name, run.run_dir, run.monitor
     if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
@@ -177,13 +170,13 @@ def fly(run: TrainingRun, trainer: Trainer, bar: Bar, show_progress: bool = True
     monitor.start(trainer.curve, trainer.samples)
     log.info(f"training {name}: {run_dir / 'curve.csv'} grows every {cfg.train.log_every} episodes"
              + (f"; TensorBoard: tensorboard --logdir {run_dir / 'tensorboard'}" if cfg.train.tensorboard else ""))
-    bar.bar = tqdm(total=cfg.train.samples, initial=trainer.samples, desc=f"train {name}", unit="sample",
+    run.bar = tqdm(total=cfg.train.samples, initial=trainer.samples, desc=f"train {name}", unit="sample",
                    disable=not show_progress, smoothing=0.05, mininterval=0.5)
     try:  # the monitor's last curve rows and TensorBoard events are written whatever ends the run
         try:
             result = trainer.run() if trainer.samples < cfg.train.samples else None
         finally:
-            bar.bar.close()
+            run.bar.close()
         plot_curve(trainer.curve, run_dir)
         network, meta = choose_policy(run, trainer, show_progress)
     finally:

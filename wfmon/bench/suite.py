@@ -590,11 +590,18 @@ def _wfmon() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "wfmon.app.cli"]
 
 
-def _evaluate_command(folder: Path, *args: str) -> dict:
+def _spread(values: list[float], **timing) -> Timing:
+    """A row from whole-run measurements: their median, p10 and p90."""
+    return Timing("", "", float(np.median(values)), float(np.percentile(values, 10)),
+                  float(np.percentile(values, 90)), len(values), **timing)
+
+
+def _evaluate_command(folder: Path, seeds: int, first_seed: int = 0, *extra: str) -> dict:
     """A real ``wfmon evaluate`` of :data:`HARNESS` in a fresh process: its start-up (to the first episode's start,
     which ``-v`` logs), and the rest against its episodes' own times (``wall_time_s`` of the rows it flew)."""
     import pandas as pd
 
+    args = [f"seeds={seeds}", f"first_seed={first_seed}", *extra]
     started = time.time()
     done = subprocess.run([*_wfmon(), "evaluate", "-v", "evaluate.quiet=true", *HARNESS, f"evaluate.dir={folder}",
                            *args], capture_output=True, text=True)
@@ -605,10 +612,8 @@ def _evaluate_command(folder: Path, *args: str) -> dict:
     if not marks:
         raise RuntimeError(f"wfmon evaluate {' '.join(args)} flew no episode")
     first_at = float(marks[0].split("the first episode starts at ")[1].split()[0])
-    first, n = (int(next((a.split("=", 1)[1] for a in args if a.startswith(f"{key}=")), default))
-                for key, default in (("first_seed", 0), ("seeds", 20)))
     rows = pd.read_csv(folder / "episodes.csv")
-    episodes = float(rows.wall_time_s[rows.seed.between(first, first + n - 1)].sum())
+    episodes = float(rows.wall_time_s[rows.seed.between(first_seed, first_seed + seeds - 1)].sum())
     return {"startup_s": first_at - started, "rest_s": ended - first_at, "episodes_s": episodes}
 
 
@@ -618,23 +623,21 @@ def _overhead_bench(existing: int, seeds: int = 50) -> Callable[[float], Timing]
     def measure(scale: float) -> Timing:
         import pandas as pd
 
-        ratios, runs = [], []
+        ratios = []
         for _ in range(max(1, round(2 * scale))):
             folder = _scratch("wfmon-bench-overhead-")
             if existing:  # a folder already holding ``existing`` rows of this config: fly 50, copy them out
-                _evaluate_command(folder, f"seeds={seeds}", f"first_seed={10 * existing}")
+                _evaluate_command(folder, seeds, 10 * existing)
                 rows = pd.read_csv(folder / "episodes.csv")
                 many = pd.concat([rows] * (existing // len(rows)), ignore_index=True)
                 many["seed"] = range(10 * existing, 10 * existing + len(many))
                 many.to_csv(folder / "episodes.csv", index=False)
-            run = _evaluate_command(folder, f"seeds={seeds}", "first_seed=0")
+            run = _evaluate_command(folder, seeds)
             ratios.append(run["rest_s"] / run["episodes_s"])
-            runs.append(run)
-        last = runs[-1]
         return Timing("", "", float(np.median(ratios)), float(np.min(ratios)), float(np.max(ratios)), len(ratios),
                       unit="x", target=1.05,
-                      note=f"{seeds} episodes, {last['episodes_s']:.1f} s of their own; after the first episode "
-                           f"started {last['rest_s']:.1f} s; start-up {last['startup_s']:.2f} s")
+                      note=f"{seeds} episodes, {run['episodes_s']:.1f} s of their own; after the first episode "
+                           f"started {run['rest_s']:.1f} s; start-up {run['startup_s']:.2f} s")
 
     return measure
 
@@ -643,10 +646,9 @@ def _startup_bench(repeats: int = 5) -> Callable[[float], Timing]:
     """A non-DQN ``wfmon evaluate``: from starting the process to its first episode's start (compose, checks)."""
 
     def measure(scale: float) -> Timing:
-        times = [_evaluate_command(_scratch("wfmon-bench-startup-"), "seeds=1", "time_limit_s=5")["startup_s"]
+        times = [_evaluate_command(_scratch("wfmon-bench-startup-"), 1, 0, "time_limit_s=5")["startup_s"]
                  for _ in range(max(3, round(repeats * scale)))]
-        return Timing("", "", float(np.median(times)), float(np.percentile(times, 10)),
-                      float(np.percentile(times, 90)), len(times), unit="s", target=2.0)
+        return _spread(times, unit="s", target=2.0)
 
     return measure
 
@@ -661,8 +663,7 @@ def _help_bench(repeats: int = 5) -> Callable[[float], Timing]:
             start = time.perf_counter()
             subprocess.run([*command, "--help"], check=True, capture_output=True)
             times.append(time.perf_counter() - start)
-        return Timing("", "", float(np.median(times)), float(np.percentile(times, 10)),
-                      float(np.percentile(times, 90)), len(times), unit="s", target=0.5)
+        return _spread(times, unit="s", target=0.5)
 
     return measure
 

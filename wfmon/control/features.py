@@ -141,11 +141,10 @@ def aircraft_map(pos_m: np.ndarray, shape: tuple[int, int], cell_m: float) -> np
     offsets = np.arange(-reach, reach + 1)
     for x, y in pos_m:
         col, row = int(np.floor(x / cell_m)), int(np.floor(y / cell_m))
-        rows, cols = row + offsets[:, None], col + offsets[None, :]
-        centres_x, centres_y = (cols + 0.5) * cell_m, (rows + 0.5) * cell_m
-        near = (centres_x - x) ** 2 + (centres_y - y) ** 2 <= AIRCRAFT_MARK_M ** 2
+        rows, cols = np.meshgrid(row + offsets, col + offsets, indexing="ij")
+        near = ((cols + 0.5) * cell_m - x) ** 2 + ((rows + 0.5) * cell_m - y) ** 2 <= AIRCRAFT_MARK_M ** 2
         inside = near & (rows >= 0) & (rows < shape[0]) & (cols >= 0) & (cols < shape[1])
-        out[np.broadcast_to(rows, inside.shape)[inside], np.broadcast_to(cols, inside.shape)[inside]] = 1.0
+        out[rows[inside], cols[inside]] = 1.0
     return out
 
 
