@@ -151,3 +151,46 @@ def test_no_import_cycle_between_modules_counting_function_local_imports():
         if module not in state:
             visit(module, [module])
     assert not cycles, "import cycles:\n" + "\n".join(cycles)
+
+
+OWN_KIND_MODULES = {"wfmon.control": "ControllerKind", "wfmon.belief": "FilterKind"}
+"""Where each kind enum is defined: the only module that may switch on it."""
+
+
+def _kind_tests(tree: ast.AST, enums: set[str]) -> list[int]:
+    """Lines comparing with a member of one of ``enums``, or a ``.kind`` with a string."""
+
+    def is_member(node: ast.AST) -> bool:
+        return isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in enums
+
+    def is_kind(node: ast.AST) -> bool:
+        if isinstance(node, ast.Call) and node.args:  # str(cfg.controller.kind)
+            node = node.args[0]
+        return isinstance(node, ast.Attribute) and node.attr == "kind"
+
+    lines = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Compare):
+            sides = [node.left, *node.comparators]
+            if any(is_member(s) for s in sides) or (any(is_kind(s) for s in sides)
+                                                    and any(isinstance(s, ast.Constant) for s in sides)):
+                lines.append(node.lineno)
+        elif isinstance(node, ast.Dict) and any(is_member(k) for k in node.keys if k is not None):
+            lines.append(node.lineno)  # a dispatch table keyed by kind
+    return lines
+
+
+def test_no_switch_on_a_controller_or_filter_kind_outside_its_own_module():
+    """A built-in is built from its target like a plug-in; what depends on its kind asks its own module."""
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        me = module_name(path)
+        enums = {e for module, e in OWN_KIND_MODULES.items() if me != module}
+        found += [f"{path.relative_to(PACKAGE.parent)}:{line}" for line in _kind_tests(ast.parse(path.read_text()), enums)]
+    assert not found, "a kind tested outside its module:\n" + "\n".join(found)
+
+
+def test_the_kind_test_sees_a_switch():
+    tree = ast.parse("if cfg.filter.kind == FilterKind.pf:\n    pass\nok = str(c.kind) == 'dqn'\n"
+                     "t = {ControllerKind.dqn: 1}\nfine = p.kind == p.VAR_KEYWORD\n")
+    assert _kind_tests(tree, {"FilterKind", "ControllerKind"}) == [1, 3, 4]

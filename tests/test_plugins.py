@@ -11,12 +11,39 @@ import pytest
 from cli_run import wfmon
 from tiny import TINY, dirs
 
+from wfmon.belief import TARGETS as FILTER_TARGETS
+from wfmon.belief import BeliefFilter, FilterKind
 from wfmon.compose.build import make_controller_for, make_env, make_filters_for
 from wfmon.compose.config import load_config
+from wfmon.control import TARGETS as CONTROLLER_TARGETS
+from wfmon.control import Controller, ControllerKind
+from wfmon.resolve import resolve
 from wfmon.task.episode import run_episode
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "plugins"
 SEARCHPATH = f"hydra.searchpath=[file://{EXAMPLES / 'conf'}]"
+
+
+def _built_by(target: str) -> type:
+    """The class a target builds (a classmethod's class)."""
+    obj = resolve(target)
+    return getattr(obj, "__self__", obj)
+
+
+@pytest.mark.parametrize("kind", list(ControllerKind))
+def test_every_built_in_controller_is_built_from_its_target_and_is_a_controller(kind):
+    _, cfg = load_config([f"controller={kind}", *TINY])
+    controller = make_controller_for(cfg)
+    assert isinstance(controller, Controller) and type(controller) is _built_by(CONTROLLER_TARGETS[kind])
+    assert controller.name == cfg.controller.results_name  # the receding horizon's objective is the target's
+
+
+@pytest.mark.parametrize("kind", [FilterKind.ekf, FilterKind.pf])
+def test_every_built_in_filter_is_built_from_its_target_and_is_a_belief_filter(kind):
+    _, cfg = load_config([f"filter={kind}", *TINY])
+    belief = make_filters_for(cfg).belief
+    assert isinstance(belief, BeliefFilter) and type(belief) is _built_by(FILTER_TARGETS[kind])
+    assert make_filters_for(load_config(["filter=none", *TINY])[1]).belief is None
 
 
 @pytest.fixture

@@ -1,9 +1,11 @@
 """The object a dotted path names (``pkg.module.Class``, ``pkg.module.function``, ``pkg.module.Class.method``):
-the one resolver behind plug-ins' ``_target_`` and the fire's ``wind_field`` functions."""
+the one resolver behind every piece's ``_target_`` (built-in or plug-in) and the fire's ``wind_field`` functions;
+and the call that offers a target the keyword arguments its signature names."""
 
 from __future__ import annotations
 
 import importlib
+import inspect
 from typing import Any
 
 from wfmon.errors import first_line
@@ -38,3 +40,34 @@ def resolve(path: str) -> Any:
             reason = f"module {module_name} has no {'.'.join(parts[i:])}"
             break
     raise LookupError(reason)
+
+
+def protocol_members(protocol: type) -> tuple[str, ...]:
+    """The attributes and methods a ``typing.Protocol`` class declares (its own and its bases'), in order.
+
+    ``isinstance`` against a runtime-checkable protocol answers yes or no; a plug-in's error names what it
+    lacks, so the builder asks for each of these."""
+    names: list[str] = []
+    for cls in reversed(protocol.__mro__):
+        if cls is object or not getattr(cls, "_is_protocol", False) or cls.__name__ in ("Protocol", "Generic"):
+            continue
+        own = [*getattr(cls, "__annotations__", {}),
+               *(k for k, v in vars(cls).items() if callable(v) and (not k.startswith("_") or k == "__call__"))]
+        names += [n for n in own if n not in names and not n.startswith("_abc")]
+    return tuple(names)
+
+
+def call_offering(target: Any, kwargs: dict, offered: dict) -> Any:
+    """``target(**kwargs, **some_of_offered)``: of ``offered``, the keywords its signature names (all of them if it
+    takes ``**kwargs``) and ``kwargs`` does not set. A piece asks for what it uses (``world``, ``penalty``, ...),
+    which ``hydra.utils.instantiate`` cannot do: it passes every key, and only as config values."""
+    return target(**kwargs, **{k: v for k, v in offered.items() if k not in kwargs and accepts(target, k)})
+
+
+def accepts(target: Any, name: str) -> bool:
+    """Whether calling ``target`` can take keyword ``name``."""
+    try:
+        params = inspect.signature(target).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in params or any(p.kind == p.VAR_KEYWORD for p in params.values())

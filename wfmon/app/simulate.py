@@ -45,7 +45,7 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
     frames: list[Frame] = []
     frame_every = max(1, round(cfg.render.frame_every_s / cfg.aircraft.decision_dt_s))
     total = math.ceil(cfg.time_limit_s / cfg.aircraft.decision_dt_s) + 1
-    bar = tqdm(total=total, desc=f"simulate {controller.name}", unit="decision", disable=not show_progress,
+    bar = tqdm(total=total, desc=f"simulate {cfg.controller.results_name}", unit="decision", disable=not show_progress,
                leave=False)
 
     def on_decision(episode: Episode, actions: np.ndarray | None) -> None:
@@ -61,7 +61,7 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
                 seen=[episode.obs.of(i)[0].copy() for i in range(env.n_aircraft)],
                 trail_m=np.array(trace.pos_m).transpose(1, 0, 2),
                 belief=belief.belief() if belief is not None else None,
-                belief_name=belief.name if belief is not None else "",
+                belief_name=str(cfg.filter.kind) if belief is not None else "",
                 particle_wind=particles.wind.copy() if particles is not None else None,
                 particle_weight=particles.weights() if particles is not None else None,
                 true_wind=env.fire.wind[0].copy(),

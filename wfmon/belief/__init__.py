@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -18,8 +18,9 @@ from wfmon.sim.camera import Observations
 from wfmon.sim.fire import FireParams
 
 
+@runtime_checkable
 class BeliefFilter(Protocol):
-    name: str
+    """What every belief filter has, wfmon's and a ``filter`` plug-in's."""
 
     def reset(self, rng: np.random.Generator) -> None:
         """Start a new episode (the prior)."""
@@ -46,12 +47,48 @@ class FilterKind(enum.StrEnum):
     pf = "pf"
 
 
+TARGETS: dict[FilterKind, str | None] = {
+    FilterKind.none: None,  # no belief map
+    FilterKind.ekf: "wfmon.belief.ekf.EKFBelief.from_config",
+    FilterKind.pf: "wfmon.belief.particle.ParticleFilter.from_config",
+}
+"""Each built-in kind's ``_target_`` (offered ``ekf``, ``pf``, ``fire``, ``error_rate``, ``aircraft`` and ``camera``
+by name), as ``wfmon.control.TARGETS`` gives a controller's."""
+
+
 @dataclass
 class FilterChoice:
     """Which filter makes the belief map, and whether a particle filter runs passively beside the EKF."""
 
     kind: FilterKind = FilterKind.ekf
     passive_pf: bool = True
+
+    key = "filter"  # what wfmon.compose.plugins.build reads of a piece (its Buildable protocol)
+
+    @property
+    def target(self) -> str | None:
+        """The dotted path that builds the belief filter (None: no belief map)."""
+        return TARGETS[self.kind]
+
+    @property
+    def kwargs(self) -> dict:
+        return {}
+
+    @property
+    def offers(self) -> dict:
+        return {}
+
+    @property
+    def runs_particles(self) -> bool:
+        """Whether a particle filter runs, as the belief or beside it."""
+        return self.kind == FilterKind.pf or self.passive_pf
+
+    def ekf_count(self, ekf: EKFParams, reward_ekf: EKFParams) -> int:
+        """How many EKFs an episode runs (:func:`filters_around`): the belief's, and the reward's unless it is
+        the same."""
+        if self.kind == FilterKind.ekf:
+            return 1 if ekf == reward_ekf else 2
+        return 0 if self.kind == FilterKind.none else 1
 
 
 @dataclass
@@ -82,29 +119,35 @@ class FilterSet:
         return next((f for f in self.all() if isinstance(f, ParticleFilter)), None)
 
 
-def make_filters(choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams,
-                 reward_ekf: EKFParams | None = None, ekf_reward: bool = True, *, error_rate: float) -> FilterSet:
-    """The filters a config asks for.
+def filters_around(belief: BeliefFilter | None, passive_pf: bool, pf: PFParams, fire: FireParams,
+                   reward_ekf: EKFParams, ekf_reward: bool = True, *, error_rate: float) -> FilterSet:
+    """The filters of an episode whose belief map ``belief`` makes (None: none).
 
     Args:
-        choice: which filter makes the belief, and whether a PF runs passively.
-        ekf, pf, fire: their parameters.
-        error_rate: the camera's; the particle filter's model takes it into account (:meth:`PFParams.for_camera`).
-        reward_ekf: the parameters of the EKF whose map the reward counts (None: ``ekf``'s).
-        ekf_reward: with the PF as belief, run an EKF for the reward (the reference's choice);
-            without, the reward counts the PF's map.
+        passive_pf: run a particle filter beside it for its wind estimate (unless it is one).
+        pf, fire: the particle filter's parameters and the grid's; the particle filter's model takes the camera's
+            ``error_rate`` into account (:meth:`PFParams.for_camera`).
+        reward_ekf: the parameters of the EKF whose map the reward counts: the belief EKF itself when it has them.
+        ekf_reward: with a belief filter other than an EKF, run an EKF for the reward (the reference's choice);
+            without, the reward counts the belief's map.
     """
-    reward_ekf = reward_ekf or ekf
-    pf = pf.for_camera(error_rate)
-    if choice.kind == FilterKind.pf:
-        particles = ParticleFilter(pf, fire)
-        return FilterSet(particles, None, EKFBelief(reward_ekf, fire) if ekf_reward else particles)
-    passive = ParticleFilter(pf, fire) if choice.passive_pf else None
-    if choice.kind == FilterKind.ekf:
-        belief = EKFBelief(ekf, fire)
-        return FilterSet(belief, passive, belief if reward_ekf == ekf else EKFBelief(reward_ekf, fire))
-    return FilterSet(None, passive, None)
+    passive = (ParticleFilter(pf.for_camera(error_rate), fire)
+               if passive_pf and not isinstance(belief, ParticleFilter) else None)
+    if isinstance(belief, EKFBelief):
+        shared = belief.params == reward_ekf
+    else:
+        shared = belief is None or not ekf_reward
+    return FilterSet(belief, passive, belief if shared else EKFBelief(reward_ekf, fire))
+
+
+def make_filters(choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams,
+                 reward_ekf: EKFParams | None = None, ekf_reward: bool = True, *, error_rate: float) -> FilterSet:
+    """The built-in filters ``choice`` names, for code that has no config (benchmarks, tests); a config's are
+    built by ``wfmon.compose.build.make_filters_for`` through their targets."""
+    belief = {FilterKind.ekf: lambda: EKFBelief.from_config(ekf, fire),
+              FilterKind.pf: lambda: ParticleFilter.from_config(pf, fire, error_rate)}.get(choice.kind, lambda: None)()
+    return filters_around(belief, choice.passive_pf, pf, fire, reward_ekf or ekf, ekf_reward, error_rate=error_rate)
 
 
 __all__ = ["BeliefFilter", "EKFBelief", "EKFParams", "FilterChoice", "FilterKind", "FilterSet", "ParticleFilter",
-           "PFParams", "make_filters"]
+           "PFParams", "TARGETS", "filters_around", "make_filters"]

@@ -80,6 +80,11 @@ class EKFBelief:
         self.sigma = np.empty_like(self.mu)
         self.reset()
 
+    @classmethod
+    def from_config(cls, ekf: EKFParams, fire: FireParams) -> EKFBelief:
+        """``filter=ekf``'s ``_target_``."""
+        return cls(ekf, fire)
+
     def reset(self, rng: np.random.Generator | None = None) -> None:
         """Prior: mu0 everywhere (mu0_start_block on the start block), variance sigma0."""
         p, f = self.params, self.fire_params

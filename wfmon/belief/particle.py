@@ -173,6 +173,12 @@ class ParticleFilter:
 
     name = "pf"
 
+    @classmethod
+    def from_config(cls, pf: PFParams, fire: FireParams, error_rate: float) -> ParticleFilter:
+        """``filter=pf``'s ``_target_``: its observation model fitted to the camera's error rate
+        (:meth:`PFParams.for_camera`)."""
+        return cls(pf.for_camera(error_rate), fire)
+
     def __init__(self, params: PFParams, fire: FireParams):
         self.params = params
         self.fire_params = fire

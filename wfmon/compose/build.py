@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 
 import wfmon
-from wfmon.belief import EKFBelief, FilterChoice, FilterKind, FilterSet, make_filters
+from wfmon.belief import BeliefFilter, FilterChoice, FilterSet, filters_around
 from wfmon.compose import plugins
 from wfmon.compose.config import Config
 from wfmon.compose.plugins import Plugin
-from wfmon.control import Controller, make_controller
+from wfmon.control import Controller
 from wfmon.learn.episodes import make_training_episode
 from wfmon.sim.fire import FireModel, FireParams
 from wfmon.sim.world import WildfireEnv
@@ -39,14 +39,6 @@ def make_env(cfg: Config) -> WildfireEnv:
                        fire_model=fire_model_for(cfg))
 
 
-CONTROLLER_METHODS = ("reset", "act")
-"""What a controller plug-in's object must have (:class:`wfmon.task.decision.Controller`)."""
-FILTER_METHODS = ("reset", "predict", "update", "burn_probability", "belief", "wind_estimate")
-"""What a filter plug-in's object must have (:class:`wfmon.belief.BeliefFilter`)."""
-FIRE_METHODS = ("step", "burned", "near_edge", "burning", "fuel", "wind", "steps")
-"""What a fire model plug-in's object must have (:class:`wfmon.sim.fire.FireModel`)."""
-
-
 class PluginFire:
     """A ``fire_model`` plug-in's factory, as the world calls it: ``(params, rng)`` -> a fresh fire (a class,
     not a closure, so that a training episode holding one pickles into its checkpoint)."""
@@ -55,7 +47,7 @@ class PluginFire:
         self.spec = spec
 
     def __call__(self, params: FireParams, rng: np.random.Generator) -> FireModel:
-        fire = plugins.build(self.spec, FIRE_METHODS, params=params, rng=rng)
+        fire = plugins.build(self.spec, FireModel, params=params, rng=rng)
         grid = (1, *params.shape)
         for name, shape in (("burning", grid), ("fuel", grid), ("wind", (1, 2))):
             if np.shape(getattr(fire, name)) != shape:
@@ -64,16 +56,12 @@ class PluginFire:
         return fire
 
 
-REWARD_METHODS = ("__call__",)
-"""What a reward plug-in's object must have (:class:`wfmon.task.reward.RewardFunction`)."""
-
-
 def reward_fn_for(cfg: Config) -> RewardFunction | None:
     """A ``reward_model`` plug-in's reward, built for one episode's use (offered ``reward``, ``penalty`` and
     ``world``), or None for the paper's. Each episode builds its own (a training's episodes too)."""
     if cfg.reward_model is None:
         return None
-    return plugins.build(cfg.reward_model, REWARD_METHODS, reward=cfg.reward, penalty=cfg.penalty,
+    return plugins.build(cfg.reward_model, RewardFunction, reward=cfg.reward, penalty=cfg.penalty,
                          world=make_world(cfg))
 
 
@@ -90,16 +78,15 @@ def make_world(cfg: Config) -> World:
 def make_filters_for(cfg: Config, choice: FilterChoice | Plugin | None = None) -> FilterSet:
     """The belief, passive and reward filters a config asks for (``choice``: instead of ``cfg.filter``).
 
-    A filter plug-in makes the belief map; the reward's EKF runs beside it (as beside the particle filter), and
-    the particle filter too when it asks for ``passive_pf``."""
+    The belief filter is built from its target, a built-in's as a plug-in's; the reward's EKF runs beside it
+    (the belief EKF itself when it has the reward's parameters), and the particle filter too when it asks for
+    ``passive_pf``."""
     choice = choice or cfg.filter
-    if not isinstance(choice, Plugin):
-        return make_filters(choice, cfg.ekf, cfg.pf, cfg.fire, cfg.reward_ekf, error_rate=cfg.camera.error_rate)
-    belief = plugins.build(choice, FILTER_METHODS, fire=cfg.fire, error_rate=cfg.camera.error_rate,
-                           aircraft=cfg.aircraft, camera=cfg.camera)
-    passive = make_filters(FilterChoice(FilterKind.none, choice.passive_pf), cfg.ekf, cfg.pf, cfg.fire,
-                           error_rate=cfg.camera.error_rate).passive
-    return FilterSet(belief, passive, EKFBelief(cfg.reward_ekf, cfg.fire))
+    belief = None if choice.target is None else plugins.build(
+        choice, BeliefFilter, fire=cfg.fire, error_rate=cfg.camera.error_rate, aircraft=cfg.aircraft,
+        camera=cfg.camera, ekf=cfg.ekf, pf=cfg.pf)
+    return filters_around(belief, choice.passive_pf, cfg.pf, cfg.fire, cfg.reward_ekf,
+                          error_rate=cfg.camera.error_rate)
 
 
 def filter_choice(cfg: Config, passive_pf: bool) -> FilterChoice | Plugin:
@@ -119,13 +106,10 @@ def refuse_paper_reward_planner(cfg: Config) -> None:
 
 
 def make_controller_for(cfg: Config) -> Controller:
-    """The controller a config names (a ``dqn`` loads its policy file; a plug-in is built by its ``_target_``,
-    offered ``world``, ``penalty`` and ``reward``)."""
-    if isinstance(cfg.controller, Plugin):
-        return plugins.build(cfg.controller, CONTROLLER_METHODS, world=make_world(cfg), penalty=cfg.penalty,
-                             reward=cfg.reward)
+    """The controller a config names, built from its target (a ``dqn`` loads its policy file), offered
+    ``world``, ``penalty`` and ``reward``."""
     refuse_paper_reward_planner(cfg)
-    return make_controller(cfg.controller, make_world(cfg), cfg.penalty, cfg.reward)
+    return plugins.build(cfg.controller, Controller, world=make_world(cfg), penalty=cfg.penalty, reward=cfg.reward)
 
 
 def training_filters(cfg: Config) -> FilterChoice | Plugin:

@@ -1,21 +1,24 @@
-"""Plug-ins: a controller, belief filter, fire model or reward built from its config's ``_target_``.
+"""One builder for every controller, belief filter, fire model and reward: built-in or plug-in, each is built
+from its ``_target_``.
 
-A config node with a ``_target_`` key names an importable callable (a class, or a function that returns the
-object), in the manner of ``hydra.utils.instantiate``; the node's other keys are its keyword arguments, except
-the ones wfmon reads itself (:data:`RESERVED`). wfmon adds what the piece needs to know of the run (the grid,
-the aircraft, the penalty, ...) as further keyword arguments, each only when the callable's signature names it
-(or takes ``**kwargs``), so that a plug-in asks for what it uses. docs/extending.md walks through one.
+A plug-in's config node names its ``_target_`` (an importable class, or a function that returns the object), in
+the manner of ``hydra.utils.instantiate``; the node's other keys are its keyword arguments, except the ones wfmon
+reads itself (:data:`RESERVED`). A built-in option's ``_target_`` follows from its ``kind``
+(``wfmon.control.TARGETS``, ``wfmon.belief.TARGETS``), and its schema's fields are offered, not passed. To both,
+wfmon offers what the piece needs to know of the run (the grid, the aircraft, the penalty, ...) as keyword
+arguments, each only when the callable's signature names it (or takes ``**kwargs``), so that a piece asks for
+what it uses; what comes back must have every member of the piece's ``typing.Protocol``. docs/extending.md walks
+through a plug-in.
 """
 
 from __future__ import annotations
 
-import inspect
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from wfmon.errors import UserError, first_line
-from wfmon.resolve import resolve
+from wfmon.resolve import call_offering, protocol_members, resolve
 
 RESERVED = ("_target_", "name", "passive_pf")
 """Keys of a plug-in's node that wfmon reads and does not pass on: ``name`` (its results column; default: the
@@ -51,6 +54,20 @@ class Plugin:
 
     flies_network = False  # a plug-in controller builds itself (an SB3 model loads its own file)
     plans_on_the_paper_reward = False
+
+    @property
+    def offers(self) -> dict:
+        """Nothing offered besides the run's context: the node's keys are its keyword arguments."""
+        return {}
+
+    @property
+    def runs_particles(self) -> bool:
+        """A filter plug-in: whether the particle filter runs beside it."""
+        return self.passive_pf
+
+    def ekf_count(self, ekf: Any = None, reward_ekf: Any = None) -> int:
+        """A filter plug-in: the reward's EKF runs beside it."""
+        return 1
 
     @property
     def results_name(self) -> str:
@@ -111,37 +128,37 @@ def resolve_target(target: str, key: str) -> Any:
                           f"or on PYTHONPATH?") from None
 
 
-def build(plugin: Plugin, methods: tuple[str, ...], **context: Any) -> Any:
-    """Call the plug-in's target with its keyword arguments and those of ``context`` its signature accepts, and
-    check that what it returns has ``methods``.
+class Buildable(Protocol):
+    """What :func:`build` reads of a piece's config: a :class:`Plugin`, or a built-in option's schema
+    (``ControllerParams``, ``FilterChoice``)."""
+
+    key: str  # the config key, for messages
+    target: str  # the dotted path of the callable
+    kwargs: dict  # passed as they are (a plug-in's node)
+    offers: dict  # offered by signature (a built-in schema's fields)
+
+
+def build(spec: Buildable, protocol: type, **context: Any) -> Any:
+    """Call the piece's target with its keyword arguments and those of ``context`` and ``spec.offers`` its
+    signature accepts, and check that what it returns has every member of ``protocol``.
 
     Raises:
-        PluginError: the call fails on its arguments, or the object lacks one of ``methods``.
+        PluginError: the call fails on its arguments, or the object lacks one of the protocol's members.
     """
     from hydra.utils import instantiate
 
-    target = resolve_target(plugin.target, plugin.key)
-    offered = {k: v for k, v in context.items() if k not in plugin.kwargs and _accepts(target, k)}
+    target = resolve_target(spec.target, spec.key)
     try:
-        kwargs = instantiate(plugin.kwargs, _convert_="all")  # a nested _target_ is built too
-        obj = target(**kwargs, **offered)  # wfmon's objects passed as they are, not as configs
+        kwargs = instantiate(spec.kwargs, _convert_="all") if spec.kwargs else {}  # a nested _target_ is built too
+        obj = call_offering(target, kwargs, {**context, **spec.offers})  # wfmon's objects as they are
     except UserError:  # already one line naming its key (a missing model file)
         raise
     except Exception as exc:
         cause = exc.__cause__ or exc
-        raise PluginError(f"{plugin.key}._target_={plugin.target}: building it failed: "
+        raise PluginError(f"{spec.key}._target_={spec.target}: building it failed: "
                           f"{type(cause).__name__}: {first_line(cause)}") from None
-    missing = [m for m in methods if not hasattr(obj, m)]
+    missing = [m for m in protocol_members(protocol) if not hasattr(obj, m)]
     if missing:
-        raise PluginError(f"{plugin.key}._target_={plugin.target} built a {type(obj).__name__} without "
-                          f"{', '.join(missing)} (docs/extending.md lists what a {plugin.key} needs)")
+        raise PluginError(f"{spec.key}._target_={spec.target} built a {type(obj).__name__} without "
+                          f"{', '.join(missing)} (docs/extending.md lists what a {spec.key} needs)")
     return obj
-
-
-def _accepts(target: Any, name: str) -> bool:
-    """Whether calling ``target`` can take keyword ``name``."""
-    try:
-        params = inspect.signature(target).parameters
-    except (TypeError, ValueError):
-        return False
-    return name in params or any(p.kind == p.VAR_KEYWORD for p in params.values())

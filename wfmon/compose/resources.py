@@ -24,8 +24,6 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from wfmon.belief import FilterKind
-from wfmon.compose.plugins import Plugin
 from wfmon.errors import ConfigError
 
 if TYPE_CHECKING:  # wfmon.compose.config calls this module: a run-time import would be a cycle
@@ -95,21 +93,14 @@ WIND_FIELD_BYTES_PER_CELL = 3 * 25 * 8
 
 
 def grid_bytes_per_cell(cfg: Config) -> int:
-    """Per cell: the fire and the filters that :func:`wfmon.belief.make_filters` builds for ``cfg``."""
-    kind = cfg.filter.kind
-    pf = particle_bytes_per_cell(cfg.pf.particles, cfg.fire.fuel_max)
+    """Per cell: the fire and the filters that :func:`wfmon.compose.build.make_filters_for` builds for ``cfg`` (a
+    filter plug-in's own arrays are not known)."""
     total = FIRE_BYTES_PER_CELL + EPISODE_BYTES_PER_CELL
     if cfg.fire.wind_field:  # a 5 x 5 kernel per cell, its factors and their inverses (float64)
         total += WIND_FIELD_BYTES_PER_CELL
-    if kind == FilterKind.pf:
-        return total + pf + EKF_BYTES_PER_CELL  # the belief PF and the reward's EKF
-    if isinstance(cfg.filter, Plugin):  # its own arrays unknown: the reward's EKF beside it
-        total += EKF_BYTES_PER_CELL
-    if cfg.filter.passive_pf:  # beside the EKF, or alone with no belief filter
-        total += pf
-    if kind == FilterKind.ekf:
-        total += EKF_BYTES_PER_CELL * (1 if cfg.reward_ekf == cfg.ekf else 2)
-    return total
+    if cfg.filter.runs_particles:  # the belief, or beside the EKF, or alone with no belief filter
+        total += particle_bytes_per_cell(cfg.pf.particles, cfg.fire.fuel_max)
+    return total + EKF_BYTES_PER_CELL * cfg.filter.ekf_count(cfg.ekf, cfg.reward_ekf)
 
 
 def decision_count(cfg: Config) -> int:
@@ -231,7 +222,7 @@ def _drivers(cfg: Config, est: MemoryEstimate) -> str:
     keys = []
     if est.grid * 4 >= est.per_worker:
         keys.append(f"fire.size={cfg.fire.size}" + (f", fire.width={cfg.fire.width}" if cfg.fire.width else ""))
-        if cfg.filter.kind == FilterKind.pf or cfg.filter.passive_pf:
+        if cfg.filter.runs_particles:
             keys.append(f"pf.particles={cfg.pf.particles}")
     if est.decisions * 4 >= est.per_worker:
         keys.append(f"time_limit_s={cfg.time_limit_s}")

@@ -1,18 +1,21 @@
 """Controllers: one ``Controller`` protocol, one short module per controller.
 
-``make_controller`` builds the one a config names: ``random``, ``heuristic``,
-``receding_horizon`` (its coverage objective), ``receding_horizon_reward`` (the
-same search on the DQN's reward) or ``dqn`` (a trained policy file).
+A config's ``controller.kind`` names a built-in: ``random``, ``heuristic``, ``receding_horizon`` (its coverage
+objective), ``receding_horizon_reward`` (the same search on the DQN's reward) or ``dqn`` (a trained policy
+file). Each kind's ``_target_`` is in :data:`TARGETS`, and it is built as a plug-in is
+(:func:`wfmon.compose.plugins.build`, or :func:`make_controller` without a config).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass, field
 
 from wfmon.control.heuristic import HeuristicController, HeuristicParams
 from wfmon.control.random import RandomController
 from wfmon.control.receding_horizon import RecedingHorizonController, RecedingHorizonParams
+from wfmon.resolve import call_offering, resolve
 from wfmon.task.decision import Controller, DecisionContext, World
 from wfmon.task.reward import PenaltyParams, RewardParams
 
@@ -25,6 +28,18 @@ class ControllerKind(enum.StrEnum):
     dqn = "dqn"
 
 
+TARGETS: dict[ControllerKind, str] = {
+    ControllerKind.random: "wfmon.control.random.RandomController",
+    ControllerKind.heuristic: "wfmon.control.heuristic.HeuristicController.from_config",
+    ControllerKind.receding_horizon: "wfmon.control.receding_horizon.RecedingHorizonController.from_config",
+    ControllerKind.receding_horizon_reward: "wfmon.control.receding_horizon.RecedingHorizonController.on_reward",
+    ControllerKind.dqn: "wfmon.control.dqn.DQNController.load",
+}
+"""Each built-in kind's ``_target_``: the callable that builds it, offered ``world``, ``penalty``, ``reward`` and
+the schema's fields (``heuristic``, ``receding_horizon``, ``policy``) by name. It follows from the kind, the key
+that results and sweeps name a controller by, so it is not a config key of its own (nor in the config hash)."""
+
+
 @dataclass
 class ControllerParams:
     """``kind`` picks the controller; the other fields configure each kind."""
@@ -34,6 +49,23 @@ class ControllerParams:
     receding_horizon: RecedingHorizonParams = field(default_factory=RecedingHorizonParams)
     policy: str = ""  # dqn: path of a trained policy (results/policies/*.pt)
     label: str = ""  # results name the controller <kind>_<label> (dqn_finetune: an ablation's policies)
+
+    key = "controller"  # what wfmon.compose.plugins.build reads of a piece (its Buildable protocol)
+
+    @property
+    def kwargs(self) -> dict:
+        """None passed as they are: a built-in's fields are offered (:attr:`offers`)."""
+        return {}
+
+    @property
+    def target(self) -> str:
+        """The dotted path that builds this kind."""
+        return TARGETS[self.kind]
+
+    @property
+    def offers(self) -> dict:
+        """The fields a kind's target may ask for."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "kind"}
 
     @property
     def results_name(self) -> str:
@@ -57,23 +89,14 @@ def flies_network(kind: str) -> bool:
 
 
 def make_controller(params: ControllerParams, world: World, penalty: PenaltyParams, reward: RewardParams) -> Controller:
-    """The controller a config names.
+    """The built-in controller ``params`` names, by its target (for code that has no config: benchmarks, tests).
 
     Raises:
-        ValueError: ``dqn`` without a loadable policy (the message names the file).
+        PolicyError: ``dqn`` without a loadable policy (the message names the file).
     """
-    if params.kind == ControllerKind.heuristic:
-        return HeuristicController(world, params.heuristic, penalty.over_fire)
-    if params.kind == ControllerKind.receding_horizon:
-        return RecedingHorizonController(world, params.receding_horizon, penalty, reward)
-    if params.kind == ControllerKind.receding_horizon_reward:
-        return RecedingHorizonController(world, params.receding_horizon, penalty, reward, objective="reward")
-    if params.kind == ControllerKind.dqn:
-        from wfmon.control.dqn import DQNController
-
-        return DQNController.load(params.policy, world)
-    return RandomController()
+    return call_offering(resolve(params.target), {}, {"world": world, "penalty": penalty, "reward": reward,
+                                                       **params.offers})
 
 
 __all__ = ["Controller", "ControllerKind", "ControllerParams", "DecisionContext", "HeuristicController",
-           "RandomController", "RecedingHorizonController", "World", "flies_network", "make_controller"]
+           "RandomController", "RecedingHorizonController", "TARGETS", "World", "flies_network", "make_controller"]

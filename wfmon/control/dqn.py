@@ -113,8 +113,9 @@ class DQNController:
         self.network, self.params, self.world, self.meta = network, params, world, meta or {}
 
     @classmethod
-    def load(cls, path: str | os.PathLike, world: World) -> DQNController:
-        network, params, meta = load_policy(path)
+    def load(cls, policy: str | os.PathLike, world: World) -> DQNController:
+        """``controller=dqn``'s ``_target_``: the network of the ``policy`` file, greedy."""
+        network, params, meta = load_policy(policy)
         return cls(network, params, world, meta)
 
     def reset(self, seed: int) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 from wfmon.params import check_bounds
 from wfmon.sim.aircraft import BANK_DOWN, BANK_UP
 from wfmon.task.decision import DecisionContext, World
+from wfmon.task.reward import PenaltyParams
 
 
 @dataclass
@@ -38,6 +39,11 @@ class HeuristicController:
         f = world.fire
         rows, cols = f.shape
         self._x, self._y = np.meshgrid((np.arange(cols) + 0.5) * f.cell_m, (np.arange(rows) + 0.5) * f.cell_m)
+
+    @classmethod
+    def from_config(cls, world: World, heuristic: HeuristicParams, penalty: PenaltyParams) -> HeuristicController:
+        """``controller=heuristic``'s ``_target_``: its parameters, standing off only under an over-fire penalty."""
+        return cls(world, heuristic, penalty.over_fire)
 
     def reset(self, seed: int) -> None:
         """Deterministic: nothing to reset."""

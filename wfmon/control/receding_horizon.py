@@ -168,6 +168,18 @@ class RecedingHorizonController:
         self._rng = np.random.default_rng(0)
         self.sweep_values: list[list[float]] = []
 
+    @classmethod
+    def from_config(cls, world: World, receding_horizon: RecedingHorizonParams, penalty: PenaltyParams,
+                    reward: RewardParams) -> RecedingHorizonController:
+        """``controller=receding_horizon``'s ``_target_``: the search on the cells its footprints cover."""
+        return cls(world, receding_horizon, penalty, reward)
+
+    @classmethod
+    def on_reward(cls, world: World, receding_horizon: RecedingHorizonParams, penalty: PenaltyParams,
+                  reward: RewardParams) -> RecedingHorizonController:
+        """``controller=receding_horizon_reward``'s ``_target_``: the same search on the DQN's reward."""
+        return cls(world, receding_horizon, penalty, reward, objective="reward")
+
     def _footprint_templates(self) -> tuple[np.ndarray, np.ndarray, float]:
         """Covered-cell offsets (m, heading-0 frame) for every reachable bank angle."""
         a, f, stride = self.world.aircraft, self.world.fire, self.params.template_stride

@@ -19,7 +19,7 @@ import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numba
 import numpy as np
@@ -439,6 +439,7 @@ def _ignite(burning, factors, cell_kernel, additive, acc, count, box, cand, prob
     return ignited
 
 
+@runtime_checkable
 class FireModel(Protocol):
     """What the world reads of its fire: wfmon's :class:`Fire`, or a plug-in's (``fire_model=...``).
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -44,10 +44,12 @@ class DecisionContext:
     belief_ever: np.ndarray | None = None
 
 
+@runtime_checkable
 class Controller(Protocol):
-    """Chooses one bank action (0: -5 deg, 1: +5 deg) per aircraft at each decision."""
+    """Chooses one bank action (0: -5 deg, 1: +5 deg) per aircraft at each decision.
 
-    name: str
+    What a ``controller`` plug-in's object must have (its methods are what :func:`wfmon.compose.plugins.build`
+    checks); results name a controller by its config (``ControllerParams.results_name``, a plug-in's ``name``)."""
 
     def reset(self, seed: int) -> None:
         """Start an episode; ``seed`` is the episode's seed (the controller's own stream is derived from it)."""

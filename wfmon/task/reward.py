@@ -14,7 +14,7 @@ within 40 m of the aircraft. lambda is the flying-over penalty of the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numba
 import numpy as np
@@ -71,6 +71,7 @@ class RewardTerms:
     last_seen_s: np.ndarray
 
 
+@runtime_checkable
 class RewardFunction(Protocol):
     """A reward of one's own (``reward_model=...``): called at every decision after the first."""
 
