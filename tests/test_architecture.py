@@ -186,7 +186,8 @@ def test_no_switch_on_a_controller_or_filter_kind_outside_its_own_module():
     for path in sorted(PACKAGE.rglob("*.py")):
         me = module_name(path)
         enums = {e for module, e in OWN_KIND_MODULES.items() if me != module}
-        found += [f"{path.relative_to(PACKAGE.parent)}:{line}" for line in _kind_tests(ast.parse(path.read_text()), enums)]
+        lines = _kind_tests(ast.parse(path.read_text()), enums)
+        found += [f"{path.relative_to(PACKAGE.parent)}:{line}" for line in lines]
     assert not found, "a kind tested outside its module:\n" + "\n".join(found)
 
 

@@ -158,10 +158,7 @@ def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     if len(done) == len(jobs) and not hydra_args.shows:
         return
     if hydra_args.shows:
-        for i, (job, _, name) in enumerate(jobs):
-            typer.echo(f"# job {i + 1} of {len(jobs)}: {name}")
-            with reported("the config", "read"):
-                show(HydraArgs(hydra_args.flags, job))
+        _show_jobs(hydra_args.flags, [(job, name) for job, _, name in jobs], header_for_one=True)
         return
     register_schemas()
     run_dir = Path(jobs[0][1].train.run_dir)
@@ -189,51 +186,19 @@ def evaluate(
     verbose: Verbose = False,
 ) -> None:
     """Fly a configuration over seeds (default 20) and write its episodes CSV; resumes what a kill left."""
-    from wfmon.app.evaluate import (
-        check_policy,
-        check_results_dir,
-        count_rows,
-        default_dir,
-        evaluate_task,
-        load_sweep,
-        validate_jobs,
-    )
+    from wfmon.app.evaluate import check_results_dir, count_rows, evaluate_task
     from wfmon.compose.config import register_schemas
 
     level = level_for(quiet, verbose)
     setup_logging(level)
     hydra_args = _hydra_args(overrides)
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
-    if sweep is not None:
-        with reported(sweep, "read"):
-            spec = load_sweep(sweep)
-        base = [f"evaluate.dir={spec.dir}", "evaluate.skip_missing_policy=true", *spec.overrides]
-        launches = [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
-    elif not any(o.startswith("evaluate.dir=") for o in overrides):  # the same command, the same folder
-        launches = [[f"evaluate.dir='{default_dir(overrides)}'", *overrides]]  # quoted: it holds = and ,
-    else:
-        launches = [overrides]
+    launches = _launches(overrides, sweep)
     added = {*launches[0][:1], *hydra_log_overrides(level)} - set(hydra_args.overrides)  # not the user's
-    # Everything a job would fail on is checked before the first job starts, and before anything is written.
-    plans, wanted = [], 0
-    for i, launch in enumerate(launches):
-        where = f"sweep file {sweep}, sweeps[{i}]: " if sweep is not None else ""
-        try:
-            jobs = validate_jobs(launch)
-            if len(jobs) > 1 and sweep is None and not multirun:
-                fail("comma-separated overrides sweep several configs: add --multirun")
-            if not hydra_args.shows:  # --cfg shows a dqn job's config whether or not its policy exists
-                wanted += sum(cfg.seeds for _, cfg in jobs if check_policy(cfg))
-        except UserError as exc:
-            fail(f"{where}{exc}")
-        plans.append((launch, jobs))
-    if hydra_args.shows:  # each job's config in turn (Hydra itself shows none under --multirun)
-        shown = [job for _, jobs in plans for job, _ in jobs]
-        for i, job in enumerate(shown):
-            if len(shown) > 1:
-                typer.echo(f"# job {i + 1} of {len(shown)}: {' '.join(o for o in job if o not in added)}")
-            with reported("the config", "read"):
-                show(HydraArgs(hydra_args.flags, job))
+    plans, wanted = _plans(launches, sweep, multirun, count_wanted=not hydra_args.shows)
+    if hydra_args.shows:
+        _show_jobs(hydra_args.flags, [(job, " ".join(o for o in job if o not in added))
+                                      for _, jobs in plans for job, _ in jobs], header_for_one=False)
         return
     dirs = sorted({Path(cfg.evaluate.dir) for _, jobs in plans for _, cfg in jobs})
     for folder in dirs:
@@ -244,19 +209,68 @@ def evaluate(
                        f"rerun the same command to fly only the missing ones")
     with reported(dirs[0], "read"):
         before = sum(count_rows(d) for d in dirs)
+    many = sweep is not None or multirun
     for launch, jobs in plans:
-        args = list(launch)
-        many = sweep is not None or multirun
-        tuned = any(a.startswith("hydra.launcher.") for a in args)  # the joblib launcher's keys, given by the user
-        if many and (len(jobs) > 1 or tuned) and not any(a.startswith("hydra/launcher=") for a in args):
-            args += ["hydra/launcher=joblib"]
-            if not any(a.startswith("hydra.launcher.n_jobs=") for a in args):
-                args += [f"hydra.launcher.n_jobs={jobs[0][1].evaluate.n_jobs}"]
         with reported(jobs[0][1].evaluate.dir):
-            run_hydra(evaluate_task, args, many)
+            run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][1].evaluate.n_jobs) if many else launch,
+                      many)
     with reported(dirs[0], "read"):
         new = sum(count_rows(d) for d in dirs) - before
     typer.echo(f"results: {', '.join(map(str, dirs))}: {new} new, {max(wanted - new, 0)} already there")
+
+
+def _launches(overrides: list[str], sweep: Path | None) -> list[list[str]]:
+    """The Hydra launches of one ``wfmon evaluate``: a sweep file's blocks, one after another, or the command's
+    own overrides, in the results folder its overrides name unless it names one."""
+    from wfmon.app.evaluate import default_dir, load_sweep
+
+    if sweep is not None:
+        with reported(sweep, "read"):
+            spec = load_sweep(sweep)
+        base = [f"evaluate.dir={spec.dir}", "evaluate.skip_missing_policy=true", *spec.overrides]
+        return [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
+    if not any(o.startswith("evaluate.dir=") for o in overrides):  # the same command, the same folder
+        return [[f"evaluate.dir='{default_dir(overrides)}'", *overrides]]  # quoted: it holds = and ,
+    return [overrides]
+
+
+def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_wanted: bool) -> tuple[list, int]:
+    """Each launch with its jobs, composed and checked (everything a job would fail on, before the first starts
+    and before anything is written), and the episodes they ask for (``count_wanted``; a dqn job without its
+    policy file, which a sweep skips, asks for none)."""
+    from wfmon.app.evaluate import check_policy, validate_jobs
+
+    plans, wanted = [], 0
+    for i, launch in enumerate(launches):
+        try:
+            jobs = validate_jobs(launch)
+            if len(jobs) > 1 and sweep is None and not multirun:
+                fail("comma-separated overrides sweep several configs: add --multirun")
+            if count_wanted:  # --cfg shows a dqn job's config whether or not its policy exists
+                wanted += sum(cfg.seeds for _, cfg in jobs if check_policy(cfg))
+        except UserError as exc:
+            fail(f"{f'sweep file {sweep}, sweeps[{i}]: ' if sweep is not None else ''}{exc}")
+        plans.append((launch, jobs))
+    return plans, wanted
+
+
+def _with_launcher(args: list[str], jobs: int, n_jobs: int) -> list[str]:
+    """A sweep's launch: on the joblib launcher (``evaluate.n_jobs`` processes) when it has several jobs or the
+    user tuned the launcher, unless the user chose a launcher of their own."""
+    tuned = any(a.startswith("hydra.launcher.") for a in args)
+    if (jobs == 1 and not tuned) or any(a.startswith("hydra/launcher=") for a in args):
+        return args
+    return [*args, "hydra/launcher=joblib",
+            *([] if any(a.startswith("hydra.launcher.n_jobs=") for a in args) else [f"hydra.launcher.n_jobs={n_jobs}"])]
+
+
+def _show_jobs(flags: list[str], jobs: list[tuple[list[str], str]], header_for_one: bool) -> None:
+    """Each job's config in turn, headed by its label (Hydra itself shows none under ``--multirun``)."""
+    for i, (job, label) in enumerate(jobs):
+        if len(jobs) > 1 or header_for_one:
+            typer.echo(f"# job {i + 1} of {len(jobs)}: {label}")
+        with reported("the config", "read"):
+            show(HydraArgs(flags, job))
 
 
 @app.command()

@@ -332,45 +332,22 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         How many episodes of the job's config the folder holds, or None when a dqn job is skipped for want of
         its policy.
     """
-    from tqdm import tqdm
-
-    from wfmon.compose.build import code_version
-
     if not check_policy(cfg):
         profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
         log.warning(f"skipping {label}: no policy {cfg.controller.policy}; train it with `wfmon train "
                     f"filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile}`")
         return None
-    store = EpisodeStore(job_dir)
-    digest = config_hash(raw)
-    columns = swept_columns(raw, overrides or [], choices)
-    have = store.seeds(digest)  # a line being appended is read once it is whole
-    store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides or []],
-                            "choices": dict(choices or {}), "config": evaluated_config(raw, enum_to_str=True)})
-    store.ensure_file()
-    job = Job(cfg, job_dir, digest, columns, os.getpid(), max(n_jobs, side_by_side))
+    store, digest = EpisodeStore(job_dir), config_hash(raw)
+    have = _register(store, digest, raw, overrides or [], choices or {})  # a line being appended is read once whole
+    job = Job(cfg, job_dir, digest, swept_columns(raw, overrides or [], choices), os.getpid(),
+              max(n_jobs, side_by_side))
     wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
     seeds = [s for s in wanted if s not in have]
     log.debug(f"{label}: config hash {digest}, {len(seeds)} of seeds {wanted.start}-{wanted.stop - 1} to fly, "
               f"{n_jobs} worker(s), into {store.path}")
-    if side_by_side > 1:  # jobs of a multirun at once: their bars would redraw over each other on one line
-        bar = LineProgress(label, cfg.seeds, cfg.seeds - len(seeds), show_progress)
-    else:
-        bar = tqdm(total=cfg.seeds, initial=cfg.seeds - len(seeds), desc=label, unit="episode",
-                   disable=not show_progress)
-    counts = {"flown": 0, "stored": 0, "busy": 0}
-    workers = min(n_jobs, max(len(seeds), 1))
+    bar = _progress(label, cfg.seeds, cfg.seeds - len(seeds), side_by_side, show_progress)
     log.debug(f"{label}: the first episode starts at {time.time():.3f} (epoch s)")  # wfmon bench reads this
-    if workers == 1:
-        counts = fly_seeds(job, seeds, lambda: bar.update(1))
-    else:  # each worker flies, in order, every seed it can claim; the claims share the seeds out (module docstring)
-        for part in fly_side_by_side(job, seeds, workers, lambda: store.count(digest) - len(have), bar):
-            counts = {k: counts[k] + part[k] for k in counts}
-    stored = store.seeds(digest)
-    for seed in [s for s in seeds if s not in stored]:  # another process flies these: wait for it, and fly the
-        status, _ = fly_and_store(job, seed, wait=True)  # seed if it died
-        counts[status] += 1
-        bar.update(1)
+    counts = _fly_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
     bar.close()
     if counts["flown"]:
         store.settle()  # the rows in their canonical order, once a job (appended in the order they finished)
@@ -378,6 +355,44 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     log.info(f"{label}: {n} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
              f"{cfg.seeds - counts['flown']} already there or flown by another process)")
     return n
+
+
+def _register(store: EpisodeStore, digest: str, raw: DictConfig, overrides: list, choices: dict) -> set[int]:
+    """Record the job's config beside its rows (once per config) and give the seeds the store holds of it."""
+    from wfmon.compose.build import code_version
+
+    have = store.seeds(digest)
+    store.register(digest, {"version": code_version(), "overrides": [str(o) for o in overrides],
+                            "choices": dict(choices), "config": evaluated_config(raw, enum_to_str=True)})
+    store.ensure_file()
+    return have
+
+
+def _progress(label: str, total: int, done: int, side_by_side: int, show: bool):
+    """A job's progress bar; one line per update when jobs of a multirun run at once (their bars would redraw
+    over each other on one line)."""
+    from tqdm import tqdm
+
+    if side_by_side > 1:
+        return LineProgress(label, total, done, show)
+    return tqdm(total=total, initial=done, desc=label, unit="episode", disable=not show)
+
+
+def _fly_missing(job: Job, store: EpisodeStore, seeds: list[int], workers: int, had: int, bar) -> dict[str, int]:
+    """Fly ``seeds`` on ``workers`` processes, then any seed another process claimed and did not store (waiting
+    for it, and flying the seed if it died). Counts each seed as ``flown``, ``stored`` (by another) or ``busy``."""
+    counts = {"flown": 0, "stored": 0, "busy": 0}
+    if workers == 1:
+        counts = fly_seeds(job, seeds, lambda: bar.update(1))
+    else:  # each worker flies, in order, every seed it can claim; the claims share the seeds out (module docstring)
+        for part in fly_side_by_side(job, seeds, workers, lambda: store.count(job.digest) - had, bar):
+            counts = {k: counts[k] + part[k] for k in counts}
+    stored = store.seeds(job.digest)
+    for seed in [s for s in seeds if s not in stored]:
+        status, _ = fly_and_store(job, seed, wait=True)
+        counts[status] += 1
+        bar.update(1)
+    return counts
 
 
 # -- sweeps -------------------------------------------------------------------------------------------------------

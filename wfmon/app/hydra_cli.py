@@ -5,6 +5,14 @@ Hydra's: overrides (``key=value``, ``group=option``, ``+key=value``, ``~key``) a
 :func:`split_hydra_args` picks out so that ``wfmon evaluate --cfg job seeds=3`` prints the composed config as
 ``python app.py --cfg job seeds=3`` would. :func:`run_hydra` hands a command line to ``@hydra.main``;
 :func:`complete_override` gives the shell the config groups, options and keys, from Hydra's own completion.
+
+Hydra's public API does the composing (``hydra.compose``, also for ``--cfg``) and the running (``@hydra.main``,
+with its launchers and sweepers). Three things have no public API and are done here as narrowly as can be:
+
+- ``@hydra.main`` reads its command line from ``sys.argv`` only, so :func:`run_hydra` sets it for the call;
+- ``--info`` is ``Hydra.show_info`` (``hydra._internal``), called directly so that a bad override is one line;
+- the completion candidates are ``BashCompletion._query`` (``hydra._internal``), the code behind Hydra's own
+  ``--shell-completion``, whose scripts call a ``python app.py`` that wfmon's Typer commands are not.
 """
 
 from __future__ import annotations
@@ -103,13 +111,31 @@ def run_hydra(task: Callable, args: list[str], multirun: bool) -> None:
 def show(args: HydraArgs) -> None:
     """Print what ``args.flags`` ask for (``--cfg``, ``--info``, ``--hydra-help``) as Hydra prints it; nothing runs.
 
-    Hydra's own code composes and prints; it runs here rather than under ``@hydra.main`` so that a failure (a key
-    ``--package`` does not find, an interpolation ``--resolve`` cannot resolve) is one line, not a traceback.
-    ``--cfg hydra --resolve`` resolves the whole config before it picks the ``hydra`` node, so that
-    ``hydra.run.dir: ${evaluate.dir}`` resolves (plain Hydra fails on it)."""
+    ``--cfg`` composes through Hydra's public API (``hydra.compose`` with the ``hydra`` node), here rather than
+    under ``@hydra.main`` so that a failure (a key ``--package`` does not find, an interpolation ``--resolve``
+    cannot resolve) is one line, not a traceback; ``--cfg hydra --resolve`` resolves the whole config before it
+    picks the ``hydra`` node, so that ``hydra.run.dir: ${evaluate.dir}`` resolves (plain Hydra fails on it).
+    ``--info`` has no public API: it calls ``Hydra.show_info``, with the same one-line errors."""
     if "--hydra-help" in args.flags:  # Hydra prints its help and exits (SystemExit 0)
         run_hydra(_never_called, ["--hydra-help", *args.overrides], multirun=False)
         return
+    root = logging.getLogger()
+    saved = root.handlers[:], root.level  # --info sets up its own stdout logging on the root logger
+    try:
+        if "--info" in args.flags:
+            _show_info(args.value("--info"), args.overrides)
+        else:
+            _show_cfg(args.overrides, args.value("--cfg"), args.value("--package"), "--resolve" in args.flags)
+    except Exception as exc:
+        if isinstance(exc, UserError):
+            raise
+        raise UserError(f"{' '.join(args.flags)}: {type(exc).__name__}: {exc}") from None
+    finally:
+        root.handlers[:] = saved[0]
+        root.setLevel(saved[1])
+
+
+def _show_info(topic: str, overrides: list[str]) -> None:
     from hydra._internal.hydra import Hydra
     from hydra._internal.utils import create_config_search_path
     from hydra.core.global_hydra import GlobalHydra
@@ -118,38 +144,35 @@ def show(args: HydraArgs) -> None:
 
     register_schemas()
     GlobalHydra.instance().clear()
-    hydra = Hydra.create_main_hydra2(task_name="wfmon", config_search_path=create_config_search_path(CONFIG_PACKAGE))
-    root = logging.getLogger()
-    saved = root.handlers[:], root.level  # --info sets up its own stdout logging on the root logger
     try:
-        if "--info" in args.flags:
-            hydra.show_info(args.value("--info"), "config", args.overrides)
-        else:
-            _show_cfg(hydra, args.overrides, args.value("--cfg"), args.value("--package"), "--resolve" in args.flags)
-    except Exception as exc:
-        if isinstance(exc, UserError):
-            raise
-        raise UserError(f"{' '.join(args.flags)}: {type(exc).__name__}: {exc}") from None
+        hydra = Hydra.create_main_hydra2(task_name="wfmon",
+                                         config_search_path=create_config_search_path(CONFIG_PACKAGE))
+        hydra.show_info(topic, "config", overrides)
     finally:
         GlobalHydra.instance().clear()
-        root.handlers[:] = saved[0]
-        root.setLevel(saved[1])
 
 
-def _show_cfg(hydra, overrides: list[str], part: str, package: str | None, resolve: bool) -> None:
+def _show_cfg(overrides: list[str], part: str, package: str | None, resolve: bool) -> None:
+    from hydra import compose, initialize_config_module
     from hydra.core.hydra_config import HydraConfig
-    from hydra.types import RunMode
-    from omegaconf import Container, OmegaConf
+    from omegaconf import Container, OmegaConf, open_dict
 
-    cfg = hydra.compose_config(config_name="config", overrides=overrides, run_mode=RunMode.RUN,
-                               with_log_configuration=False)
-    HydraConfig.instance().set_config(cfg)
+    from wfmon.compose.config import CONFIG_MODULE, register_schemas
+
+    register_schemas()
+    with initialize_config_module(CONFIG_MODULE, version_base="1.3", job_name="wfmon"):
+        cfg = compose("config", overrides=overrides, return_hydra_config=True)
+    HydraConfig.instance().set_config(cfg)  # ${hydra:...} resolves
     OmegaConf.set_readonly(cfg.hydra, None)
     if resolve:
         OmegaConf.set_readonly(cfg, False)
         cfg.hydra.runtime.output_dir = cfg.hydra.run.dir  # where the run would write; unset until it runs
         OmegaConf.resolve(cfg)
-    cfg = hydra.get_sanitized_cfg(cfg, part)
+    if part == "job":
+        with open_dict(cfg):
+            del cfg["hydra"]
+    elif part == "hydra":  # as Hydra's get_sanitized_hydra_cfg: without the help texts
+        cfg = OmegaConf.create({"hydra": {k: v for k, v in cfg.hydra.items() if k not in ("help", "hydra_help")}})
     picked = cfg if package in (None, "_global_") else OmegaConf.select(cfg, package)
     if picked is None:
         raise UserError(f"--package {package}: no such key in the {part} config")
