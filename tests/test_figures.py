@@ -159,3 +159,15 @@ def test_a_folder_without_the_paper_s_error_rate_plots_without_fig3(cli, tmp_pat
     run = cli("plot", str(tmp_path))
     assert run.returncode == 0, run.stderr
     assert "no Fig. 3" in run.stderr and not (tmp_path / "figures" / "fig3.png").exists()
+
+
+def test_a_long_set_of_swept_keys_names_its_figures_within_a_file_name_and_apart():
+    """results/deviations splits by eleven keys: the figure names are cut, and a hash keeps them apart."""
+    from wfmon.analysis.report import MAX_SUFFIX, _group_names
+
+    keys = ["profile", *(f"controller.receding_horizon.key_{i}" for i in range(11))]
+    one, _, _ = _group_names(keys, ("reference", *range(11)), plain=False)
+    other, _, _ = _group_names(keys, ("reference", *range(10), 99), plain=False)
+    assert len(one) == len(other) == MAX_SUFFIX and one != other and one[:60] == other[:60]
+    short, _, _ = _group_names(["profile", "aircraft.count"], ("default", 4), plain=False)
+    assert short == "_default_aircraft.count=4"  # the names committed figures have

@@ -27,7 +27,7 @@ def test_selection_flies_each_pair_once_and_resumes(tmp_path):
     flown = []
     returns = {100: [1.0, 2.0], 200: [5.0, 1.0], 300: [2.0, 2.0]}  # means 1.5, 3.0, 2.0
 
-    def fly(path: Path, seed: int) -> dict:
+    def fly(path: Path, seed: int, error_rate: float) -> dict:
         flown.append((path.name, seed))
         r = returns[int(path.stem)][seed - 100]
         return {"return_mean": r, "fire_cells_observed": 10 * r, "fire_cells_flown_over": 1, "belief_map_error": 3}
@@ -36,9 +36,9 @@ def test_selection_flies_each_pair_once_and_resumes(tmp_path):
     for p in snaps.values():
         p.write_bytes(b"x")
     out = tmp_path / "validation.csv"
-    first = select_snapshot({100: snaps[100], 200: snaps[200]}, fly, [100, 101], out)
+    first = select_snapshot({100: snaps[100], 200: snaps[200]}, fly, [100, 101], [0.1], out)
     assert first.samples == 200 and len(flown) == 4
-    again = select_snapshot(snaps, fly, [100, 101], out)  # only the new snapshot flies
+    again = select_snapshot(snaps, fly, [100, 101], [0.1], out)  # only the new snapshot flies
     assert flown[4:] == [("300.pt", 100), ("300.pt", 101)]
     assert again.samples == 200 and again.path == snaps[200]
     assert list(again.table.return_mean) == [1.5, 3.0, 2.0]
@@ -47,7 +47,30 @@ def test_selection_flies_each_pair_once_and_resumes(tmp_path):
 
 def test_a_missing_snapshot_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match="snapshot missing"):
-        select_snapshot({100: tmp_path / "100.pt"}, lambda p, s: {}, [100], tmp_path / "v.csv")
+        select_snapshot({100: tmp_path / "100.pt"}, lambda p, s, e: {}, [100], [0.1], tmp_path / "v.csv")
+
+
+def test_selection_at_several_error_rates_takes_the_mean_over_all_and_reads_a_file_without_the_column(tmp_path):
+    """Snapshot 200 is the better at 10 % and the worse at 35 %: the mean over both rates decides. A
+    validation.csv written before the error_rate column existed holds the camera's rate's rows."""
+    returns = {(100, 0.1): 4.0, (100, 0.35): 3.0, (200, 0.1): 6.0, (200, 0.35): 0.0}
+    flown = []
+
+    def fly(path: Path, seed: int, error_rate: float) -> dict:
+        flown.append((int(path.stem), seed, error_rate))
+        r = returns[int(path.stem), error_rate]
+        return {"return_mean": r, "fire_cells_observed": r, "fire_cells_flown_over": 0, "belief_map_error": 0}
+
+    snaps = {s: tmp_path / f"{s}.pt" for s in (100, 200)}
+    for p in snaps.values():
+        p.write_bytes(b"x")
+    out = tmp_path / "validation.csv"
+    pd.DataFrame({"samples": [100], "seed": [100], "return_mean": [4.0], "fire_cells_observed": [4.0],
+                  "fire_cells_flown_over": [0], "belief_map_error": [0]}).to_csv(out, index=False)
+    chosen = select_snapshot(snaps, fly, [100], [0.1, 0.35], out, camera_rate=0.1)
+    assert (100, 100, 0.1) not in flown and len(flown) == 3  # the old row is the camera's rate's
+    assert chosen.samples == 100 and list(chosen.table.return_mean) == [3.5, 3.0]
+    assert sorted(pd.read_csv(out)["error_rate"]) == [0.1, 0.1, 0.35, 0.35]
 
 
 def test_validation_seeds_may_not_reach_the_test_seeds(cli):
@@ -132,3 +155,39 @@ def test_the_late_average_scores_a_run_by_its_snapshots_from_late_from_on_not_it
     assert "late_return" not in ablation_table(policies, "paper").columns
     with pytest.raises(ValueError, match="paper.validation.csv has no snapshot at or after 400"):
         ablation_table(policies, "paper", late_from=400)
+
+
+def test_training_episodes_draw_their_error_rate_from_their_seed_and_the_particle_filter_follows_it():
+    from wfmon.compose.build import make_training_episodes, make_world
+    from wfmon.compose.config import load_config
+    from wfmon.learn.episodes import EpisodeBatch, error_rate_for
+
+    rates = [error_rate_for(seed, (0.1, 0.35)) for seed in range(1_000_000, 1_000_200)]
+    assert rates == [error_rate_for(seed, (0.1, 0.35)) for seed in range(1_000_000, 1_000_200)]
+    assert 0.1 <= min(rates) < 0.13 and 0.32 < max(rates) <= 0.35 and len(set(rates)) == 200
+    _, cfg = load_config(["filter=pf", "train.error_rate_range=[0.1,0.35]", *TINY])
+    batch = EpisodeBatch(make_training_episodes(cfg), 8, make_world(cfg), cfg.dqn, 0, cfg.train.error_rate_range)
+    batch.begin()
+    first = batch.next_seed - 8
+    for k, episode in enumerate(batch.slots):
+        rate = error_rate_for(first + k, (0.1, 0.35))
+        assert episode.env.camera_params.error_rate == rate
+        assert episode.filters.belief.params == cfg.pf.for_camera(rate)
+    plain = EpisodeBatch(make_training_episodes(cfg), 2, make_world(cfg), cfg.dqn, 0)
+    plain.begin()
+    assert {e.env.camera_params.error_rate for e in plain.slots} == {cfg.camera.error_rate}
+    accuracy = {e.filters.belief.params.obs_accuracy for e in batch.slots}
+    assert accuracy != {plain.slots[0].filters.belief.params.obs_accuracy}
+
+
+@pytest.mark.slow  # over 2 s: the quick subset stays under 2 minutes
+def test_train_wfmon_validates_each_snapshot_at_both_error_rates(cli, tmp_path):
+    proc = cli("train", "-q", "train=wfmon", "train.samples=400", "train.checkpoint_every=200",
+               "train.validate_every=200", "train.validation_seeds=2", *TINY, *dirs(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    rows = pd.read_csv(tmp_path / "policies" / "tiny.validation.csv")
+    assert sorted(set(zip(rows.samples, rows.error_rate, strict=True))) == [(200, 0.1), (200, 0.35), (400, 0.1),
+                                                                            (400, 0.35)]
+    assert len(rows) == 8
+    _, _, meta = load_policy(tmp_path / "policies" / "tiny.pt")
+    assert meta["chosen"]["error_rates"] == [0.1, 0.35]

@@ -48,11 +48,12 @@ _T, _R = Role.TRAINED, Role.RUN
 TRAIN_SUBKEYS: dict[str, Role] = {
     "name": _T, "envs": _T, "gamma": _T, "lr": _T, "batch_size": _T, "replay_size": _T, "learning_starts": _T,
     "train_every": _T, "target_sync": _T, "eps_start": _T, "eps_end": _T, "eps_decay_samples": _T,
-    "init_policy": _T, "double_dqn": _T, "n_step": _T, "reward_scale": _T, "seed": _T,
+    "init_policy": _T, "double_dqn": _T, "n_step": _T, "reward_scale": _T, "error_rate_range": _T, "seed": _T,
     # where files go, how often to save, the thread count, the total length and the validation after the
     # training: they may change on resume
     "run_dir": _R, "policy_dir": _R, "checkpoint_every": _R, "threads": _R, "device": _R, "samples": _R,
-    "validate_every": _R, "validation_seeds": _R, "validation_first_seed": _R, "log_every": _R, "tensorboard": _R,
+    "validate_every": _R, "validation_seeds": _R, "validation_first_seed": _R, "validation_error_rates": _R,
+    "log_every": _R, "tensorboard": _R,
     "overwrite": _R,
 }
 """Every ``train`` key and its role: TRAINED ones are in a training's fingerprint, RUN ones are not."""
@@ -66,6 +67,7 @@ values, so that those results keep their hash and those runs resume."""
 
 LATER_IN_TRAINING: dict[tuple[str, ...], Any] = {
     ("train", "double_dqn"): False, ("train", "n_step"): 1, ("train", "reward_scale"): 1.0,
+    ("train", "error_rate_range"): [],
     ("pf", "resample_without_evidence"): False, ("dqn", "others"): "nearest"}
 """Keys added after runs had been started: left out of a run's fingerprint at these values (the stabilisers off;
 the particle filter's resampling waiting for evidence; the nearest other aircraft in the scalars only), so that

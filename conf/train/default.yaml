@@ -20,10 +20,12 @@ overwrite: false          # true: replace an existing policy file <policy_dir>/<
 double_dqn: false         # stabilisers, off in the paper's training (docs/training.md "Stabilisers"):
 n_step: 1                 #   Double DQN targets, n-step returns,
 reward_scale: 1.0         #   rewards times this in the targets (the Huber loss then sees smaller errors)
+error_rate_range: []      # [low, high]: each training episode's image error rate drawn uniformly in it (train=wfmon)
 validate_every: 0         # 0: the last network is the policy; N (a multiple of checkpoint_every): the snapshot
                           # every N samples with the best mean return on the validation seeds (train=paper)
 validation_seeds: 20
 validation_first_seed: 100  # validation seeds 100-119: disjoint from the test seeds 0-99 and the training seeds
+validation_error_rates: []  # the image error rates each validation seed flies at; []: camera.error_rate
 seed: 0
 threads: 0                # 0: share the cores with what runs beside (two alone, one beside another training)
 device: cpu               # cpu, cuda or cuda:N

@@ -74,6 +74,8 @@ METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
     ("dqn", "pf", "DQN + PF", OKABE_ITO["vermillion"], "s"),
     ("dqn_finetune", "ekf", "DQN + EKF, earlier policies (fine-tuned)", OKABE_ITO["sky"], "o"),
     ("dqn_finetune", "pf", "DQN + PF, earlier policies (fine-tuned)", OKABE_ITO["purple"], "s"),
+    ("dqn_wfmon", "ekf", "wfmon DQN + EKF (ours, train=wfmon)", "#EE3377", "P"),  # Tol's vibrant magenta
+    ("dqn_wfmon", "pf", "wfmon DQN + PF (ours, train=wfmon)", "#009988", "X"),  # and teal
     ("receding_horizon", None, "Receding horizon", OKABE_ITO["green"], "^"),
     ("receding_horizon_reward", None, "Receding horizon, DQN reward", OKABE_ITO["orange"], "v"),
     ("heuristic", None, "Heuristic", OKABE_ITO["black"], "*"),
@@ -375,27 +377,33 @@ def plot_fidelity(points, path: Path, title: str) -> list[Path]:
 RATE_COLOURS = [OKABE_ITO[c] for c in ("blue", "vermillion", "green", "orange", "purple", "sky", "black")]
 
 
+FIG6_SERIES = {  # (controller, filter): label, marker, line style; one colour per error rate
+    ("dqn", "ekf"): ("DQN + EKF", "o", "-"), ("dqn", "pf"): ("DQN + PF", "s", "--"),
+    ("dqn_wfmon", "ekf"): ("wfmon DQN + EKF (ours)", "P", "-."),
+    ("dqn_wfmon", "pf"): ("wfmon DQN + PF (ours)", "X", ":"),
+}
+
+
 def fig6_figure(summary, paper: bool = True) -> Figure:
-    """Fig. 6: the DQN controllers at each observation error rate (with ``paper``, the paper's too, hollow,
-    when the settings are the paper's)."""
-    data = _with_map_error(summary[summary.controller == "dqn"])
+    """Fig. 6: the DQN controllers at each observation error rate, the paper-procedure policies and wfmon's own
+    (with ``paper``, the paper's points too, hollow, when the settings are the paper's)."""
+    data = _with_map_error(summary[summary.controller.isin({c for c, _ in FIG6_SERIES})])
     rates = sorted(data.error_rate.unique())
     bars = _with_bars(data)
     fig = Figure(figsize=(15, 6.4), layout="constrained")
     axes = fig.subplots(1, 3)
-    styles = {"ekf": ("o", "-"), "pf": ("s", "--")}
+    styles = {filt: (marker, ls) for (c, filt), (_, marker, ls) in FIG6_SERIES.items() if c == "dqn"}
     colour = {rate: RATE_COLOURS[i % len(RATE_COLOURS)] for i, rate in enumerate(rates)}
     cut = 0
     for rate in rates:
-        for filt, (marker, ls) in styles.items():
-            rows = data[np.isclose(data.error_rate, rate) & (data["filter"] == filt)]
+        for (controller, filt), (label, marker, ls) in FIG6_SERIES.items():
+            rows = data[np.isclose(data.error_rate, rate) & (data["filter"] == filt) & (data.controller == controller)]
             if rows.empty:
                 continue
             for ax, (y, _) in zip(axes, PANELS):
                 if rows[f"{y}_mean"].notna().any():
-                    cut += _errorbar(ax, rows, y, f"DQN + {filt.upper()}, {rate:.0%} error", colour[rate], marker,
-                                     bars, ls=ls)
-    reason = paper_mismatch(data) if paper else ""
+                    cut += _errorbar(ax, rows, y, f"{label}, {rate:.0%} error", colour[rate], marker, bars, ls=ls)
+    reason = paper_mismatch(data[data.controller == "dqn"]) if paper else ""
     if paper and not reason:
         from wfmon.analysis.paper import FIG6
 

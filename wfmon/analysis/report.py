@@ -7,6 +7,7 @@ functions of :mod:`wfmon.analysis.figures`, which draw and write and know nothin
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import os
 from pathlib import Path
@@ -96,6 +97,11 @@ def figure_groups(summary) -> tuple[list[str], list]:
     return keys, groups
 
 
+MAX_SUFFIX = 120
+"""The longest figure-file suffix (``fig3_extended`` + suffix + ``.png`` and a temporary file's ending fit
+in a file name's 255 bytes); a longer one is cut and ends in a hash of the whole."""
+
+
 def _group_names(keys: list[str], values, plain: bool) -> tuple[str, str, str]:
     """A set of figures' file suffix, markdown heading and figure-title note.
 
@@ -108,6 +114,8 @@ def _group_names(keys: list[str], values, plain: bool) -> tuple[str, str, str]:
         return "", heading, ""
     suffix = "_" + "_".join("".join(ch if ch.isalnum() or ch in "=._-" else "-" for ch in p)
                             for p in [str(values[0]), *swept])
+    if len(suffix) > MAX_SUFFIX:  # a file name has at most 255 bytes: the start, and a hash of the whole
+        suffix = f"{suffix[:MAX_SUFFIX - 9]}-{hashlib.sha256(suffix.encode()).hexdigest()[:8]}"
     return suffix, heading, " (" + ", ".join([f"profile {values[0]}", *swept]) + ")"
 
 

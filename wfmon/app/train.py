@@ -23,6 +23,7 @@ from wfmon.compose.build import (
     make_world,
     reward_fn_for,
     training_filters,
+    with_error_rate,
 )
 from wfmon.compose.config import Config
 from wfmon.compose.plugins import Plugin
@@ -203,9 +204,15 @@ def choose_policy(run: TrainingRun, trainer: Trainer, show_progress: bool) -> tu
         run.monitor.validation(int(samples), float(mean))
     network, _, meta = load_policy(selection.path)
     meta = {**meta, "chosen": {"rule": validation.RULE, "samples": selection.samples, "of": trainer.samples,
-                               "seeds": [cfg.train.validation_first_seed, cfg.train.validation_seeds]}}
+                               "seeds": [cfg.train.validation_first_seed, cfg.train.validation_seeds],
+                               "error_rates": validation_error_rates(cfg)}}
     log.info(f"{run.name}: the snapshot at {selection.samples} samples is the policy ({validation.RULE})")
     return network, meta
+
+
+def validation_error_rates(cfg: Config) -> list[float]:
+    """The image error rates the validation seeds fly at: ``train.validation_error_rates``, or the camera's."""
+    return [float(e) for e in cfg.train.validation_error_rates] or [cfg.camera.error_rate]
 
 
 def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progress: bool = True
@@ -234,15 +241,17 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     def load(path: Path) -> DQNController:
         return DQNController.load(path, world)
 
-    def fly(path: Path, seed: int) -> dict:
-        controller = load(path)
-        return run_episode(make_env(cfg), controller, seed, make_filters_for(cfg, choice), cfg.reward,
-                           cfg.penalty, reward_fn=reward_fn_for(cfg)).as_dict()
+    def fly(path: Path, seed: int, error_rate: float) -> dict:
+        c = with_error_rate(cfg, error_rate)
+        return run_episode(make_env(c), load(path), seed, make_filters_for(c, choice), c.reward, c.penalty,
+                           reward_fn=reward_fn_for(c)).as_dict()
 
     seeds = range(p.validation_first_seed, p.validation_first_seed + p.validation_seeds)
-    with tqdm(total=len(snapshots) * len(seeds), desc=f"validate {run_dir.name}", unit="episode",
+    rates = validation_error_rates(cfg)
+    with tqdm(total=len(snapshots) * len(seeds) * len(rates), desc=f"validate {run_dir.name}", unit="episode",
               disable=not show_progress) as bar:
-        selection = validation.select_snapshot(snapshots, fly, seeds, run_dir / "validation.csv", bar.update)
+        selection = validation.select_snapshot(snapshots, fly, seeds, rates, run_dir / "validation.csv",
+                                               bar.update, camera_rate=cfg.camera.error_rate)
     table = selection.table.assign(chosen=lambda t: t["samples"] == selection.samples)
     write_csv(table, run_dir / "validation_table.csv")
     plot_validation(table, run_dir / "validation.png", title=f"{run_dir.name}: {validation.RULE}")

@@ -118,12 +118,23 @@ def training_filters(cfg: Config) -> FilterChoice | Plugin:
     return filter_choice(cfg, passive_pf=False)
 
 
-def make_training_episodes(cfg: Config) -> Callable[[], Episode]:
-    """A factory of fresh training episodes (each with its own world and belief filter, the reward and penalty)."""
+def make_training_episodes(cfg: Config) -> Callable[..., Episode]:
+    """A factory of fresh training episodes (each with its own world and belief filter, the reward and penalty),
+    at the camera's error rate or, called with one, at that rate (``train.error_rate_range``'s draws)."""
     choice = training_filters(cfg)
-    return make_training_episode(make_world(cfg), lambda: make_filters_for(cfg, choice), cfg.reward, cfg.penalty,
-                                 cfg.time_limit_s, fire_model=fire_model_for(cfg),
-                                 make_reward=partial(reward_fn_for, cfg))
+
+    def build(error_rate: float | None = None) -> Episode:
+        c = cfg if error_rate is None else with_error_rate(cfg, error_rate)
+        return make_training_episode(make_world(c), lambda: make_filters_for(c, choice), c.reward, c.penalty,
+                                     c.time_limit_s, fire_model=fire_model_for(c),
+                                     make_reward=partial(reward_fn_for, c))()
+
+    return build
+
+
+def with_error_rate(cfg: Config, error_rate: float) -> Config:
+    """``cfg`` with cameras that err at ``error_rate`` (the particle filter's model follows it)."""
+    return replace(cfg, camera=replace(cfg.camera, error_rate=error_rate))
 
 
 def uses_torch(cfg: Config) -> bool:

@@ -1,7 +1,9 @@
 """The training episodes in flight: ``envs`` episodes side by side, stepped as one batch.
 
 Each forward pass of the actor thus sees every aircraft of every episode. A slot whose episode ends starts
-the next training seed at once, so the batch keeps its size.
+the next training seed at once, so the batch keeps its size. With ``train.error_rate_range`` each training
+episode's cameras err at a rate drawn from it by the episode's seed (the slot's episode is built afresh for
+it), so that one policy learns across the noise levels it will fly at.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import numpy as np
 
 from wfmon.belief import FilterSet
 from wfmon.control.features import DQNParams, encode_states
+from wfmon.seeding import Stream, rng_for
 from wfmon.sim.world import WildfireEnv
 from wfmon.task.decision import World
 from wfmon.task.episode import Episode
@@ -27,8 +30,10 @@ class EpisodeBatch:
     ``windows`` holds, per slot, the last steps an n-step return still waits for (the trainer's to fill).
     """
 
-    def __init__(self, make_episode: Callable[[], Episode], envs: int, world: World, dqn: DQNParams, seed: int):
+    def __init__(self, make_episode: Callable[..., Episode], envs: int, world: World, dqn: DQNParams, seed: int,
+                 error_rate_range: tuple[float, float] | list[float] = ()):
         self.make_episode, self.envs, self.world, self.dqn = make_episode, envs, world, dqn
+        self.error_rate_range = tuple(error_rate_range)  # (): every episode at the camera's error rate
         self.next_seed = TRAIN_SEED_OFFSET + seed * 100_000
         self.slots: list[Episode] = []  # the episodes in flight (saved with, and read from, checkpoints)
         self.windows: list[deque] = []
@@ -37,19 +42,23 @@ class EpisodeBatch:
     def _encode(self, episode: Episode) -> tuple[np.ndarray, np.ndarray]:
         return encode_states(episode.context(), self.world, self.dqn)
 
-    def _start(self, episode: Episode) -> tuple[np.ndarray, np.ndarray]:
-        episode.reset(self.next_seed)
+    def _start(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Start slot ``k``'s next episode on the next training seed (at that seed's error rate, if drawn)."""
+        seed = self.next_seed
+        if self.error_rate_range:
+            self.slots[k] = self.make_episode(error_rate_for(seed, self.error_rate_range))
+        self.slots[k].reset(seed)
         self.next_seed += 1
-        return self._encode(episode)
+        return self._encode(self.slots[k])
 
     def begin(self) -> None:
         """Fly on the episodes a checkpoint left, or start ``envs`` new ones."""
         if len(self.slots) == self.envs:
             self.states = [self._encode(e) for e in self.slots]
             return
-        self.slots = [self.make_episode() for _ in range(self.envs)]
+        self.slots = [None if self.error_rate_range else self.make_episode() for _ in range(self.envs)]
         self.windows = [deque() for _ in range(self.envs)]
-        self.states = [self._start(e) for e in self.slots]
+        self.states = [self._start(k) for k in range(self.envs)]
 
     @property
     def n_aircraft(self) -> int:
@@ -70,7 +79,14 @@ class EpisodeBatch:
             self.states[k] = self._encode(episode)
             yield k, rows, episode, done
             if done:
-                self.states[k] = self._start(episode)
+                self.states[k] = self._start(k)
+
+
+def error_rate_for(seed: int, error_rate_range: tuple[float, float]) -> float:
+    """A training episode's image error rate: uniform in ``[low, high]``, drawn from its own seed's stream (the
+    same episode seed gives the same rate, whatever the slot, and a resumed run draws the same)."""
+    low, high = error_rate_range
+    return float(low + (high - low) * rng_for(seed, Stream.TRAINING_NOISE).random())
 
 
 def make_training_episode(world: World, make_filters: Callable[[], FilterSet], reward, penalty,

@@ -53,10 +53,13 @@ class TrainParams:
     double_dqn: bool = False  # stabilisers, all off in train=paper (docs/training.md "Stabilisers")
     n_step: int = field(default=1, metadata={"min": 1, "max": 100})
     reward_scale: float = field(default=1.0, metadata={"gt": 0})
+    # [low, high]: each training episode's image error rate drawn uniformly in it; []: the camera's
+    error_rate_range: list[float] = field(default_factory=list)
     # 0: the last network is the policy (wfmon.learn.validation)
     validate_every: int = field(default=0, metadata={"min": 0})
     validation_seeds: int = field(default=20, metadata={"min": 1})
     validation_first_seed: int = field(default=100, metadata={"min": 100})  # the sweeps' test seeds are 0-99
+    validation_error_rates: list[float] = field(default_factory=list)  # each flies the seeds; []: the camera's
     seed: int = field(default=0, metadata={"min": 0})
     threads: int = field(default=0, metadata={"min": 0})  # 0: share the cores with what runs beside (wfmon.runtime)
     device: str = "cpu"  # where the networks live: cpu, cuda or cuda:N
@@ -67,6 +70,8 @@ class TrainParams:
         check_bounds(self)
         check_plain_name(self.name)
         check_device(self.device)
+        check_error_rates("error_rate_range", self.error_rate_range, pair=True)
+        check_error_rates("validation_error_rates", self.validation_error_rates, pair=False)
         if self.validate_every and self.validate_every % self.checkpoint_every:
             raise ValueError(f"train.validate_every={self.validate_every} must be a multiple of "
                              f"train.checkpoint_every={self.checkpoint_every} (the checkpoints leave the snapshots)")
@@ -74,6 +79,16 @@ class TrainParams:
     def epsilon(self, samples: int) -> float:
         frac = min(samples / self.eps_decay_samples, 1.0)
         return self.eps_start + frac * (self.eps_end - self.eps_start)
+
+
+def check_error_rates(key: str, rates: list[float], pair: bool) -> None:
+    """Raise ``ValueError`` naming ``key`` unless each rate is in [0, 1] (and ``pair``: none or ``[low, high]``)."""
+    rates = list(rates)
+    if pair and rates and (len(rates) != 2 or rates[0] > rates[1]):
+        raise ValueError(f"{key}={rates} must be [] or [low, high] with low <= high")
+    bad = [r for r in rates if not (isinstance(r, int | float) and 0.0 <= r <= 1.0)]
+    if bad:
+        raise ValueError(f"{key}={rates} must hold error rates in [0, 1], as camera.error_rate (got {bad[0]})")
 
 
 def check_device(device: str) -> None:

@@ -71,7 +71,7 @@ class Trainer:
     """One training run: ``make_episode`` builds an :class:`Episode` (world, filters, reward) per slot."""
 
     def __init__(self, params: TrainParams, dqn: DQNParams, world: World,
-                 make_episode: Callable[[], Episode], run_dir: Path, fingerprint: str,
+                 make_episode: Callable[..., Episode], run_dir: Path, fingerprint: str,
                  progress: Callable[[int, dict], None] | None = None, meta: dict | None = None,
                  monitor: Monitor | None = None, trusted_modules: tuple[str, ...] = ()):
         self.params, self.dqn, self.world = params, dqn, world
@@ -83,7 +83,7 @@ class Trainer:
         self.checkpointer = Checkpointer(run_dir, fingerprint, dqn, meta)
         self.replay = ReplayBuffer(params.replay_size, (dqn.channels, dqn.image_size, dqn.image_size), N_SCALARS,
                                    discounts=params.n_step > 1)
-        self.batch = EpisodeBatch(make_episode, params.envs, world, dqn, params.seed)
+        self.batch = EpisodeBatch(make_episode, params.envs, world, dqn, params.seed, params.error_rate_range)
         self.samples = self.updates = self.episodes = 0
         self.curve: list[dict] = []
         self.losses: list[float] = []

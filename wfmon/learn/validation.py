@@ -6,12 +6,13 @@ network is not reliably the best one. Every ``train.validate_every`` samples
 snapshots) and at the end, the run's snapshot flies the validation seeds
 ``train.validation_first_seed`` .. ``+ train.validation_seeds - 1`` (100-119
 by default), greedily, with the run's own filter and penalty and no passive
-filter. The rule, the same for every run and fixed before any test seed was
-flown:
+filter, at the camera's error rate or at each of ``train.validation_error_rates``
+(``train=wfmon``: 10 % and 35 %). The rule, the same for every run and fixed
+before any test seed was flown:
 
     the snapshot with the highest mean validation return (the training
-    objective: the reward with the run's own penalty) is the policy;
-    a tie goes to the earlier snapshot.
+    objective: the reward with the run's own penalty), over every validation
+    seed at every error rate, is the policy; a tie goes to the earlier snapshot.
 
 The test seeds of the sweeps are 0-99 (``first_seed=0``, ``seeds`` up to 100)
 and the training episodes' seeds start at 1,000,000, so the three sets are
@@ -35,7 +36,9 @@ import pandas as pd
 from wfmon.files import write_csv
 from wfmon.stats import t_critical
 
-COLUMNS = ["samples", "seed", "return_mean", "fire_cells_observed", "fire_cells_flown_over", "belief_map_error"]
+COLUMNS = ["samples", "seed", "error_rate", "return_mean", "fire_cells_observed", "fire_cells_flown_over",
+           "belief_map_error"]
+METRICS = COLUMNS[3:]
 RULE = "highest mean validation return; ties to the earlier snapshot"
 COMPANIONS = ("curve.csv", "curve.png", "validation.csv", "validation_table.csv", "validation.png")
 """The files beside a policy ``<name>.pt`` that go where it goes: ``<name>.curve.csv`` ..."""
@@ -57,7 +60,7 @@ def schedule(total: int, every: int) -> list[int]:
 def summarise(rows: pd.DataFrame) -> pd.DataFrame:
     """Per snapshot: the mean return with its 95 % CI half-width (t), observed and flown-over cells."""
     g = rows.groupby("samples")
-    table = g[["return_mean", "fire_cells_observed", "fire_cells_flown_over", "belief_map_error"]].mean()
+    table = g[METRICS].mean()
     n = g.size()
     table["seeds"] = n
     table["return_ci95"] = (t_critical(n.to_numpy()) * g["return_mean"].std(ddof=1) / np.sqrt(n)).fillna(0.0)
@@ -70,39 +73,48 @@ def choose(table: pd.DataFrame) -> int:
     return int(table.loc[table["return_mean"] == best, "samples"].min())
 
 
-def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int], dict], seeds: Iterable[int],
-                    out_csv: Path, progress: Callable[[int], None] | None = None) -> Selection:
-    """Fly every snapshot on every validation seed (resuming ``out_csv``), then apply the rule.
+def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int, float], dict], seeds: Iterable[int],
+                    error_rates: list[float], out_csv: Path, progress: Callable[[int], None] | None = None,
+                    camera_rate: float | None = None) -> Selection:
+    """Fly every snapshot on every validation seed at every error rate (resuming ``out_csv``), then apply the rule.
 
     Args:
         snapshots: sample count -> policy file, the snapshots of :func:`schedule`.
-        fly: flies one policy file on one seed; returns at least the metrics of :data:`COLUMNS`.
+        fly: flies one policy file on one seed at one image error rate; returns at least the metrics of
+            :data:`METRICS`.
         seeds: the validation seeds.
-        out_csv: the run's ``validation.csv``; its rows for other seeds or snapshots are kept.
+        error_rates: the image error rates each seed flies at.
+        out_csv: the run's ``validation.csv``; its rows for other seeds, rates or snapshots are kept.
         progress: called with 1 after each flown seed.
+        camera_rate: the camera's error rate, which the rows of a ``validation.csv`` written before its
+            ``error_rate`` column existed were flown at (None: ``error_rates[0]``).
 
     Raises:
         FileNotFoundError: a snapshot's policy file is missing (naming it).
     """
     seeds = list(seeds)
     rows = pd.read_csv(out_csv) if out_csv.exists() else pd.DataFrame(columns=COLUMNS)
-    done = set(zip(rows["samples"].astype(int), rows["seed"].astype(int), strict=True))
+    if "error_rate" not in rows:
+        rows.insert(2, "error_rate", error_rates[0] if camera_rate is None else camera_rate)
+    done = set(zip(rows["samples"].astype(int), rows["seed"].astype(int), rows["error_rate"].astype(float),
+                   strict=True))
     for samples, path in sorted(snapshots.items()):
-        todo = [s for s in seeds if (samples, s) not in done]
+        todo = [(s, e) for e in error_rates for s in seeds if (samples, s, float(e)) not in done]
         if not todo:
             continue
         if not path.is_file():
             raise FileNotFoundError(2, "snapshot missing; rerun the training to write it", str(path))
         new = []
-        for seed in todo:
-            metrics = fly(path, seed)
-            new.append({"samples": samples, "seed": seed, **{k: metrics[k] for k in COLUMNS[2:]}})
+        for seed, rate in todo:
+            metrics = fly(path, seed, rate)
+            new.append({"samples": samples, "seed": seed, "error_rate": rate, **{k: metrics[k] for k in METRICS}})
             if progress:
                 progress(1)
         rows = pd.concat([rows, pd.DataFrame(new, columns=COLUMNS)], ignore_index=True) if len(rows) else \
             pd.DataFrame(new, columns=COLUMNS)
-        write_csv(rows.sort_values(["samples", "seed"]), out_csv)
-    mine = rows[rows["samples"].isin(list(snapshots)) & rows["seed"].isin(seeds)]
+        write_csv(rows.sort_values(["samples", "error_rate", "seed"]), out_csv)
+    mine = rows[rows["samples"].isin(list(snapshots)) & rows["seed"].isin(seeds)
+                & rows["error_rate"].astype(float).isin([float(e) for e in error_rates])]
     table = summarise(mine)
     chosen = choose(table)
     return Selection(chosen, snapshots[chosen], table)
