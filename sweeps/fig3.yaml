@@ -7,3 +7,4 @@ sweeps:
   - {controller: "receding_horizon,receding_horizon_reward", penalty: "off,low,high,max"}
   - {controller: dqn, filter: "ekf,pf", penalty: "off,lambda0.1,lambda0.25,lambda0.5,low,high"}
   - {controller: dqn_finetune, filter: "ekf,pf", penalty: "off,low,high"}   # the earlier policies, an ablation row (results/policies/finetune/)
+  - {controller: dqn_wfmon, filter: "ekf,pf", penalty: "off,low,high"}   # wfmon's own DQN (train=wfmon), beside the paper-procedure policies

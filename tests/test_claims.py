@@ -231,3 +231,31 @@ def test_the_table_shows_each_test_s_corrected_count_and_the_correction():
            "| 21 of 21 |" in rows[1]
     assert "| Holm over 3 levels |" in rows[2] and "| on means only | none: on means |" in rows[3]
     assert "Significant: a two-sided p-value at most 5 % after the correction named" in table
+
+
+def test_the_scaling_table_says_at_each_count_which_dqn_dominates_the_receding_horizon_paired():
+    """At one aircraft the DQN observes 100 more cells on every seed and flies over no more; at four the
+    receding horizon observes 100 more. A second DQN family flies at one count only ("not flown" at four)."""
+    from wfmon.analysis.claims import scaling_dominance, scaling_markdown
+
+    rng = np.random.default_rng(0)
+    fire = rng.normal(1000, 300, 20)  # each seed's fire, shared by every controller at a count
+    rows = []
+    for count, lead in ((1, 100.0), (4, -100.0)):
+        for s in range(20):
+            common = dict(seed=s, penalty="off", **{"aircraft.count": count}, fire_cells_flown_over=50.0)
+            rows.append(dict(controller="receding_horizon", filter="ekf", fire_cells_observed=fire[s], **common))
+            rows.append(dict(controller="dqn", filter="pf", fire_cells_observed=fire[s] + lead + rng.normal(0, 5),
+                             **common))
+            if count == 1:
+                rows.append(dict(controller="dqn_4ac", filter="pf", fire_cells_observed=fire[s] - 1.0, **common))
+    episodes = pd.DataFrame(rows).assign(profile="default", error_rate=0.1, belief_map_error=np.nan,
+                                         wind_error=np.nan)
+    table = scaling_dominance(episodes)
+    observed = table[table.panel == "observed"].set_index(["aircraft.count", "controller"])
+    assert observed.loc[(1, "dqn"), "on_means"] == 1 and observed.loc[(1, "dqn"), "significant_t"] == 1
+    assert observed.loc[(4, "dqn"), "on_means"] == 0 and observed.loc[(1, "dqn_4ac"), "on_means"] == 0
+    assert set(table.panel) == {"observed"}  # no map or wind error flown: no such panel
+    text = scaling_markdown(table)
+    assert "| 1 | 1 of 1 (1 / 1 / 1) | 0 of 1 (0 / 0 / 0) |" in text
+    assert "| 4 | 0 of 1 (0 / 0 / 0) | not flown |" in text

@@ -389,3 +389,71 @@ def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None)
         lines.append(f"| {v.claim} | {here} | {on_means} | {significant} | {correction} | {alone} | {v.detail} |"
                      f"{extra}")
     return "\n".join(lines) + "\n\n" + CLAIMS_NOTE
+
+
+FAMILY_NAMES = {"dqn": "DQN (trained with 2)", "dqn_4ac": "DQN (trained with 4)", "dqn_wfmon": "wfmon DQN"}
+
+
+def scaling_dominance(episodes: pd.DataFrame, key: str = "aircraft.count", against: tuple[str, ...] =
+                      ("receding_horizon",), profile: str = "default", seeds: Seeds = None) -> pd.DataFrame:
+    """At each value of ``key`` (each aircraft count), which DQN controller dominates the ``against`` points.
+
+    One row per (value, DQN controller and filter, panel): of the baseline points flown at that value, how many
+    some DQN point of that controller and filter dominates on means (:func:`wfmon.stats.dominates`: no more fire
+    cells flown over, better on the panel), and how many significantly under each of :data:`wfmon.stats.TESTS`
+    after claim 1's correction, applied per value and controller: Bonferroni over its DQN points, Holm over its
+    (baseline point, panel) pairs. Every comparison is paired on the seeds both flew.
+    """
+    rows = []
+    for value, at in episodes.groupby(key, sort=True):
+        points = _points(at, profile, BASE_RATE, seeds)
+        baselines = [k for k in points if k[0] in against]
+        families = sorted({(k[0], k[1]) for k in points if k[0].startswith("dqn")})
+        for family, filt in families:
+            dqn = [k for k in points if (k[0], k[1]) == (family, filt)]
+            pairs = [(b, column, higher, name) for b in baselines for column, higher, name in PANELS
+                     if np.isfinite(points[b][column]).any()]
+            results = [_against(points, dqn, b, column, higher) for b, column, higher, _ in pairs]
+            p = {test: holm([_pair_p(rs, test) for rs in results]) if results else [] for test in TESTS}
+            for column, _, name in PANELS:
+                mine = [i for i, pair in enumerate(pairs) if pair[1] == column]
+                if not mine:
+                    continue
+                rows.append({key: value, "controller": family, "filter": filt, "panel": name,
+                             "dqn_levels": " ".join(sorted(k[2] for k in dqn)),
+                             "baseline_points": " ".join(_label(pairs[i][0]) for i in mine), "of": len(mine),
+                             "on_means": sum(any(r.on_means for _, r in results[i]) for i in mine),
+                             **{f"significant_{test}": int(sum(p[test][i] <= ALPHA for i in mine)) for test in TESTS},
+                             "seeds": _n_seeds(points)})
+    return pd.DataFrame(rows)
+
+
+def scaling_markdown(table: pd.DataFrame, key: str = "aircraft.count") -> str:
+    """:func:`scaling_dominance` as one markdown table per panel: a row per value of ``key``, a column per DQN
+    controller, each cell ``dominated on means / of`` and the significant counts."""
+    if table.empty:
+        return "No DQN controller and no receding-horizon point flew at more than one value.\n"
+    tests = " / ".join(TEST_NAMES[t] for t in TESTS)
+    out = []
+    for panel, rows in table.groupby("panel", sort=False):
+        columns = sorted({(c, f) for c, f in zip(rows.controller, rows["filter"], strict=True)})
+        head = [f"{FAMILY_NAMES.get(c, c)} + {f.upper()}" for c, f in columns]
+        lines = [f"### {panel} against fire cells flown over", "",
+                 f"| {key} | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
+        for value, at in rows.groupby(key, sort=True):
+            cells = []
+            for c, f in columns:
+                r = at[(at.controller == c) & (at["filter"] == f)]
+                if r.empty:
+                    cells.append("not flown")
+                    continue
+                r = r.iloc[0]
+                sig = " / ".join(str(r[f"significant_{t}"]) for t in TESTS)
+                cells.append(f"{r.on_means} of {r.of} ({sig})")
+            lines.append(f"| {value} | " + " | ".join(cells) + " |")
+        out.append("\n".join(lines))
+    n = int(table.seeds.max())
+    return ("\n\n".join(out) + f"\n\nEach cell: of the receding-horizon points flown at that count, how many some "
+            f"point of the column's controller dominates on means (no more fire cells flown over, better on the "
+            f"panel), and in brackets how many significantly ({tests}; Bonferroni over the controller's points, "
+            f"Holm over its pairs at that count, 5 %). Paired on up to {n} seeds.\n")

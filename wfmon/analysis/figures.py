@@ -203,7 +203,7 @@ def _caption(title: str, data, bars: bool, cut: int, paper: bool, reason: str, p
 
 def _finish(fig, axes, data, bars: bool, panels: list = PANELS, x_label: str = X_LABEL) -> None:
     """Each panel's labels, zero-based axes (x too when it is linear), letter and grid; the few-seeds warning."""
-    for letter, ax, (_, ylabel) in zip("abc", axes, panels):
+    for letter, ax, (_, ylabel) in zip("abcd", axes, panels):
         ax.set_xlabel(x_label, fontsize=8)
         ax.set_ylabel(ylabel, fontsize=8)
         ax.set_ylim(bottom=0)
@@ -541,15 +541,23 @@ def _save(fig, path: Path) -> list[Path]:
 SCALING_KEYS = {"aircraft.count": "Number of aircraft"}
 """Swept keys with a figure of their own (:func:`scaling_figure`): each metric against the key's value."""
 SCALING_PANELS = [PANELS[0], PANELS[1], ("fire_cells_flown_over", X_LABEL)]
+PER_AIRCRAFT = ("observed_per_aircraft", "Fire cells observed per aircraft\n(observed / aircraft.count)")
+"""The aircraft count's extra panel: what each aircraft adds (a team that splits the fire keeps it level)."""
 
 
 def scaling_figure(summary, key: str) -> Figure:
-    """Fire cells observed, the map error and the cells flown over against a swept number (``aircraft.count``),
-    one line per controller (and filter) at each penalty, with 95 % t intervals."""
+    """Fire cells observed, the map error and the cells flown over against a swept number (``aircraft.count``;
+    then also the cells observed per aircraft), one line per controller (and filter) at each penalty, with 95 % t
+    intervals."""
     data = _with_map_error(summary.assign(_x=summary[key].astype(float)))
+    panels = SCALING_PANELS
+    if key == "aircraft.count":  # a mean and its interval, per aircraft
+        data = data.assign(observed_per_aircraft_mean=data.fire_cells_observed_mean / data["_x"],
+                           observed_per_aircraft_ci95=data.fire_cells_observed_ci95 / data["_x"])
+        panels = [PANELS[0], PER_AIRCRAFT, *SCALING_PANELS[1:]]
     bars = _with_bars(data)
-    fig = Figure(figsize=(15, 5.6), layout="constrained")
-    axes = fig.subplots(1, 3)
+    fig = Figure(figsize=(5 * len(panels), 5.6), layout="constrained")
+    axes = fig.subplots(1, len(panels))
     cut = 0
     penalties = sorted(data.penalty.astype(str).unique())
     for controller, filt, label, colour, marker in fig3_methods(data):
@@ -559,7 +567,7 @@ def scaling_figure(summary, key: str) -> Figure:
             if line.empty:
                 continue
             name = label if len(penalties) == 1 else f"{label}, {_penalty_text(penalty)}"
-            for ax, (y, _) in zip(axes, SCALING_PANELS):
+            for ax, (y, _) in zip(axes, panels):
                 lo, hi, c = _interval(line, y) if bars else (None, None, 0)
                 cut += c
                 ax.errorbar(line["_x"], line[f"{y}_mean"], yerr=None if lo is None else [lo, hi], color=colour,
@@ -569,7 +577,7 @@ def scaling_figure(summary, key: str) -> Figure:
         ax.set_xscale("log", base=2)
         ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
         ax.minorticks_off()
-    _finish(fig, axes, data, bars, SCALING_PANELS, SCALING_KEYS.get(key, key))
+    _finish(fig, axes, data, bars, panels, SCALING_KEYS.get(key, key))
     _legend_below(fig, axes)
     fig.suptitle(_caption(SCALING_KEYS.get(key, key), data, bars, cut, paper=False, reason="",
                           labels=f"; penalty {penalties[0]}" if len(penalties) == 1 else ""), fontsize=9)

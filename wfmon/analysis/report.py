@@ -15,7 +15,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wfmon.analysis.claims import ablation_claims, check_claims, claims_markdown, like_for_like, seed_sets
+from wfmon.analysis.claims import (
+    ablation_claims,
+    check_claims,
+    claims_markdown,
+    like_for_like,
+    scaling_dominance,
+    scaling_markdown,
+    seed_sets,
+)
 from wfmon.analysis.fidelity import fidelity_markdown, fidelity_points, geometric_factors
 from wfmon.analysis.figures import (
     METHODS,
@@ -177,6 +185,7 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
         if key in summary and summary[key].nunique() > 1:
             written += plot_scaling(summary, key, out / key.replace(".", "_"))
+            written += _write_scaling(out, episodes, key)
     written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
     if claim_rows:
         counts = ["of", "on_means", *[f"significant_{t}" for t in TESTS], "uncorrected_bootstrap"]
@@ -185,6 +194,16 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         written += _write_fidelity(out, fidelity)
     written += _plot_seed_runs(episodes, keys, plain, out)
     return written
+
+
+def _write_scaling(out: Path, episodes: pd.DataFrame, key: str) -> list[Path]:
+    """``<key>_dominance.md`` and ``.csv``: which DQN controller dominates the receding horizon at each value."""
+    table = scaling_dominance(episodes, key)
+    stem = out / f"{key.replace('.', '_')}_dominance"
+    with atomic_write(stem.with_suffix(".md")) as handle:
+        handle.write(f"# Which controller dominates the receding horizon at each {key}\n\n"
+                     f"{scaling_markdown(table, key)}")
+    return [stem.with_suffix(".md"), write_csv(table, stem.with_suffix(".csv"))]
 
 
 def _claims(mine: pd.DataFrame, profile: str, heading: str, paper: list) -> tuple[list[str], list[dict]]:

@@ -97,7 +97,7 @@ PLUGGABLE = {"controller": ControllerParams, "filter": FilterChoice}
 options (each of their YAML files lists it first in its defaults, as ``base_controller``)."""
 OPTIONAL_PLUGINS = ("fire_model", "reward_model")
 """Top-level keys that are null unless a plug-in is chosen (``fire_model=my_fire``)."""
-BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetune", "dqn_wfmon"),
+BUILTIN_NAMES = {"controller": (*(k.value for k in ControllerKind), "dqn_finetune", "dqn_wfmon", "dqn_4ac"),
                  "filter": tuple(k.value for k in FilterKind)}
 """Names results give the built-in pieces, which a plug-in's ``name`` may not take."""
 
