@@ -191,3 +191,25 @@ def test_train_wfmon_validates_each_snapshot_at_both_error_rates(cli, tmp_path):
     assert len(rows) == 8
     _, _, meta = load_policy(tmp_path / "policies" / "tiny.pt")
     assert meta["chosen"]["error_rates"] == [0.1, 0.35]
+
+
+def test_wfmon_ablation_pairs_runs_on_their_seeds_and_writes_the_table_and_the_figure(cli, tmp_path):
+    for name, shift in (("nearest", 0.0), ("channel", 5.0)):
+        rows = pd.DataFrame([{"samples": s, "seed": seed, "error_rate": 0.1, "return_mean": seed + shift * (s == 200),
+                              "fire_cells_observed": 100.0 + seed + shift, "fire_cells_flown_over": 1.0,
+                              "belief_map_error": 50.0 - shift} for s in (100, 200) for seed in (100, 101, 102)])
+        rows.to_csv(tmp_path / f"{name}.validation.csv", index=False)
+        from wfmon.learn.validation import summarise
+        summarise(rows).assign(chosen=lambda t: t.samples == 200).to_csv(tmp_path / f"{name}.validation_table.csv",
+                                                                         index=False)
+    out = tmp_path / "ablation"
+    proc = cli("ablation", str(tmp_path / "nearest.pt"), str(tmp_path / "channel.pt"), "--late-from", "100",
+               "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    table = pd.read_csv(out.with_suffix(".csv")).set_index("run")
+    assert table.loc["channel", "return_vs_reference"] == pytest.approx(5.0)
+    assert table.loc["channel", "observed_vs_reference"] == pytest.approx(5.0)
+    assert table.loc["channel", "map_error_vs_reference"] == pytest.approx(-5.0)
+    assert table.loc["channel", "late_vs_reference"] == pytest.approx(2.5) and out.with_suffix(".png").exists()
+    bad = cli("ablation", str(tmp_path / "nearest.pt"), str(tmp_path / "gone.pt"))
+    assert bad.returncode == 2 and "gone.validation" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -64,6 +64,37 @@ def plot_validation(table, path: str | os.PathLike, title: str = "") -> Path:
     return path
 
 
+def plot_validation_runs(tables: dict, path: str | os.PathLike, late_from: int | None = None) -> Path:
+    """Training runs side by side on their validation seeds: each run's mean validation return (95 % CI) and
+    its fire cells observed against samples, its chosen snapshot ringed (``late_from``: the start of the
+    snapshots averaged without choice, shaded); written atomically."""
+    fig = Figure(figsize=(8, 6), constrained_layout=True)
+    ax_r, ax_c = fig.subplots(2, 1, sharex=True)
+    colours = [OKABE_ITO[c] for c in ("blue", "vermillion", "green", "orange", "purple", "sky", "black", "grey")]
+    for (label, table), colour in zip(tables.items(), colours * (len(tables) // len(colours) + 1)):
+        ax_r.errorbar(table.samples, table.return_mean, yerr=table.return_ci95, marker="o", ms=4, capsize=2,
+                      color=colour, label=label)
+        ax_c.plot(table.samples, table.fire_cells_observed, "o-", ms=4, color=colour, label=label)
+        chosen = table[table.chosen]
+        for ax, y in ((ax_r, "return_mean"), (ax_c, "fire_cells_observed")):
+            ax.plot(chosen.samples, chosen[y], "o", ms=11, mfc="none", mec=colour, mew=1.8)
+    for ax in (ax_r, ax_c):
+        if late_from is not None:
+            ax.axvspan(late_from, max(t.samples.max() for t in tables.values()), color="0.92", zorder=0)
+        ax.grid(alpha=0.3)
+    seeds = int(max(t.seeds.max() for t in tables.values()))
+    ax_r.set_ylabel(f"validation return\n(mean over {seeds} seeds, 95 % CI)")
+    ax_c.set_ylabel("fire cells observed (mean)")
+    ax_c.set_xlabel("training samples")
+    ax_r.legend(fontsize=8)
+    ax_r.set_title("rings: each run's chosen snapshot" + ("; shaded: the snapshots averaged without choice"
+                                                          if late_from is not None else ""), fontsize=9)
+    path = Path(path)
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=100)
+    return path
+
+
 # -- the paper's figures ------------------------------------------------------------------------------------------
 OKABE_ITO = {"black": "#000000", "orange": "#E69F00", "sky": "#56B4E9", "green": "#009E73", "blue": "#0072B2",
              "vermillion": "#D55E00", "purple": "#CC79A7", "grey": "#7f7f7f"}

@@ -341,6 +341,38 @@ def promote(
     typer.echo(f"{best} (validation return {score:.1f}) -> {out}")
 
 
+@app.command()
+def ablation(
+    policies: Annotated[list[Path], typer.Argument(help="Validated policies (the first is the reference), each with "
+                                                        "its .validation.csv and .validation_table.csv beside it.")],
+    late_from: Annotated[int | None, typer.Option(min=0, help="Also each seed's return averaged over the snapshots "
+                                                           "from this many samples on (no snapshot choice).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Write OUT.csv (the table) and OUT.png (each "
+                                                                 "run's validation against samples).")] = None,
+) -> None:
+    """Compare training runs on their validation seeds: each run's chosen snapshot against the first's, paired by
+    seed (docs/training.md "Ablation, on validation seeds")."""
+    from wfmon.analysis.figures import plot_validation_runs
+    from wfmon.files import write_csv
+    from wfmon.learn.validation import ablation_table, validation_tables
+
+    runs = {p.stem: p for p in policies}
+    if len(runs) < 2:
+        fail("ablation needs two policies or more (the first is the reference)")
+    with reported(policies[0], "read"):
+        try:
+            table = ablation_table(runs, policies[0].stem, late_from)
+            tables = validation_tables(runs)
+        except (KeyError, ValueError, IndexError) as exc:
+            fail(f"{' '.join(map(str, policies))}: not validated policies of one set of seeds: {exc}")
+    typer.echo(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    if out is not None:
+        with reported(out):
+            for path in (write_csv(table, out.with_suffix(".csv")),
+                         plot_validation_runs(tables, out.with_suffix(".png"), late_from)):
+                typer.echo(f"wrote {path}")
+
+
 @app.command("export-policy")
 def export_policy(
     policy: Annotated[Path, typer.Argument(help="A policy file (results/policies/*.pt).")],

@@ -169,6 +169,11 @@ def chosen_rows(policy: Path) -> pd.DataFrame:
     return rows[rows["samples"] == chosen].set_index("seed")
 
 
+def validation_tables(policies: dict[str, Path]) -> dict[str, pd.DataFrame]:
+    """Each validated policy's per-snapshot table (``<stem>.validation_table.csv``)."""
+    return {label: pd.read_csv(p.with_name(f"{p.stem}.validation_table.csv")) for label, p in policies.items()}
+
+
 def late_returns(policy: Path, late_from: int) -> pd.Series:
     """A validated policy's per-seed validation return averaged over its snapshots at ``late_from`` or later.
 
@@ -194,13 +199,15 @@ def ablation_table(policies: dict[str, Path], reference: str, late_from: int | N
     """Each validated policy's chosen snapshot against ``reference``'s, paired on the validation seeds.
 
     Returns one row per policy: its chosen snapshot, mean return, observed and flown-over cells, and the
-    paired difference in return to the reference with its 95 % bootstrap interval and Wilcoxon p. With
+    paired difference in return to the reference with its 95 % bootstrap interval and Wilcoxon p (and in
+    observed cells and map error, with their intervals). With
     ``late_from`` (for example the sample at which epsilon reaches its floor), also each seed's return
     averaged over the snapshots from there on (``late_return``), paired the same way (``late_vs_reference``,
     ``late_lo``, ``late_hi``, ``late_p``): the chosen snapshot is the best of several on these same seeds,
     the average is not chosen at all.
     """
-    base = chosen_rows(policies[reference])["return_mean"]
+    reference_rows = chosen_rows(policies[reference])
+    base = reference_rows["return_mean"]
     late_base = late_returns(policies[reference], late_from) if late_from is not None else None
     out = []
     for label, policy in policies.items():
@@ -210,6 +217,10 @@ def ablation_table(policies: dict[str, Path], reference: str, late_from: int | N
                "return": rows["return_mean"].mean(), "observed": rows["fire_cells_observed"].mean(),
                "flown_over": rows["fire_cells_flown_over"].mean(),
                "return_vs_reference": d.estimate, "lo": d.lo, "hi": d.hi, "p": d.p}
+        for column, name in (("fire_cells_observed", "observed"), ("belief_map_error", "map_error")):
+            if column in rows and column in reference_rows:
+                d = _paired_on_seeds(rows[column], reference_rows[column])
+                row.update({f"{name}_vs_reference": d.estimate, f"{name}_lo": d.lo, f"{name}_hi": d.hi})
         if late_base is not None:
             late = late_returns(policy, late_from)
             d = _paired_on_seeds(late, late_base)
