@@ -8,7 +8,7 @@ import torch
 from test_training import TINY, dirs
 
 from wfmon.control.dqn import load_policy
-from wfmon.learn.validation import choose, schedule, select_snapshot
+from wfmon.learn.validation import choose, schedule, select_snapshot, summarise
 
 
 def test_schedule_ends_at_the_run_end():
@@ -199,7 +199,6 @@ def test_wfmon_ablation_pairs_runs_on_their_seeds_and_writes_the_table_and_the_f
                               "fire_cells_observed": 100.0 + seed + shift, "fire_cells_flown_over": 1.0,
                               "belief_map_error": 50.0 - shift} for s in (100, 200) for seed in (100, 101, 102)])
         rows.to_csv(tmp_path / f"{name}.validation.csv", index=False)
-        from wfmon.learn.validation import summarise
         summarise(rows).assign(chosen=lambda t: t.samples == 200).to_csv(tmp_path / f"{name}.validation_table.csv",
                                                                          index=False)
     out = tmp_path / "ablation"
