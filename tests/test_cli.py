@@ -17,7 +17,7 @@ def test_simulate_writes_a_gif_and_a_trace(cli, tmp_path):
     assert set(trace.bank_deg.abs().round(6) % 5) == {0}
     gif = Image.open(tmp_path / "episode.gif")
     assert gif.n_frames == 9  # one frame per 2.5 s, the first included
-    assert (tmp_path / "config.yaml").read_text().count("error_rate") == 1
+    assert (tmp_path / "config.yaml").read_text().count("  error_rate: ") == 1  # the camera's, written once
     assert "decisions" in proc.stdout
 
 
