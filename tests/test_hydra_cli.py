@@ -93,3 +93,11 @@ def test_cfg_shows_a_dqn_job_whose_policy_is_not_trained_yet(cli, tmp_path):
     run = cli("evaluate", "--cfg", "job", "controller=dqn", f"controller.policy={tmp_path / 'none.pt'}")
     assert run.returncode == 0, run.stderr
     assert yaml.safe_load(run.stdout)["controller"]["policy"] == str(tmp_path / "none.pt")
+
+
+@pytest.mark.parametrize("override", ["dqn.conv_filters=8", "train=wfmon", "+train.lr=0.1"])
+def test_an_evaluation_refuses_a_key_that_only_shapes_a_training(cli, override):
+    """A dqn job flies its policy file's own network: a dqn.* or train.* override would change nothing."""
+    run = cli("evaluate", "seeds=1", override)
+    assert run.returncode == 2 and override.lstrip("+").split("=")[0] in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1

@@ -104,6 +104,13 @@ def is_column_key(key: str) -> bool:
     return bool(KEYS.get(root, Role.EVALUATED) & Role.EVALUATED) and key not in FIXED_COLUMNS
 
 
+def only_trained(override: str) -> bool:
+    """Whether an override (``dqn.conv_filters=8``, ``train=wfmon``, ``+train.lr=1``) sets a key that shapes a
+    training alone: an evaluation flies each policy file's own network, so there it would change nothing."""
+    root = override.lstrip("+~").split("=")[0].split("/")[0].split(".")[0].split("@")[0]
+    return KEYS.get(root) == Role.TRAINED
+
+
 def in_folder_name(override: str) -> bool:
     """Whether an override (``fire.wind_max=0.2``, ``hydra/launcher=joblib``) names a job's folder."""
     root = override.split("=")[0].split("/")[0].split(".")[0]

@@ -15,6 +15,7 @@ from typing import Annotated
 
 import typer
 
+from wfmon import identity
 from wfmon.app.hydra_cli import (
     HydraArgs,
     complete_override,
@@ -241,6 +242,10 @@ def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_
     from wfmon.app.evaluate import check_policy, validate_jobs
 
     plans, wanted = [], 0
+    trained = [o for launch in launches for o in launch if identity.only_trained(o)]
+    if trained:
+        fail(f"{trained[0]}: an evaluation flies each policy file's own network and training settings; "
+             f"{trained[0].lstrip('+~').split('.')[0].split('=')[0]} keys shape `wfmon train` only")
     for i, launch in enumerate(launches):
         try:
             jobs = validate_jobs(launch)
