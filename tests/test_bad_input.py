@@ -267,8 +267,9 @@ def test_an_error_inside_a_hydra_job_is_one_line(launcher, tmp_path, capsys, mon
     assert len(lines) == 1 and "episodes.csv lacks the columns" in lines[0], output
 
 
-def _interrupt_an_evaluation(folder) -> subprocess.Popen:
-    """Start an evaluation, Ctrl-C it once an episode is kept (so there is something to keep); the process."""
+def _interrupt_an_evaluation(folder, signum=None) -> subprocess.Popen:
+    """Start an evaluation, Ctrl-C it (or send ``signum``) once an episode is kept (so there is something to
+    keep); the process."""
     import signal
     import time
 
@@ -282,20 +283,24 @@ def _interrupt_an_evaluation(folder) -> subprocess.Popen:
     episodes = folder / "episodes.csv"
     while time.monotonic() < deadline and not (episodes.exists() and len(episodes.read_text().splitlines()) > 1):
         time.sleep(0.1)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum or signal.SIGINT)
     return proc
 
 
 @pytest.mark.slow
-def test_ctrl_c_says_what_was_kept_and_how_to_resume(tmp_path):
-    proc = _interrupt_an_evaluation(tmp_path / "first")
+@pytest.mark.parametrize("signame, code, word", [("SIGINT", 130, "interrupted"), ("SIGTERM", 143, "terminated")])
+def test_ctrl_c_and_sigterm_say_what_was_kept_and_how_to_resume(tmp_path, signame, code, word):
+    import signal
+
+    signum = getattr(signal, signame)
+    proc = _interrupt_an_evaluation(tmp_path / "first", signum)
     out, err = proc.communicate(timeout=120)
-    if proc.returncode < 0:
+    if proc.returncode < 0 and proc.returncode != -signum:
         # Once in the full suite (never in 16 runs alone) the interrupted process died of SIGSEGV with nothing
         # on stderr: not understood yet. A second death fails the test, with faulthandler's trace in the message.
-        proc = _interrupt_an_evaluation(tmp_path / "second")
+        proc = _interrupt_an_evaluation(tmp_path / "second", signum)
         out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, out + err
+    assert proc.returncode == code, out + err
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert lines[-1].startswith("interrupted: every finished episode is kept in ") and "rerun" in lines[-1], err
+    assert lines[-1].startswith(f"{word}: every finished episode is kept in ") and "rerun" in lines[-1], err
     assert "Traceback" not in err

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gc
 import math
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -511,11 +512,19 @@ def _fmt(value: float, unit: str = "us") -> str:
     return f"{us:8.1f} us"
 
 
+def _terminate(signum, frame) -> None:
+    """SIGTERM (``kill``, a cluster's preemption or time limit): unwound as Ctrl-C is, saying what was kept."""
+    _RESUME["terminated"] = True
+    raise KeyboardInterrupt
+
+
 def main() -> None:
-    """Console-script entry point: one line and exit status 2 for a user error, 130 after Ctrl-C."""
+    """Console-script entry point: one line and exit status 2 for a user error, 130 after Ctrl-C, 143 after
+    SIGTERM (both saying what was kept and how to resume)."""
     from wfmon.app.workers import mark_parent
     from wfmon.runtime import tune_allocator
 
+    signal.signal(signal.SIGTERM, _terminate)
     mark_parent()
     tune_allocator()  # no result changes; a third off a DQN update here (wfmon.runtime)
     setup_logging()
@@ -550,8 +559,10 @@ def _exit(code: int) -> None:
 
 
 def _interrupted() -> None:
-    typer.echo(f"interrupted: {_RESUME['hint'] or 'nothing was written'}", err=True)
-    sys.exit(130)
+    terminated = _RESUME.get("terminated", False)
+    typer.echo(f"{'terminated' if terminated else 'interrupted'}: {_RESUME['hint'] or 'nothing was written'}",
+               err=True)
+    sys.exit(143 if terminated else 130)
 
 
 if __name__ == "__main__":
