@@ -282,14 +282,24 @@ def _paper_points(axes) -> None:
                  ms=7, lw=0.9, zorder=1, label="paper: DQN + EKF, EKF's own map")
 
 
+HEADLINE_OURS = ("dqn_wfmon",)
+"""Our own series that Fig. 3 draws beside the paper's (each with its own legend entry), not only its extended
+version."""
+
+
 def paper_series(summary):
     """The rows of the points the paper drew in Fig. 3: its methods (the two DQNs, the receding horizon, the
     heuristic, random) at its penalty levels, none of our extra series (other policies, objectives, plug-ins)."""
+    return summary[_paper_drawn(summary)]
+
+
+def _paper_drawn(summary) -> np.ndarray:
+    """Per row: whether the paper drew its point in Fig. 3."""
     from wfmon.analysis.paper import FIG3, split_method
 
     drawn = {(*split_method(m), penalty) for m, penalty, *_ in FIG3}
     keys = zip(summary.controller.astype(str), summary["filter"].astype(str), summary.penalty.astype(str), strict=True)
-    return summary[[(c, f if c == "dqn" else "", p) in drawn for c, f, p in keys]]
+    return np.array([(c, f if c == "dqn" else "", p) in drawn for c, f, p in keys], dtype=bool)
 
 
 def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
@@ -302,7 +312,8 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     (:func:`paper_mismatch`); otherwise the caption says why not.
     """
     data = _with_map_error(summary[np.isclose(summary.error_rate, PAPER_ERROR_RATE)])
-    data = data if extended else paper_series(data)
+    ours = data.controller.isin(HEADLINE_OURS).to_numpy()
+    data = data if extended else data[_paper_drawn(data) | ours]
     bars = _with_bars(data)
     fig = Figure(figsize=(15, 6.4), layout="constrained")
     axes = fig.subplots(1, 3)
@@ -323,7 +334,8 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
         _paper_points(axes)
     _finish(fig, axes, data, bars)
     _legend_below(fig, axes)
-    title = "Simulation results, every series" if extended else "Simulation results, the paper's series"
+    title = ("Simulation results, every series" if extended else "Simulation results, the paper's series"
+             + (" and the wfmon DQN" if ours.any() and not extended else ""))
     fig.suptitle(_caption(title, data, bars, cut, paper, reason), fontsize=9)
     return fig
 
