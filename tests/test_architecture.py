@@ -195,3 +195,16 @@ def test_the_kind_test_sees_a_switch():
     tree = ast.parse("if cfg.filter.kind == FilterKind.pf:\n    pass\nok = str(c.kind) == 'dqn'\n"
                      "t = {ControllerKind.dqn: 1}\nfine = p.kind == p.VAR_KEYWORD\n")
     assert _kind_tests(tree, {"FilterKind", "ControllerKind"}) == [1, 3, 4]
+
+
+def test_the_readme_tree_names_every_layer_and_module():
+    """The README's tree mirrors the layers above: each package and each module file in it."""
+    readme = (PACKAGE.parent / "README.md").read_text()
+    tree = readme[readme.index("```text\nwfmon/"):]
+    tree = tree[:tree.index("```", 8)]
+    missing = [f"{p.relative_to(PACKAGE.parent)}" for p in sorted(PACKAGE.rglob("*.py"))
+               if p.name != "__init__.py" and "conf" not in p.parts and not (
+                   p.name in tree and (p.parent == PACKAGE or f"{p.parent.name}/" in tree))]
+    assert not missing, "modules the README's tree does not name:\n" + "\n".join(missing)
+    layers = {m.split(".")[1] for layer in LAYERS for m in layer if m.count(".") == 1}
+    assert all(f"{name}/" in tree for name in layers if (PACKAGE / name).is_dir())
