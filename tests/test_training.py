@@ -299,3 +299,10 @@ def test_episodes_pickled_under_the_modules_of_before_the_split_load_under_today
     assert loaded.env.time_s == episode.env.time_s and np.array_equal(loaded.env.burning, episode.env.burning)
     assert not loaded.step(np.array([1, 1])) and not episode.step(np.array([1, 1]))
     assert np.array_equal(loaded.env.aircraft.pos_m, episode.env.aircraft.pos_m)  # and it flies on the same
+
+
+def test_a_labelled_dqn_without_its_policy_says_where_its_procedure_is(cli):
+    """dqn_4ac and dqn_wfmon policies are not `wfmon train filter=F penalty=P`'s: the hint names the page."""
+    run = cli("evaluate", "controller=dqn_wfmon", "filter=pf", "penalty=lambda2", "seeds=1")
+    assert run.returncode == 2 and "dqn_pf_lambda2_wfmon.pt" in run.stderr
+    assert "controller=dqn_wfmon's policies are trained and promoted as docs/training.md says" in run.stderr

@@ -275,6 +275,16 @@ def count_rows(folder: Path) -> int:
     return sum(EpisodeStore(f.parent).count() for f in sorted(Path(folder).rglob(EPISODE_FILE)))
 
 
+def training_hint(cfg: Config) -> str:
+    """How the missing policy of a dqn job is made: the command for the default name, else the page's section
+    (a labelled controller's policies, ``dqn_4ac`` or ``dqn_wfmon``, are trained by their own procedure)."""
+    if cfg.controller.label:
+        return (f"controller=dqn_{cfg.controller.label}'s policies are trained and promoted as docs/training.md "
+                f"says")
+    profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
+    return f"train it with `wfmon train filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile}`"
+
+
 def check_policy(cfg: Config) -> bool:
     """Whether a job can run: a dqn job needs its policy file (skipped in sweeps, else an error).
 
@@ -287,8 +297,7 @@ def check_policy(cfg: Config) -> bool:
     if not Path(cfg.controller.policy).is_file():
         if cfg.evaluate.skip_missing_policy:
             return False
-        raise PolicyError(f"policy file not found: {cfg.controller.policy} (train it with `wfmon train "
-                          f"filter={cfg.filter.kind} penalty={cfg.penalty.name}`)")
+        raise PolicyError(f"policy file not found: {cfg.controller.policy} ({training_hint(cfg)})")
     load_policy(cfg.controller.policy)
     return True
 
@@ -333,9 +342,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         its policy.
     """
     if not check_policy(cfg):
-        profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
-        log.warning(f"skipping {label}: no policy {cfg.controller.policy}; train it with `wfmon train "
-                    f"filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile}`")
+        log.warning(f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}")
         return None
     store, digest = EpisodeStore(job_dir), config_hash(raw)
     have = _register(store, digest, raw, overrides or [], choices or {})  # a line being appended is read once whole
