@@ -259,3 +259,27 @@ def test_the_scaling_table_says_at_each_count_which_dqn_dominates_the_receding_h
     text = scaling_markdown(table)
     assert "| 1 | 1 of 1 (1 / 1 / 1) | 0 of 1 (0 / 0 / 0) |" in text
     assert "| 4 | 0 of 1 (0 / 0 / 0) | not flown |" in text
+
+
+def test_the_wfmon_dqn_gets_its_own_verdicts_against_the_baselines_the_paper_dqn_and_noise():
+    """The wfmon DQN observes 50 more cells than the paper-procedure DQN at each level and maps and estimates the
+    wind better, flying over no more; at 35 % error its PF keeps 95 % of its cells and its EKF 80 %."""
+    from wfmon.analysis.claims import ablation_claims, against_family, keeps_observing, ours_claims
+
+    base = seeded()
+    dqn = base[(base.controller == "dqn") & np.isclose(base.error_rate, 0.1)]
+    ours = dqn.assign(controller="dqn_wfmon", fire_cells_observed=dqn.fire_cells_observed + 50.0,
+                      belief_map_error=dqn.belief_map_error - 20.0, passive_map_error=dqn.passive_map_error - 20.0,
+                      wind_error=dqn.wind_error * 0.9)
+    noisy = ours.assign(error_rate=0.35, fire_cells_observed=np.where(ours["filter"] == "pf", 0.95, 0.8)
+                        * ours.fire_cells_observed)
+    episodes = pd.concat([base, ours, noisy], ignore_index=True)
+    ekf, pf = against_family(episodes)
+    assert ekf.holds and pf.holds and "the paper-procedure DQN + PF at the same penalty" in pf.claim
+    assert pf.tally.of == pf.tally.on_means == 9 and pf.tally.correction == "Holm over 9 pairs"  # 3 levels, 3 panels
+    noise = keeps_observing(episodes)
+    assert noise.holds is False and "PF high: 95%" in noise.evidence and "EKF high: 80%" in noise.evidence
+    verdicts = ours_claims(episodes)
+    assert [v.claim.split(" dominates")[0] for v in verdicts[:2]] == ["wfmon DQN + EKF", "wfmon DQN + PF"]
+    assert verdicts[-1] is not None and len(verdicts) == 5
+    assert not [v for v in ablation_claims(episodes) if "wfmon" in v.claim]  # ours is not an ablation

@@ -68,6 +68,8 @@ NOISY_RATE, BASE_RATE = 0.35, PAPER_ERROR_RATE
 KEEPS_OBSERVING = 0.9  # the PF "keeps observing": at least 90 % of its count at 10 % error
 PAPER_SEED_COUNT = 20  # the paper's seeds per point
 TEST_NAMES = {"t": "t", "wilcoxon": "Wilcoxon", "bootstrap": "bootstrap"}
+FAMILY_NAMES = {"dqn": "the paper-procedure DQN", "dqn_4ac": "DQN (trained with 4)", "dqn_wfmon": "wfmon DQN"}
+"""What verdicts call a DQN family (``dqn_<label>`` otherwise: ``DQN (<label>)``)."""
 
 Seeds = int | range | None  # all seeds (None), the first n flown (int), or those seed numbers (range)
 
@@ -242,7 +244,7 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = N
     points = _points(episodes, profile, BASE_RATE, seeds)
     baselines = [k for k in points if k[0] in against]
     n = _n_seeds(points)
-    who = "DQN" if family == "dqn" else f"DQN ({family.removeprefix('dqn_')})"
+    who = "DQN" if family == "dqn" else FAMILY_NAMES.get(family, f"DQN ({family.removeprefix('dqn_')})")
     whom = "every baseline" if against == PAPER_BASELINES else " and ".join(against)
     grid = "" if levels is None else f" at {', '.join(levels)}"
     out = []
@@ -349,6 +351,72 @@ def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: Se
                                                f"{KEEPS_OBSERVING:.0%} on means)", tally=tally)
 
 
+def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference: str = "dqn",
+                   profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
+    """``family``'s point against ``reference``'s at the same filter and penalty, per filter, paired by seed.
+
+    A (level, panel) pair is dominated when ``family``'s point flies over no more fire cells on average and is
+    better on the panel's metric (:func:`wfmon.stats.dominates`); significant under a test when its p-value
+    survives Holm's step-down over the filter's pairs at 5 % (one candidate per pair: no Bonferroni).
+    """
+    points = _points(episodes, profile, BASE_RATE, seeds)
+    who = FAMILY_NAMES.get(family, family)
+    out = []
+    for filt in FILTERS:
+        levels = sorted(k[2] for k in points if k[:2] == (family, filt) and (reference, filt, k[2]) in points)
+        claim = f"{who} + {filt.upper()} dominates {FAMILY_NAMES.get(reference, reference)} + {filt.upper()} " \
+                f"at the same penalty on every metric"
+        if not levels:
+            out.append(Verdict(claim, None, f"needs {who} + {filt.upper()} and {reference} + {filt.upper()} at a "
+                                            f"common penalty level"))
+            continue
+        results, names = [], []
+        for level in levels:
+            mine, base = points[family, filt, level], points[reference, filt, level]
+            for column, higher, name in PANELS:
+                if not (np.isfinite(mine[column]).any() and np.isfinite(base[column]).any()):
+                    continue
+                flown = _pair(mine, base, "fire_cells_flown_over")
+                results.append(dominates(*flown, *_pair(mine, base, column), higher_is_better=higher))
+                names.append(f"{level} ({name}; {_signed(results[-1].metric, column)}, flown over "
+                             f"{results[-1].flown.estimate:+.0f})")
+        n = _n_seeds(points)
+        dominated = [r.on_means for r in results]
+        what = "(penalty level, panel) pairs dominated"
+        if n > 1:
+            tally = Tally(len(results), sum(dominated), what,
+                          tuple(_holm_count([_nan_as_one(r.p(test)) for r in results]) for test in TESTS),
+                          sum(r.significant for r in results), f"Holm over {len(results)} pairs")
+        else:
+            tally = Tally(len(results), sum(dominated), what)
+        misses = [name for name, ok in zip(names, dominated, strict=True) if not ok]
+        detail = f"{_seeds_text(points)}; levels {', '.join(levels)}" + ("; not: " + "; ".join(misses) if misses
+                                                                           else "")
+        out.append(Verdict(claim, all(dominated), detail, tally=tally))
+    return out
+
+
+def keeps_observing(episodes: pd.DataFrame, family: str = "dqn_wfmon", profile: str = "default",
+                    seeds: Seeds = None) -> Verdict:
+    """Whether ``family`` keeps at least :data:`KEEPS_OBSERVING` of its observed cells at 35 % error, at every
+    filter and penalty level: observed at 35 % over observed at 10 %, paired by seed, on means (the intervals
+    shown are each ratio's own bootstrap interval, uncorrected)."""
+    base = _points(episodes, profile, BASE_RATE, seeds)
+    noisy = _points(episodes, profile, NOISY_RATE, seeds)
+    who = FAMILY_NAMES.get(family, family)
+    claim = f"at 35 % observation error {who} keeps >= {KEEPS_OBSERVING:.0%} of its observed cells at 10 %"
+    ratios = {(k[1], k[2]): paired_ratio(*_pair(noisy[k], base[k], "fire_cells_observed"))
+              for k in sorted(noisy) if k[0] == family and k in base}
+    if not ratios:
+        return Verdict(claim, None, f"needs {who} at 10 % and 35 % error (sweeps/fig6.yaml)")
+    keeps = [r.estimate >= KEEPS_OBSERVING for r in ratios.values()]
+    detail = "; ".join(f"{f.upper()} {p}: {r.estimate:.0%}" + (f" [{r.lo:.0%}, {r.hi:.0%}]" if r.n > 1 else "")
+                       for (f, p), r in ratios.items())
+    tally = Tally(len(ratios), sum(keeps), f"(filter, level) points keeping >= {KEEPS_OBSERVING:.0%}")
+    return Verdict(claim, all(keeps), f"{detail} (observed at 35 % over at 10 %, same seeds; {_seeds_text(noisy)})",
+                   tally=tally)
+
+
 def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
     """The paper's claims (dominance of its three baselines, the PF map, noise), then dominance of our other
     baselines (``receding_horizon_reward``), which the paper did not run; on ``seeds`` (:data:`Seeds`)."""
@@ -357,9 +425,27 @@ def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds 
 
 
 def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
-    """Claim 1 for every other DQN family present (``dqn_<label>``: earlier or ablated policies)."""
-    families = sorted({c for c in episodes.controller.unique() if c.startswith("dqn_")})
+    """Claim 1 for every other DQN family present (``dqn_<label>``: earlier or ablated policies), but ours
+    (:data:`OURS`, :func:`ours_claims`)."""
+    families = sorted({c for c in episodes.controller.unique() if c.startswith("dqn_") and c not in OURS})
     return [v for family in families for v in dominance(episodes, profile, seeds, family)]
+
+
+OURS = ("dqn_wfmon",)
+"""DQN families of wfmon's own procedure (``train=wfmon``), with verdicts of their own."""
+
+
+def ours_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
+    """The wfmon DQN's verdicts, where it flew: claim 1 for it (every baseline point, every panel), against the
+    paper-procedure DQN of the same filter and penalty (:func:`against_family`), and its noise claim at 35 %
+    (:func:`keeps_observing`)."""
+    out = []
+    for family in OURS:
+        if family in set(episodes.controller):
+            out += [*dominance(episodes, profile, seeds, family),
+                    *against_family(episodes, family, "dqn", profile, seeds),
+                    keeps_observing(episodes, family, profile, seeds)]
+    return out
 
 
 CLAIMS_NOTE = ("\"here\" and \"on means\" are on means. Significant: a two-sided p-value at most 5 % after the "
@@ -391,7 +477,8 @@ def claims_markdown(verdicts: list[Verdict], paper: list[Verdict] | None = None)
     return "\n".join(lines) + "\n\n" + CLAIMS_NOTE
 
 
-FAMILY_NAMES = {"dqn": "DQN (trained with 2)", "dqn_4ac": "DQN (trained with 4)", "dqn_wfmon": "wfmon DQN"}
+SCALING_NAMES = {**FAMILY_NAMES, "dqn": "DQN (trained with 2)"}
+"""The scaling table's column names: there the paper-procedure DQN is the one trained with two aircraft."""
 
 
 def scaling_dominance(episodes: pd.DataFrame, key: str = "aircraft.count", against: tuple[str, ...] =
@@ -437,7 +524,7 @@ def scaling_markdown(table: pd.DataFrame, key: str = "aircraft.count") -> str:
     out = []
     for panel, rows in table.groupby("panel", sort=False):
         columns = sorted({(c, f) for c, f in zip(rows.controller, rows["filter"], strict=True)})
-        head = [f"{FAMILY_NAMES.get(c, c)} + {f.upper()}" for c, f in columns]
+        head = [f"{SCALING_NAMES.get(c, c)} + {f.upper()}" for c, f in columns]
         lines = [f"### {panel} against fire cells flown over", "",
                  f"| {key} | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
         for value, at in rows.groupby(key, sort=True):

@@ -20,6 +20,7 @@ from wfmon.analysis.claims import (
     check_claims,
     claims_markdown,
     like_for_like,
+    ours_claims,
     scaling_dominance,
     scaling_markdown,
     seed_sets,
@@ -224,7 +225,11 @@ def _claims(mine: pd.DataFrame, profile: str, heading: str, paper: list) -> tupl
         ablations = ablation_claims(mine, profile, seeds)
         if ablations:
             out.append(f"Ablations ({heading}, {name}):\n\n{claims_markdown(ablations)}\n")
-        for front, group in (("all levels flown", verdicts), ("paper's penalties", grid), ("ablation", ablations)):
+        ours = ours_claims(mine, profile, seeds)
+        if ours:
+            out.append(f"The wfmon DQN, ours, not the paper's ({heading}, {name}):\n\n{claims_markdown(ours)}\n")
+        for front, group in (("all levels flown", verdicts), ("paper's penalties", grid), ("ablation", ablations),
+                             ("wfmon DQN", ours)):
             rows += [_verdict_row(heading, name, front, v) for v in group]
     return out, rows
 
