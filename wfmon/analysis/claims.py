@@ -45,6 +45,15 @@ Claim 2 alone compares the EKF's own map with the PF's.
 
 A claim tested without one of the paper's baselines (random, heuristic,
 receding horizon) is reported as partial, naming what it was tested against.
+
+Beside the paper's claims, wfmon's own:
+
+- the wfmon DQN (``dqn_wfmon``, ``train=wfmon``): claim 1 for it, against
+  the paper-procedure DQN of the same filter and penalty on every panel
+  (:func:`against_family`), and keeping at least 90 % of its observed cells
+  at 35 % error with both filters (:func:`keeps_observing`);
+- the scaling table (:func:`scaling_dominance`): at each aircraft count,
+  which DQN controller dominates the receding horizon on each panel.
 """
 
 from __future__ import annotations
