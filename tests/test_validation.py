@@ -2,13 +2,14 @@
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import torch
 from test_training import TINY, dirs
 
 from wfmon.control.dqn import load_policy
-from wfmon.learn.validation import choose, schedule, select_snapshot, summarise
+from wfmon.learn.validation import ablation_table, choose, schedule, select_snapshot, summarise
 
 
 def test_schedule_ends_at_the_run_end():
@@ -212,3 +213,24 @@ def test_wfmon_ablation_pairs_runs_on_their_seeds_and_writes_the_table_and_the_f
     assert table.loc["channel", "late_vs_reference"] == pytest.approx(2.5) and out.with_suffix(".png").exists()
     bad = cli("ablation", str(tmp_path / "nearest.pt"), str(tmp_path / "gone.pt"))
     assert bad.returncode == 2 and "gone.validation" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_a_seed_flown_at_two_error_rates_counts_once_and_ablation_pairs_it_with_a_one_rate_run(tmp_path):
+    """A train=wfmon run's validation (each seed at 10 % and 35 %) against a train=paper run's (10 % only): the
+    seeds are counted once, the interval is over seeds, and the pairing is by seed (over its rates' mean). A
+    NaN map error leaves that metric's pairing out, not the table."""
+    rates = {"paper": [0.1], "wfmon": [0.1, 0.35]}
+    for name, levels in rates.items():
+        rows = pd.DataFrame([{"samples": 100, "seed": seed, "error_rate": rate,
+                              "return_mean": seed + (10.0 if rate == 0.35 else 0.0) + (name == "wfmon"),
+                              "fire_cells_observed": 1.0, "fire_cells_flown_over": 1.0, "belief_map_error": np.nan}
+                             for seed in (100, 101, 102, 103) for rate in levels])
+        rows.to_csv(tmp_path / f"{name}.validation.csv", index=False)
+        summarise(rows).assign(chosen=True).to_csv(tmp_path / f"{name}.validation_table.csv", index=False)
+    table = pd.read_csv(tmp_path / "wfmon.validation_table.csv")
+    assert table.seeds.tolist() == [4] and table.return_mean.tolist() == [101.5 + 1 + 5]
+    half = 3.182446 * np.std([106, 107, 108, 109], ddof=1) / 2  # t(3) over the 4 seeds' means, not 8 rows
+    assert table.return_ci95.iloc[0] == pytest.approx(half, rel=1e-4)
+    out = ablation_table({"paper": tmp_path / "paper.pt", "wfmon": tmp_path / "wfmon.pt"}, "paper").set_index("run")
+    assert out.loc["wfmon", "return_vs_reference"] == pytest.approx(6.0) and out.loc["wfmon", "seeds"] == 4
+    assert np.isnan(out.loc["wfmon", "map_error_vs_reference"])

@@ -49,9 +49,10 @@ TRAIN_SUBKEYS: dict[str, Role] = {
     "name": _T, "envs": _T, "gamma": _T, "lr": _T, "batch_size": _T, "replay_size": _T, "learning_starts": _T,
     "train_every": _T, "target_sync": _T, "eps_start": _T, "eps_end": _T, "eps_decay_samples": _T,
     "init_policy": _T, "double_dqn": _T, "n_step": _T, "reward_scale": _T, "error_rate_range": _T, "seed": _T,
-    # where files go, how often to save, the thread count, the total length and the validation after the
-    # training: they may change on resume
-    "run_dir": _R, "policy_dir": _R, "checkpoint_every": _R, "threads": _R, "device": _R, "samples": _R,
+    # where files go (the default name's suffix names the run's folder), how often to save, the thread count, the
+    # total length and the validation after the training: they may change on resume
+    "run_dir": _R, "policy_dir": _R, "name_suffix": _R, "checkpoint_every": _R, "threads": _R, "device": _R,
+    "samples": _R,
     "validate_every": _R, "validation_seeds": _R, "validation_first_seed": _R, "validation_error_rates": _R,
     "log_every": _R, "tensorboard": _R,
     "overwrite": _R,

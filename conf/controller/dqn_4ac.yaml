@@ -7,4 +7,4 @@ defaults:
   - _self_
 
 label: 4ac
-policy: results/policies/dqn_${filter.kind}_${penalty.name}_4ac.pt
+policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}_4ac${policy_suffix}.pt  # a plug-in filter: its name

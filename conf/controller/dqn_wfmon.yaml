@@ -7,4 +7,4 @@ defaults:
   - _self_
 
 label: wfmon
-policy: results/policies/dqn_${filter.kind}_${penalty.name}_wfmon.pt
+policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}_wfmon${policy_suffix}.pt  # a plug-in filter: its name

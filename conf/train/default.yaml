@@ -1,5 +1,6 @@
 # Deep Q-learning (docs/model.md "DQN controller").
-name: ""                  # run and policy name; empty: dqn_<filter>_<penalty>
+name: ""                  # run and policy name; empty: dqn_<filter>_<penalty><name_suffix>
+name_suffix: ""           # the default name's ending (train=wfmon: _wfmon)
 samples: 1000000          # aircraft decisions (two per env step)
 envs: 8                   # episodes stepped side by side, one forward pass for all
 gamma: 0.99

@@ -12,6 +12,7 @@ defaults:
   - paper
   - _self_
 
+name_suffix: _wfmon       # policies dqn_<filter>_<penalty>_wfmon.pt, as controller=dqn_wfmon flies them
 double_dqn: true
 n_step: 3
 reward_scale: 0.1

@@ -39,9 +39,10 @@ log = logging.getLogger(__name__)
 
 
 def run_name(cfg: Config) -> str:
-    """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty><policy_suffix>`` (the file a dqn
-    job of the same profile flies)."""
-    return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}{cfg.policy_suffix}"
+    """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty><train.name_suffix><policy_suffix>``
+    (the file a dqn job of the same profile flies: ``controller=dqn`` without a suffix, ``controller=dqn_wfmon``
+    with ``train=wfmon``'s ``_wfmon``)."""
+    return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}{cfg.train.name_suffix}{cfg.policy_suffix}"
 
 
 def plugin_modules(cfg: Config) -> tuple[str, ...]:

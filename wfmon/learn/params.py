@@ -32,7 +32,8 @@ def check_plain_name(name: str) -> None:
 class TrainParams:
     """The reference's training constants (docs/model.md "DQN controller")."""
 
-    name: str = ""  # run and policy name; empty: dqn_<filter>_<penalty>
+    name: str = ""  # run and policy name; empty: dqn_<filter>_<penalty><name_suffix>
+    name_suffix: str = ""  # the default name's ending (train=wfmon: _wfmon, the file controller=dqn_wfmon flies)
     samples: int = field(default=1_000_000, metadata={"min": 1})
     envs: int = field(default=8, metadata={"min": 1})
     gamma: float = field(default=0.99, metadata={"min": 0, "max": 1})
@@ -69,6 +70,8 @@ class TrainParams:
     def __post_init__(self) -> None:
         check_bounds(self)
         check_plain_name(self.name)
+        if self.name_suffix:
+            check_plain_name(self.name_suffix)
         check_device(self.device)
         check_error_rates("error_rate_range", self.error_rate_range, pair=True)
         check_error_rates("validation_error_rates", self.validation_error_rates, pair=False)

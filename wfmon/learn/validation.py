@@ -57,9 +57,16 @@ def schedule(total: int, every: int) -> list[int]:
     return points + [total] if not points or points[-1] != total else points
 
 
+def per_seed(rows: pd.DataFrame) -> pd.DataFrame:
+    """Each (snapshot, seed)'s metrics averaged over the error rates it flew at (the rule's objective; one rate:
+    the rows as they are)."""
+    return rows.groupby(["samples", "seed"], as_index=False)[[m for m in METRICS if m in rows]].mean()
+
+
 def summarise(rows: pd.DataFrame) -> pd.DataFrame:
-    """Per snapshot: the mean return with its 95 % CI half-width (t), observed and flown-over cells."""
-    g = rows.groupby("samples")
+    """Per snapshot: the mean return with its 95 % CI half-width (t) over the seeds (each seed's return averaged
+    over its error rates first: one seed's rates are not independent samples), observed and flown-over cells."""
+    g = per_seed(rows).groupby("samples")
     table = g[METRICS].mean()
     n = g.size()
     table["seeds"] = n
@@ -162,11 +169,12 @@ def promote(policies: list[Path], out: Path) -> tuple[Path, float]:
 
 
 def chosen_rows(policy: Path) -> pd.DataFrame:
-    """A validated policy's per-seed validation rows at its chosen snapshot, indexed by seed."""
+    """A validated policy's per-seed validation rows at its chosen snapshot (averaged over its error rates),
+    indexed by seed."""
     table = pd.read_csv(policy.with_name(f"{policy.stem}.validation_table.csv"))
     chosen = int(table.loc[table["chosen"], "samples"].iloc[0])
     rows = pd.read_csv(policy.with_name(f"{policy.stem}.validation.csv"))
-    return rows[rows["samples"] == chosen].set_index("seed")
+    return per_seed(rows[rows["samples"] == chosen]).set_index("seed")
 
 
 def validation_tables(policies: dict[str, Path]) -> dict[str, pd.DataFrame]:
@@ -175,7 +183,8 @@ def validation_tables(policies: dict[str, Path]) -> dict[str, pd.DataFrame]:
 
 
 def late_returns(policy: Path, late_from: int) -> pd.Series:
-    """A validated policy's per-seed validation return averaged over its snapshots at ``late_from`` or later.
+    """A validated policy's per-seed validation return averaged over its snapshots at ``late_from`` or later
+    (and over its error rates).
 
     Free of the choice of one snapshot: a run whose return swings from snapshot to snapshot scores its
     average, not its best. Indexed by seed.
@@ -184,15 +193,17 @@ def late_returns(policy: Path, late_from: int) -> pd.Series:
     late = rows[rows["samples"] >= late_from]
     if late.empty:
         raise ValueError(f"{policy.stem}.validation.csv has no snapshot at or after {late_from} samples")
-    return late.groupby("seed")["return_mean"].mean()
+    return per_seed(late).groupby("seed")["return_mean"].mean()
 
 
 def _paired_on_seeds(mine: pd.Series, base: pd.Series):
-    """``paired`` over the seeds both per-seed series have."""
+    """``paired`` over the seeds both per-seed series have a finite value for (a map error is NaN without a
+    belief map)."""
     from wfmon.stats import paired
 
     common = mine.index.intersection(base.index)
-    return paired(mine.loc[common], base.loc[common])
+    ok = np.isfinite(mine.loc[common].to_numpy(float)) & np.isfinite(base.loc[common].to_numpy(float))
+    return paired(mine.loc[common][ok], base.loc[common][ok])
 
 
 def ablation_table(policies: dict[str, Path], reference: str, late_from: int | None = None) -> pd.DataFrame:
