@@ -281,5 +281,5 @@ def test_the_wfmon_dqn_gets_its_own_verdicts_against_the_baselines_the_paper_dqn
     assert noise.holds is False and "PF high: 95%" in noise.evidence and "EKF high: 80%" in noise.evidence
     verdicts = ours_claims(episodes)
     assert [v.claim.split(" dominates")[0] for v in verdicts[:2]] == ["wfmon DQN + EKF", "wfmon DQN + PF"]
-    assert verdicts[-1] is not None and len(verdicts) == 5
+    assert len(verdicts) == 5 and verdicts[-1].claim == noise.claim
     assert not [v for v in ablation_claims(episodes) if "wfmon" in v.claim]  # ours is not an ablation

@@ -164,8 +164,8 @@ def test_training_episodes_draw_their_error_rate_from_their_seed_and_the_particl
     from wfmon.learn.episodes import EpisodeBatch, error_rate_for
 
     rates = [error_rate_for(seed, (0.1, 0.35)) for seed in range(1_000_000, 1_000_200)]
-    assert rates == [error_rate_for(seed, (0.1, 0.35)) for seed in range(1_000_000, 1_000_200)]
     assert 0.1 <= min(rates) < 0.13 and 0.32 < max(rates) <= 0.35 and len(set(rates)) == 200
+    assert error_rate_for(1_000_000, (0.2, 0.3)) == pytest.approx(0.2 + (rates[0] - 0.1) * 0.1 / 0.25)  # one draw
     _, cfg = load_config(["filter=pf", "pf.particles=4", "train.error_rate_range=[0.1,0.35]", *TINY])
     batch = EpisodeBatch(make_training_episodes(cfg), 8, make_world(cfg), cfg.dqn, 0, cfg.train.error_rate_range)
     batch.begin()

@@ -83,6 +83,10 @@ NEUTRAL_COLUMNS = frozenset({"filter.passive_pf", "controller.policy", "controll
 """Swept keys that leave the simulated setting the paper's (which maps are kept, which policy file flies): a
 figure does not split its series by them."""
 
+OURS = ("dqn_wfmon",)
+"""Results ``controller`` names of wfmon's own procedures (``train=wfmon``), not the paper's: Fig. 3 draws them
+beside the paper's series, with legend entries of their own, and ``claims.md`` gives them verdicts of their own."""
+
 NOT_IN_FOLDER_NAMES = ("seeds", "first_seed", "evaluate", "hydra")
 """Keys whose overrides do not name a job's folder: how many seeds and where and how it runs (the same command
 with more seeds, or more workers, resumes in the same folder)."""

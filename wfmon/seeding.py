@@ -18,7 +18,7 @@ class Stream(enum.IntEnum):
     NOISE = 2
     POLICY = 3
     FILTER = 4
-    TRAINING_NOISE = 5  # a training episode's image error rate, drawn in train.error_rate_range
+    TRAINING_ERROR_RATE = 5  # a training episode's image error rate, drawn in train.error_rate_range
 
 
 def rng_for(seed: int, stream: Stream) -> np.random.Generator:

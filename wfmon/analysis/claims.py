@@ -64,6 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from wfmon.identity import OURS
 from wfmon.sim.camera import PAPER_ERROR_RATE
 from wfmon.stats import ALPHA, TESTS, Dominance, Paired, bonferroni, dominates, holm, paired, paired_ratio
 
@@ -389,6 +390,10 @@ def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference:
                 results.append(dominates(*flown, *_pair(mine, base, column), higher_is_better=higher))
                 names.append(f"{level} ({name}; {_signed(results[-1].metric, column)}, flown over "
                              f"{results[-1].flown.estimate:+.0f})")
+        if not results:
+            out.append(Verdict(claim, None, f"{who} + {filt.upper()} and {reference} + {filt.upper()} share no seed "
+                                            f"with a finite metric"))
+            continue
         n = _n_seeds(points)
         dominated = [r.on_means for r in results]
         what = "(penalty level, panel) pairs dominated"
@@ -438,10 +443,6 @@ def ablation_claims(episodes: pd.DataFrame, profile: str = "default", seeds: See
     (:data:`OURS`, :func:`ours_claims`)."""
     families = sorted({c for c in episodes.controller.unique() if c.startswith("dqn_") and c not in OURS})
     return [v for family in families for v in dominance(episodes, profile, seeds, family)]
-
-
-OURS = ("dqn_wfmon",)
-"""DQN families of wfmon's own procedure (``train=wfmon``), with verdicts of their own."""
 
 
 def ours_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
@@ -528,7 +529,7 @@ def scaling_markdown(table: pd.DataFrame, key: str = "aircraft.count") -> str:
     """:func:`scaling_dominance` as one markdown table per panel: a row per value of ``key``, a column per DQN
     controller, each cell ``dominated on means / of`` and the significant counts."""
     if table.empty:
-        return "No DQN controller and no receding-horizon point flew at more than one value.\n"
+        return "No value of the key has both a DQN controller's and a receding-horizon point.\n"
     tests = " / ".join(TEST_NAMES[t] for t in TESTS)
     out = []
     for panel, rows in table.groupby("panel", sort=False):

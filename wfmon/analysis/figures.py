@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from wfmon.files import atomic_write
-from wfmon.identity import NEUTRAL_COLUMNS
+from wfmon.identity import NEUTRAL_COLUMNS, OURS
 from wfmon.sim.camera import PAPER_ERROR_RATE
 
 
@@ -282,11 +282,6 @@ def _paper_points(axes) -> None:
                  ms=7, lw=0.9, zorder=1, label="paper: DQN + EKF, EKF's own map")
 
 
-HEADLINE_OURS = ("dqn_wfmon",)
-"""Our own series that Fig. 3 draws beside the paper's (each with its own legend entry), not only its extended
-version."""
-
-
 def paper_series(summary):
     """The rows of the points the paper drew in Fig. 3: its methods (the two DQNs, the receding horizon, the
     heuristic, random) at its penalty levels, none of our extra series (other policies, objectives, plug-ins)."""
@@ -305,14 +300,15 @@ def _paper_drawn(summary) -> np.ndarray:
 def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels.
 
-    The paper's series only (:func:`paper_series`), or with ``extended`` every series the summary has (our
-    dense penalty front, earlier policies, the receding horizon on the DQN's reward, plug-ins).
+    The paper's series (:func:`paper_series`) and wfmon's own DQN (:data:`wfmon.identity.OURS`, with its
+    own legend entries), or with ``extended`` every series the summary has (our dense penalty front, earlier
+    policies, the receding horizon on the DQN's reward, plug-ins).
 
     With ``paper``, the paper's own points are drawn too, hollow and grey, when the settings are the paper's
     (:func:`paper_mismatch`); otherwise the caption says why not.
     """
     data = _with_map_error(summary[np.isclose(summary.error_rate, PAPER_ERROR_RATE)])
-    ours = data.controller.isin(HEADLINE_OURS).to_numpy()
+    ours = data.controller.isin(OURS).to_numpy()  # our own DQN, beside the paper's series with its own entries
     data = data if extended else data[_paper_drawn(data) | ours]
     bars = _with_bars(data)
     fig = Figure(figsize=(15, 6.4), layout="constrained")

@@ -14,6 +14,7 @@ import numpy as np
 
 from wfmon.belief.ekf import EKFBelief, EKFParams
 from wfmon.belief.particle import ParticleFilter, PFParams
+from wfmon.resolve import call_offering, resolve
 from wfmon.sim.camera import Observations
 from wfmon.sim.fire import FireParams
 
@@ -79,6 +80,10 @@ class FilterChoice:
         return {}
 
     @property
+    def origin(self) -> str:
+        return f"filter={self.kind}"
+
+    @property
     def runs_particles(self) -> bool:
         """Whether a particle filter runs, as the belief or beside it."""
         return self.kind == FilterKind.pf or self.passive_pf
@@ -142,10 +147,10 @@ def filters_around(belief: BeliefFilter | None, passive_pf: bool, pf: PFParams, 
 
 def make_filters(choice: FilterChoice, ekf: EKFParams, pf: PFParams, fire: FireParams,
                  reward_ekf: EKFParams | None = None, ekf_reward: bool = True, *, error_rate: float) -> FilterSet:
-    """The built-in filters ``choice`` names, for code that has no config (benchmarks, tests); a config's are
-    built by ``wfmon.compose.build.make_filters_for`` through their targets."""
-    belief = {FilterKind.ekf: lambda: EKFBelief.from_config(ekf, fire),
-              FilterKind.pf: lambda: ParticleFilter.from_config(pf, fire, error_rate)}.get(choice.kind, lambda: None)()
+    """The built-in filters ``choice`` names, built from their targets as ``wfmon.compose.build.make_filters_for``
+    builds a config's, for code that has no config (benchmarks, tests)."""
+    offered = {"ekf": ekf, "pf": pf, "fire": fire, "error_rate": error_rate}
+    belief = None if choice.target is None else call_offering(resolve(choice.target), {}, offered)
     return filters_around(belief, choice.passive_pf, pf, fire, reward_ekf or ekf, ekf_reward, error_rate=error_rate)
 
 

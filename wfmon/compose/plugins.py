@@ -61,6 +61,10 @@ class Plugin:
         return {}
 
     @property
+    def origin(self) -> str:
+        return f"{self.key}._target_={self.target}"
+
+    @property
     def runs_particles(self) -> bool:
         """A filter plug-in: whether the particle filter runs beside it."""
         return self.passive_pf
@@ -133,9 +137,10 @@ class Buildable(Protocol):
     (``ControllerParams``, ``FilterChoice``)."""
 
     key: str  # the config key, for messages
-    target: str  # the dotted path of the callable
+    target: str | None  # the dotted path of the callable (a filter's None: no belief map, nothing to build)
     kwargs: dict  # passed as they are (a plug-in's node)
     offers: dict  # offered by signature (a built-in schema's fields)
+    origin: str  # what the user chose, for messages: ``controller._target_=pkg.Planner``, ``filter=pf``
 
 
 def build(spec: Buildable, protocol: type, **context: Any) -> Any:
@@ -155,10 +160,9 @@ def build(spec: Buildable, protocol: type, **context: Any) -> Any:
         raise
     except Exception as exc:
         cause = exc.__cause__ or exc
-        raise PluginError(f"{spec.key}._target_={spec.target}: building it failed: "
-                          f"{type(cause).__name__}: {first_line(cause)}") from None
+        raise PluginError(f"{spec.origin}: building it failed: {type(cause).__name__}: {first_line(cause)}") from None
     missing = [m for m in protocol_members(protocol) if not hasattr(obj, m)]
     if missing:
-        raise PluginError(f"{spec.key}._target_={spec.target} built a {type(obj).__name__} without "
+        raise PluginError(f"{spec.origin} built a {type(obj).__name__} without "
                           f"{', '.join(missing)} (docs/extending.md lists what a {spec.key} needs)")
     return obj

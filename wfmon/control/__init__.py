@@ -54,8 +54,12 @@ class ControllerParams:
 
     @property
     def kwargs(self) -> dict:
-        """None passed as they are: a built-in's fields are offered (:attr:`offers`)."""
+        """Nothing is passed as it is: a built-in's fields are offered (:attr:`offers`)."""
         return {}
+
+    @property
+    def origin(self) -> str:
+        return f"controller={self.results_name}"
 
     @property
     def target(self) -> str:

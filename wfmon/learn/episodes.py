@@ -86,7 +86,7 @@ def error_rate_for(seed: int, error_rate_range: tuple[float, float]) -> float:
     """A training episode's image error rate: uniform in ``[low, high]``, drawn from its own seed's stream (the
     same episode seed gives the same rate, whatever the slot, and a resumed run draws the same)."""
     low, high = error_rate_range
-    return float(low + (high - low) * rng_for(seed, Stream.TRAINING_NOISE).random())
+    return float(low + (high - low) * rng_for(seed, Stream.TRAINING_ERROR_RATE).random())
 
 
 def make_training_episode(world: World, make_filters: Callable[[], FilterSet], reward, penalty,

@@ -68,7 +68,8 @@ class Monitor(Protocol):
 
 
 class Trainer:
-    """One training run: ``make_episode`` builds an :class:`Episode` (world, filters, reward) per slot."""
+    """One training run: ``make_episode`` builds an :class:`Episode` (world, filters, reward) per slot, or per
+    training episode when ``train.error_rate_range`` draws each one's error rate (called with it)."""
 
     def __init__(self, params: TrainParams, dqn: DQNParams, world: World,
                  make_episode: Callable[..., Episode], run_dir: Path, fingerprint: str,
