@@ -52,7 +52,8 @@ def test_same_seed_same_actions_and_losses(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", [("filter=ekf",), ("filter=pf",), ("filter=ekf", "train.n_step=3")])
+@pytest.mark.parametrize("variant", [("filter=ekf",), ("filter=pf",), ("filter=ekf", "train.n_step=3"),
+                                     ("filter=pf", "train.error_rate_range=[0.1,0.35]")])
 def test_a_stopped_and_resumed_run_is_the_run_never_stopped(tmp_path, variant):
     # 300 samples is mid-episode (75 steps of 2 envs x 2 aircraft; a 20 s episode is 80 samples per env), so
     # the resumed run must fly on the episodes the checkpoint left, fire, filters and random streams included
