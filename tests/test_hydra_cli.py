@@ -95,7 +95,7 @@ def test_cfg_shows_a_dqn_job_whose_policy_is_not_trained_yet(cli, tmp_path):
     assert yaml.safe_load(run.stdout)["controller"]["policy"] == str(tmp_path / "none.pt")
 
 
-@pytest.mark.parametrize("override", ["dqn.conv_filters=8", "train=wfmon", "+train.lr=0.1"])
+@pytest.mark.parametrize("override", ["dqn.conv_filters=8", "train=wfmon", "+train.lr=0.1", "train.n_step=3"])
 def test_an_evaluation_refuses_a_key_that_only_shapes_a_training(cli, override):
     """A dqn job flies its policy file's own network: a dqn.* or train.* override would change nothing."""
     run = cli("evaluate", "seeds=1", override)

@@ -112,7 +112,10 @@ def is_column_key(key: str) -> bool:
 def only_trained(override: str) -> bool:
     """Whether an override (``dqn.conv_filters=8``, ``train=wfmon``, ``+train.lr=1``) sets a key that shapes a
     training alone: an evaluation flies each policy file's own network, so there it would change nothing."""
-    root = override.lstrip("+~").split("=")[0].split("/")[0].split(".")[0].split("@")[0]
+    key = override.lstrip("+~").split("=")[0].split("@")[0]
+    root, _, sub = key.split("/")[0].partition(".")
+    if root == "train" and sub:  # where a training writes (train.run_dir) is no training setting
+        return TRAIN_SUBKEYS.get(sub.split(".")[0], Role.TRAINED) == Role.TRAINED
     return KEYS.get(root) == Role.TRAINED
 
 
