@@ -246,7 +246,7 @@ def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_
     trained = [o for launch in launches for o in launch if identity.only_trained(o)]
     if trained:
         fail(f"{trained[0]}: an evaluation flies each policy file's own network and training settings; "
-             f"{trained[0].lstrip('+~').split('.')[0].split('=')[0]} keys shape `wfmon train` only")
+             f"this key shapes `wfmon train` only")
     for i, launch in enumerate(launches):
         try:
             jobs = validate_jobs(launch)
