@@ -219,7 +219,7 @@ def test_every_sweep_file_composes(path):
     sweep = load_sweep(path)
     jobs = [job for block in sweep.blocks
             for job in validate_jobs([*sweep.overrides, *(f"{k}={v}" for k, v in block.items())])]
-    assert jobs and all(cfg.seeds >= 1 for _, cfg in jobs)
+    assert jobs and all(cfg.seeds >= 1 for _, _, cfg in jobs)
 
 
 @pytest.mark.slow

@@ -18,6 +18,10 @@ def test_the_same_evaluation_twice_lands_in_one_folder_and_says_what_it_added(cl
     assert again.returncode == 0, again.stderr
     assert again.stdout.strip().splitlines()[-1] == f"results: {folder}: 1 new, 1 already there"
     assert [p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("episodes.csv")] == [f"{folder}/episodes.csv"]
+    written = {p: p.stat().st_mtime_ns for p in (tmp_path / folder).rglob("*") if p.is_file()}
+    done = cli(EVAL[0], "time_limit_s=10", "filter.passive_pf=false", "seeds=2", "controller=random")
+    assert done.stdout.strip().splitlines()[-1] == f"results: {folder}: 0 new, 2 already there"
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / folder).rglob("*") if p.is_file()} == written  # no launch
 
 
 def test_a_default_folder_name_never_carries_a_path(cli, tmp_path, monkeypatch):

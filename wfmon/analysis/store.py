@@ -382,6 +382,10 @@ class EpisodeStore:
         """The seeds of ``digest`` the file holds (from this process's index: only new lines are read)."""
         return set(self._fresh_index().keys.get(digest, ()))
 
+    def held(self) -> dict[str, set[int]]:
+        """The seeds the file holds of each config hash (as :meth:`seeds`)."""
+        return {digest: set(seeds) for digest, seeds in self._fresh_index().keys.items()}
+
     def holds(self, digest: str, seed: int) -> bool:
         """Whether the file holds ``seed`` of ``digest`` (as :meth:`seeds`, without copying them)."""
         return seed in self._fresh_index().keys.get(digest, ())

@@ -8,6 +8,7 @@ A bad config, count or file ends with a one-line ``error:`` and exit code 2.
 from __future__ import annotations
 
 import gc
+import logging
 import math
 import signal
 import sys
@@ -43,6 +44,7 @@ app = typer.Typer(
     "prints the composed config and runs nothing. `wfmon COMMAND --help` lists every config group's options.",
 )
 keep_equals_in_bash_words()
+log = logging.getLogger(__name__)
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars; log warnings only.")]
 Verbose = Annotated[bool, typer.Option("--verbose", "-v", help="Log debug records too.")]
 OVERRIDES = {"ignore_unknown_options": True}  # Hydra's flags (--cfg job) reach the overrides as words
@@ -145,7 +147,7 @@ def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
     jobs, names, done = [], {}, []
     with reported("the config", "read"):
-        for job, cfg in validate_jobs(overrides):  # composed, checked, plug-ins built
+        for job, _, cfg in validate_jobs(overrides):  # composed, checked, plug-ins built
             name = multirun_name(cfg, swept_keys(job))
             job_text = [o for o in job if not o.startswith(("hydra.", "hydra/"))]
             if name in names:
@@ -200,9 +202,9 @@ def evaluate(
     plans, wanted = _plans(launches, sweep, multirun, count_wanted=not hydra_args.shows)
     if hydra_args.shows:
         _show_jobs(hydra_args.flags, [(job, " ".join(o for o in job if o not in added))
-                                      for _, jobs in plans for job, _ in jobs], header_for_one=False)
+                                      for _, jobs in plans for job, _, _ in jobs], header_for_one=False)
         return
-    dirs = sorted({Path(cfg.evaluate.dir) for _, jobs in plans for _, cfg in jobs})
+    dirs = sorted({Path(cfg.evaluate.dir) for _, jobs in plans for _, _, cfg in jobs})
     for folder in dirs:
         with reported(folder, "read"):
             check_results_dir(folder)
@@ -211,10 +213,11 @@ def evaluate(
                        f"rerun the same command to fly only the missing ones")
     with reported(dirs[0], "read"):
         before = sum(count_rows(d) for d in dirs)
+        pending = _pending(plans)
     many = sweep is not None or multirun
-    for launch, jobs in plans:
-        with reported(jobs[0][1].evaluate.dir):
-            run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][1].evaluate.n_jobs) if many else launch,
+    for launch, jobs in pending:
+        with reported(jobs[0][2].evaluate.dir):
+            run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many else launch,
                       many)
     with reported(dirs[0], "read"):
         new = sum(count_rows(d) for d in dirs) - before
@@ -253,11 +256,31 @@ def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_
             if len(jobs) > 1 and sweep is None and not multirun:
                 fail("comma-separated overrides sweep several configs: add --multirun")
             if count_wanted:  # --cfg shows a dqn job's config whether or not its policy exists
-                wanted += sum(cfg.seeds for _, cfg in jobs if check_policy(cfg))
+                wanted += sum(cfg.seeds for _, _, cfg in jobs if check_policy(cfg))
         except UserError as exc:
             fail(f"{f'sweep file {sweep}, sweeps[{i}]: ' if sweep is not None else ''}{exc}")
         plans.append((launch, jobs))
     return plans, wanted
+
+
+def _pending(plans: list) -> list:
+    """The launches with a seed left to fly. A launch whose every job is complete (or, in a sweep, waits for its
+    policy) does not start: Hydra would rewrite each job's ``.hydra/`` files for nothing."""
+    from wfmon.app.evaluate import check_policy, is_complete, stored_seeds, training_hint
+
+    held: dict[str, dict[str, set[int]]] = {}
+    pending = []
+    for launch, jobs in plans:
+        ready = {i: check_policy(cfg) for i, (_, _, cfg) in enumerate(jobs)}
+        waiting = [(job, cfg) for i, (job, _, cfg) in enumerate(jobs) if not ready[i]]
+        if all(is_complete(raw, cfg, held.setdefault(cfg.evaluate.dir, stored_seeds(Path(cfg.evaluate.dir))))
+               for i, (_, raw, cfg) in enumerate(jobs) if ready[i]):
+            for job, cfg in waiting:  # the warning the job would give
+                label = ",".join(o for o in job if not o.startswith(("hydra", "evaluate."))) or "evaluate"
+                log.warning(f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}")
+            continue
+        pending.append((launch, jobs))
+    return pending
 
 
 def _with_launcher(args: list[str], jobs: int, n_jobs: int) -> list[str]:

@@ -456,17 +456,34 @@ SEARCHPATH = "hydra.searchpath="
 """The one Hydra override that changes what a job is: where config groups are looked up (plug-ins' configs)."""
 
 
-def validate_jobs(overrides: list[str]) -> list[tuple[list[str], Config]]:
-    """Compose and check every job of a (multi)run before anything starts; one-line errors."""
+def validate_jobs(overrides: list[str]) -> list[tuple[list[str], DictConfig, Config]]:
+    """Compose and check every job of a (multi)run before anything starts; one-line errors. Each job comes as its
+    overrides, its config as the Hydra job will see it, and that config typed."""
     from wfmon.compose.build import check_plugins
 
     jobs = []
     for job in expand(overrides):
         plain = [o for o in job if not o.startswith(("hydra.", "hydra/")) or o.startswith(SEARCHPATH)]
-        cfg = to_params(compose_config(plain))
+        raw = compose_config(plain)
+        cfg = to_params(raw)
         check_plugins(cfg)
-        jobs.append((job, cfg))
+        jobs.append((job, raw, cfg))
     return jobs
+
+
+def stored_seeds(folder: Path) -> dict[str, set[int]]:
+    """The seeds stored under ``folder`` of each config hash, over every job's ``episodes.csv``."""
+    held: dict[str, set[int]] = {}
+    for f in sorted(Path(folder).rglob(EPISODE_FILE)):
+        for digest, seeds in EpisodeStore(f.parent).held().items():
+            held.setdefault(digest, set()).update(seeds)
+    return held
+
+
+def is_complete(raw: DictConfig, cfg: Config, held: dict[str, set[int]]) -> bool:
+    """Whether ``held`` (:func:`stored_seeds`) has every seed of the job already: its launch has nothing to fly."""
+    wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
+    return set(wanted) <= held.get(config_hash(raw), set())
 
 
 def _launcher_jobs(hc) -> int:
