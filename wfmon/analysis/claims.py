@@ -58,7 +58,7 @@ Beside the paper's claims, wfmon's own:
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -218,6 +218,24 @@ def _holm_count(p: list[float]) -> int:
     return int(np.count_nonzero(holm(p) <= ALPHA)) if p else 0
 
 
+def _tally(dominated: list[bool], what: str, n_seeds: int, p_of: Callable[[str], list[float]], significant: int,
+           correction: str) -> Tally:
+    """A claim's count of pairs dominated on means and, with more than one seed, significantly under each of
+    :data:`wfmon.stats.TESTS` (Holm's step-down over ``p_of(test)``, the family's p-values)."""
+    if n_seeds <= 1:
+        return Tally(len(dominated), sum(dominated), what)
+    return Tally(len(dominated), sum(dominated), what, tuple(_holm_count(p_of(test)) for test in TESTS),
+                 significant, correction)
+
+
+def _front(points: dict, dqn: list[tuple], baselines: list[tuple]) -> tuple[list[tuple], list[list]]:
+    """Every (baseline point, panel) pair with a finite metric, and for each every DQN point of ``dqn`` against
+    it (:func:`_against`)."""
+    pairs = [(b, column, higher, name) for b in baselines for column, higher, name in PANELS
+             if np.isfinite(points[b][column]).any()]
+    return pairs, [_against(points, dqn, b, column, higher) for b, column, higher, _ in pairs]
+
+
 def _against(points: dict, dqn: list[tuple], b: tuple, column: str, higher: bool) -> list[tuple[tuple, Dominance]]:
     """Every DQN point of ``dqn`` against baseline point ``b`` on one panel, on the seeds both flew."""
     out = []
@@ -264,20 +282,14 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = N
         if not dqn or not baselines:
             out.append(Verdict(claim, None, f"needs {who} + {filt.upper()}{grid} and {', '.join(against)} results"))
             continue
-        pairs = [(b, column, higher, name) for b in baselines for column, higher, name in PANELS
-                 if np.isfinite(points[b][column]).any()]
-        results = [_against(points, dqn, b, column, higher) for b, column, higher, _ in pairs]
+        pairs, results = _front(points, dqn, baselines)
         dominated = [any(r.on_means for _, r in rs) for rs in results]
         misses = [_miss(b, column, name, rs) for (b, column, _, name), rs, ok in zip(pairs, results, dominated)
                   if not ok]
-        what = "(baseline point, panel) pairs dominated"
-        if n > 1:
-            correction = f"Bonferroni over {len(dqn)} DQN points, Holm over {len(pairs)} pairs"
-            tally = Tally(len(pairs), sum(dominated), what,
-                          tuple(_holm_count([_pair_p(rs, test) for rs in results]) for test in TESTS),
-                          sum(any(r.significant for _, r in rs) for rs in results), correction)
-        else:
-            tally = Tally(len(pairs), sum(dominated), what)
+        tally = _tally(dominated, "(baseline point, panel) pairs dominated", n,
+                       lambda test: [_pair_p(rs, test) for rs in results],
+                       sum(any(r.significant for _, r in rs) for rs in results),
+                       f"Bonferroni over {len(dqn)} DQN points, Holm over {len(pairs)} pairs")
         seeds_text = _seeds_text(points) if n > 1 else "the paper's means"
         detail = (f"{seeds_text}; DQN levels {', '.join(sorted({k[2] for k in dqn}))}"
                   + ("; not: " + "; ".join(misses) if misses else ""))
@@ -394,15 +406,10 @@ def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference:
             out.append(Verdict(claim, None, f"{who} + {filt.upper()} and {reference} + {filt.upper()} share no seed "
                                             f"with a finite metric"))
             continue
-        n = _n_seeds(points)
         dominated = [r.on_means for r in results]
-        what = "(penalty level, panel) pairs dominated"
-        if n > 1:
-            tally = Tally(len(results), sum(dominated), what,
-                          tuple(_holm_count([_nan_as_one(r.p(test)) for r in results]) for test in TESTS),
-                          sum(r.significant for r in results), f"Holm over {len(results)} pairs")
-        else:
-            tally = Tally(len(results), sum(dominated), what)
+        tally = _tally(dominated, "(penalty level, panel) pairs dominated", _n_seeds(points),
+                       lambda test: [_nan_as_one(r.p(test)) for r in results], sum(r.significant for r in results),
+                       f"Holm over {len(results)} pairs")
         misses = [name for name, ok in zip(names, dominated, strict=True) if not ok]
         detail = f"{_seeds_text(points)}; levels {', '.join(levels)}" + ("; not: " + "; ".join(misses) if misses
                                                                            else "")
@@ -508,9 +515,7 @@ def scaling_dominance(episodes: pd.DataFrame, key: str = "aircraft.count", again
         families = sorted({(k[0], k[1]) for k in points if k[0].startswith("dqn")})
         for family, filt in families:
             dqn = [k for k in points if (k[0], k[1]) == (family, filt)]
-            pairs = [(b, column, higher, name) for b in baselines for column, higher, name in PANELS
-                     if np.isfinite(points[b][column]).any()]
-            results = [_against(points, dqn, b, column, higher) for b, column, higher, _ in pairs]
+            pairs, results = _front(points, dqn, baselines)
             p = {test: holm([_pair_p(rs, test) for rs in results]) if results else [] for test in TESTS}
             for column, _, name in PANELS:
                 mine = [i for i, pair in enumerate(pairs) if pair[1] == column]
