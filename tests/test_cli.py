@@ -71,3 +71,19 @@ def test_simulate_with_each_filter_prints_the_four_metrics(cli, tmp_path):
 def test_simulate_rejects_an_unknown_filter(cli, tmp_path):
     proc = cli("simulate", "filter=kalman", f"out_dir={tmp_path}")
     assert proc.returncode == 2 and "filter/kalman" in proc.stderr and len(proc.stderr.splitlines()) == 1
+
+
+@pytest.mark.slow  # two processes: the quick subset stays under 2 minutes
+@pytest.mark.parametrize("flag", ["--info", "--cfg"])
+def test_a_reader_that_goes_away_ends_the_command_quietly(flag):
+    """``wfmon evaluate --info | head``: once the pipe's reader has closed it, the command ends without a
+    traceback (logging's, or the interpreter's at its last flush): status 1, as Click gives inside a command."""
+    import subprocess
+
+    from cli_run import start
+
+    proc = start("evaluate", flag, *(["job"] if flag == "--cfg" else []), stdout=subprocess.PIPE)
+    proc.stdout.close()  # before the command writes its first line
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode in (0, 1), err  # --info: Hydra's logging swallows the error
+    assert "Traceback" not in err and "Logging error" not in err and "Exception ignored" not in err, err

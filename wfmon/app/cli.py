@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 import logging
 import math
+import os
 import signal
 import sys
 from pathlib import Path
@@ -548,6 +549,7 @@ def main() -> None:
     from wfmon.runtime import tune_allocator
 
     signal.signal(signal.SIGTERM, _terminate)
+    logging.raiseExceptions = False  # a record the terminal can no longer take (`| head`) is dropped, not traced
     mark_parent()
     tune_allocator()  # no result changes; a third off a DQN update here (wfmon.runtime)
     setup_logging()
@@ -557,6 +559,8 @@ def main() -> None:
         code = app(prog_name="wfmon", standalone_mode=False)
     except KeyboardInterrupt:  # Ctrl-C outside Typer's own handling
         _interrupted()
+    except BrokenPipeError:  # the reader went away (`wfmon evaluate --info | head`)
+        _pipe_closed()
     except JobFailed as exc:  # raised where no command's guard was
         typer.echo(f"error: {exc.message}", err=True)
         _exit(2)
@@ -578,7 +582,18 @@ def _exit(code: int) -> None:
     """Exit with ``code``, without the interpreter's last garbage collection over every object the command
     made (``gc.freeze``): 0.6 s of a 5 s evaluation here, with nothing left to free but the process."""
     gc.freeze()
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _pipe_closed()
     sys.exit(code)
+
+
+def _pipe_closed() -> None:
+    """End quietly once stdout's reader has closed it, with status 1 as Click does inside a command: what is left
+    to print goes nowhere, instead of a traceback at the interpreter's last flush."""
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    sys.exit(1)
 
 
 def _interrupted() -> None:

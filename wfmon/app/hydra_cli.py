@@ -127,7 +127,7 @@ def show(args: HydraArgs) -> None:
         else:
             _show_cfg(args.overrides, args.value("--cfg"), args.value("--package"), "--resolve" in args.flags)
     except Exception as exc:
-        if isinstance(exc, UserError):
+        if isinstance(exc, (UserError, BrokenPipeError)):  # a closed pipe ends the command line (wfmon.app.cli)
             raise
         raise UserError(f"{' '.join(args.flags)}: {type(exc).__name__}: {exc}") from None
     finally:

@@ -26,6 +26,8 @@ def reported(path: object, verb: str = "write") -> Iterator[None]:
         fail(str(exc))
     except JobFailed as exc:
         fail(exc.message)
+    except BrokenPipeError:  # stdout's reader went away (`| head`), no file's fault: the command line ends quietly
+        raise
     except OSError as exc:
         fail(os_error_message(exc, path, verb))
 
