@@ -4,4 +4,6 @@ overrides: [seeds=40, filter.passive_pf=true]
 sweeps:
   - {controller: "random,heuristic", penalty: "off", aircraft.count: "1,2,3,4,6,8,9"}
   - {controller: "receding_horizon", penalty: "off,low", aircraft.count: "1,2,3,4,6,8,9"}
-  - {controller: "dqn,dqn_4ac", filter: "ekf,pf", penalty: "off,low", aircraft.count: "1,2,3,4,6,8,9"}
+  - {controller: dqn, filter: "ekf,pf", penalty: "off,low", aircraft.count: "1,2,3,4,6,8,9"}
+  - {controller: dqn_4ac, filter: ekf, penalty: "off,low", aircraft.count: "1,2,3,4,6,8,9"}   # trained with 4 aircraft
+  - {controller: dqn_4ac, filter: pf, penalty: "off", aircraft.count: "1,2,3,4,6,8,9"}
