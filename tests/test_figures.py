@@ -12,6 +12,7 @@ from wfmon.analysis.figures import (
     fig6_figure,
     method_label,
     plot_trajectories,
+    validation_figure,
 )
 from wfmon.analysis.results import summarise
 from wfmon.analysis.store import COLUMNS
@@ -183,3 +184,23 @@ def test_the_wfmon_dqn_has_its_own_legend_entries_in_fig3_and_fig6_beside_the_pa
         error_rate=rate, config_hash=lambda d, r=rate: d.config_hash + str(r)) for rate in (0.1, 0.35)])
     labels = {t.get_text() for t in fig6_figure(summarise(noisy)).legends[0].get_texts()}
     assert {"DQN + EKF, 35% error", "wfmon DQN + EKF (ours), 35% error", "wfmon DQN + EKF (ours), 10% error"} <= labels
+
+
+def test_a_validation_at_two_error_rates_draws_each_rate_s_cells():
+    """A run validated at 10 % and 35 % error chooses on the mean over both: its figure draws the cells of each
+    rate apart (the committed wfmon run, whose observed cells at 35 % fall while the mean return holds)."""
+    from pathlib import Path
+
+    stem = Path(__file__).parents[1] / "results" / "policies" / "dqn_ekf_off_wfmon"
+    table = pd.read_csv(f"{stem}.validation_table.csv")
+    rows = pd.read_csv(f"{stem}.validation.csv")
+    fig = validation_figure(table, rows=rows)
+    cells = fig.axes[1]
+    assert sorted(line.get_label() for line in cells.get_lines()) == sorted(
+        f"fire cells {what}, {rate} % error" for what in ("observed", "flown over") for rate in (10, 35))
+    at_35 = next(line for line in cells.get_lines() if line.get_label() == "fire cells observed, 35 % error")
+    expected = rows[rows.error_rate == 0.35].groupby("samples").fire_cells_observed.mean()
+    np.testing.assert_allclose(at_35.get_ydata(), expected.to_numpy())
+    assert "each at 10 %, 35 % error" in fig.axes[0].get_legend().get_texts()[-1].get_text()
+    one = validation_figure(table, rows=rows[rows.error_rate == 0.1])
+    assert [line.get_label() for line in one.axes[1].get_lines()] == ["fire cells observed", "fire cells flown over"]

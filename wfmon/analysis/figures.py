@@ -40,28 +40,45 @@ def plot_training_curve(curve, path: str | os.PathLike) -> Path:
     return path
 
 
-def plot_validation(table, path: str | os.PathLike, title: str = "") -> Path:
+def plot_validation(table, path: str | os.PathLike, title: str = "", rows=None) -> Path:
     """Mean validation return (95 % CI) and observed / flown-over cells against samples, the chosen snapshot
-    ringed; written atomically."""
+    ringed; written atomically. ``rows``: the run's validation episodes; where they fly several image error
+    rates, the cells are drawn per rate (solid: the lowest, dashed: the highest, as the return averages them)."""
+    path = Path(path)
+    with atomic_write(path, "wb") as handle:
+        validation_figure(table, title, rows).savefig(handle, format="png", dpi=100)
+    return path
+
+
+def validation_figure(table, title: str = "", rows=None) -> Figure:
+    """The figure of :func:`plot_validation`."""
+    rates = sorted(rows.error_rate.unique()) if rows is not None and "error_rate" in rows else []
     fig = Figure(figsize=(7, 5.5), constrained_layout=True)
     (ax_r, ax_c) = fig.subplots(2, 1, sharex=True)
+    each = f" (each at {', '.join(f'{r * 100:.0f} %' for r in rates)} error)" if len(rates) > 1 else ""
     ax_r.errorbar(table.samples, table.return_mean, yerr=table.return_ci95, marker="o", ms=4, capsize=2,
-                  color="#0072B2", label=f"mean over {int(table.seeds.max())} validation seeds, 95 % CI")
+                  color="#0072B2", label=f"mean over {int(table.seeds.max())} validation seeds{each}, 95 % CI")
     chosen = table[table.chosen]
     ax_r.plot(chosen.samples, chosen.return_mean, "o", ms=12, mfc="none", mec="#D55E00", mew=2, label="chosen")
     ax_r.set_ylabel("validation return")
     ax_r.legend(fontsize=8)
-    ax_c.plot(table.samples, table.fire_cells_observed, "o-", color="#009E73", label="fire cells observed")
-    ax_c.plot(table.samples, table.fire_cells_flown_over, "s-", color="#E69F00", label="fire cells flown over")
+    if len(rates) > 1:
+        by_rate = rows.groupby(["error_rate", "samples"])[["fire_cells_observed", "fire_cells_flown_over"]].mean()
+        for rate, style in zip(rates, ["-"] + [":"] * (len(rates) - 2) + ["--"]):
+            at = by_rate.loc[rate]
+            ax_c.plot(at.index, at.fire_cells_observed, "o" + style, color="#009E73",
+                      label=f"fire cells observed, {rate * 100:.0f} % error")
+            ax_c.plot(at.index, at.fire_cells_flown_over, "s" + style, color="#E69F00",
+                      label=f"fire cells flown over, {rate * 100:.0f} % error")
+    else:
+        ax_c.plot(table.samples, table.fire_cells_observed, "o-", color="#009E73", label="fire cells observed")
+        ax_c.plot(table.samples, table.fire_cells_flown_over, "s-", color="#E69F00", label="fire cells flown over")
     ax_c.set_ylabel("cells (mean)")
     ax_c.set_xlabel("training samples")
     ax_c.legend(fontsize=8)
     if title:
         ax_r.set_title(title, fontsize=9)
-    path = Path(path)
-    with atomic_write(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=100)
-    return path
+    return fig
 
 
 def plot_validation_runs(tables: dict, path: str | os.PathLike, late_from: int | None = None) -> Path:
