@@ -111,7 +111,11 @@ def test_plot_writes_nonempty_figures(cli, tmp_path):
     plot = cli("plot", str(tmp_path))
     assert plot.returncode == 0, plot.stderr
     figures = tmp_path / "figures"
+    assert f"plot {tmp_path}: 100%" in plot.stderr  # its progress bar, to the end
     names = {p.name for p in figures.iterdir()}
+    assert {ln.removeprefix("figure: ") for ln in plot.stdout.splitlines()} == {str(p) for p in figures.iterdir()}
+    quiet = cli("plot", "-q", str(tmp_path))
+    assert quiet.stdout.strip() == f"{len(names)} files: {figures}" and "plot" not in quiet.stderr
     assert {"fig3.png", "fig3.pdf", "trajectories_off.png", "trajectories_high.pdf", "comparison.md"} <= names
     assert all(p.stat().st_size > 5000 for p in figures.iterdir() if p.suffix in (".png", ".pdf"))
     table = (figures / "comparison.md").read_text()

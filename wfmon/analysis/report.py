@@ -132,7 +132,7 @@ def _short(value) -> str:
     return Path(value).stem if isinstance(value, str) and value.endswith(".pt") else str(value)
 
 
-def plot_results(folder: str | os.PathLike) -> list[Path]:
+def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list[Path]:
     """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, with ``comparison.md``
     (our Fig. 3 points beside the paper's), ``claims.md`` and ``claims.csv`` (the paper's claims checked, per set
     of figures), ``fidelity.md``, ``fidelity.csv`` and ``fidelity_factors.csv`` (how far each point the paper drew
@@ -141,11 +141,14 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
 
     Superseded config hashes (:func:`wfmon.analysis.results.gather`) are left out, with a warning naming them. A set of
     figures is drawn per value of every varied key the figures cannot show (:func:`figure_groups`). A missing or
-    unreadable trace or map file skips the figure that needs it, with a warning.
+    unreadable trace or map file skips the figure that needs it, with a warning. ``show_progress``: a bar over
+    the sets of figures, naming the step it is at (the claims of a 100-seed set take most of a minute).
 
     Raises:
         HarnessError: no episodes, or a CSV with a bad row.
     """
+    from tqdm import tqdm
+
     folder = Path(folder)
     episodes = gather(folder)
     episodes = episodes[~episodes.superseded]
@@ -159,8 +162,10 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     written: list[Path] = []
     tables, claims, claim_rows, fidelity = [], [], [], []
     paper = check_claims(paper_episodes(), "paper")  # the same tests on the paper's own points, beside ours
+    bar = tqdm(total=len(groups) + 1, desc=f"plot {folder}", unit="set", disable=not show_progress)
     for values, data in groups:
         suffix, heading, _ = _group_names(keys, values, plain)
+        bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: Fig. 3, Fig. 6, fidelity")
         if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
             at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
             drawn = len(paper_series(at_paper_rate))  # points of the paper's series
@@ -179,10 +184,13 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
         if points is not None and len(points):
             fidelity.append((heading, points))
             written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
+        bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: claims")
         sections, rows = _claims(episodes[episodes.config_hash.isin(data.config_hash)], data.profile.iloc[0], heading,
                                  paper)
         claims += sections
         claim_rows += rows
+        bar.update(1)
+    bar.set_postfix_str("reports, scaling, seed runs")
     for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
         if key in summary and summary[key].nunique() > 1:
             written += plot_scaling(summary, key, out / key.replace(".", "_"))
@@ -194,6 +202,8 @@ def plot_results(folder: str | os.PathLike) -> list[Path]:
     if fidelity:
         written += _write_fidelity(out, fidelity)
     written += _plot_seed_runs(episodes, keys, plain, out)
+    bar.update(1)
+    bar.close()
     return written
 
 

@@ -420,12 +420,17 @@ def export_policy(
 @app.command()
 def plot(
     folder: Annotated[Path, typer.Argument(help="A results folder (as written by wfmon evaluate).")],
+    quiet: Quiet = False,
 ) -> None:
     """Draw the paper's figures from FOLDER's episodes (PNG and PDF into FOLDER/figures/)."""
     from wfmon.analysis.report import plot_results
 
+    setup_logging(level_for(quiet))
     with reported(folder / "figures"):
-        written = plot_results(folder)
+        written = plot_results(folder, show_progress=not quiet)
+    if quiet:
+        typer.echo(f"{len(written)} files: {folder / 'figures'}")
+        return
     for path in written:
         typer.echo(f"figure: {path}")
 
