@@ -85,5 +85,5 @@ def test_a_reader_that_goes_away_ends_the_command_quietly(flag):
     proc = start("evaluate", flag, *(["job"] if flag == "--cfg" else []), stdout=subprocess.PIPE)
     proc.stdout.close()  # before the command writes its first line
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode in (0, 1), err  # --info: Hydra's logging swallows the error
+    assert proc.returncode == (0 if flag == "--info" else 1), err  # --info: Hydra's own logging drops the error
     assert "Traceback" not in err and "Logging error" not in err and "Exception ignored" not in err, err

@@ -188,19 +188,20 @@ def test_the_wfmon_dqn_has_its_own_legend_entries_in_fig3_and_fig6_beside_the_pa
 
 def test_a_validation_at_two_error_rates_draws_each_rate_s_cells():
     """A run validated at 10 % and 35 % error chooses on the mean over both: its figure draws the cells of each
-    rate apart (the committed wfmon run, whose observed cells at 35 % fall while the mean return holds)."""
-    from pathlib import Path
-
-    stem = Path(__file__).parents[1] / "results" / "policies" / "dqn_ekf_off_wfmon"
-    table = pd.read_csv(f"{stem}.validation_table.csv")
-    rows = pd.read_csv(f"{stem}.validation.csv")
+    rate apart, each point the mean of that rate's seeds at that snapshot."""
+    rows = pd.DataFrame([{"samples": n, "seed": seed, "error_rate": rate, "return_mean": 1.0,
+                          "fire_cells_observed": (100 if rate == 0.1 else 60) + seed + n // 1000,
+                          "fire_cells_flown_over": 10.0, "belief_map_error": 1.0}
+                         for n in (1000, 2000) for seed in (0, 2) for rate in (0.1, 0.35)])
+    table = pd.DataFrame({"samples": [1000, 2000], "return_mean": [1.0, 1.0], "return_ci95": [0.1, 0.1],
+                          "fire_cells_observed": [81.0, 82.0], "fire_cells_flown_over": [10.0, 10.0], "seeds": 2,
+                          "chosen": [False, True]})
     fig = validation_figure(table, rows=rows)
-    cells = fig.axes[1]
-    assert sorted(line.get_label() for line in cells.get_lines()) == sorted(
-        f"fire cells {what}, {rate} % error" for what in ("observed", "flown over") for rate in (10, 35))
-    at_35 = next(line for line in cells.get_lines() if line.get_label() == "fire cells observed, 35 % error")
-    expected = rows[rows.error_rate == 0.35].groupby("samples").fire_cells_observed.mean()
-    np.testing.assert_allclose(at_35.get_ydata(), expected.to_numpy())
+    lines = {line.get_label(): line for line in fig.axes[1].get_lines()}
+    assert sorted(lines) == sorted(f"fire cells {what}, {rate} % error" for what in ("observed", "flown over")
+                                   for rate in (10, 35))
+    assert list(lines["fire cells observed, 10 % error"].get_ydata()) == [102, 103]  # seeds 0 and 2: + 1
+    assert list(lines["fire cells observed, 35 % error"].get_ydata()) == [62, 63]
     assert "each at 10 %, 35 % error" in fig.axes[0].get_legend().get_texts()[-1].get_text()
     one = validation_figure(table, rows=rows[rows.error_rate == 0.1])
     assert [line.get_label() for line in one.axes[1].get_lines()] == ["fire cells observed", "fire cells flown over"]

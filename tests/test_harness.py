@@ -270,3 +270,25 @@ def test_a_sweep_takes_launcher_overrides_for_a_block_of_one_job_too(cli, tmp_pa
     run = cli("evaluate", "--sweep", str(sweep), "hydra.launcher.n_jobs=1", *FAST)
     assert run.returncode == 0, run.stderr  # the one-job block, too, runs on the launcher whose key was given
     assert "3 new, 0 already there" in run.stdout
+
+
+@pytest.mark.slow  # two sweeps through the real CLI
+def test_a_complete_sweep_launches_nothing_and_still_names_the_policies_it_waits_for(cli, tmp_path):
+    """Run again, a sweep whose jobs are all stored starts no Hydra launch (each job's ``.hydra/`` files, its log
+    and its rows stay as they were: the config hashes the command computes are the jobs' own, group overrides and
+    all), and it still warns of the dqn job that waits for its policy."""
+    sweep = tmp_path / "again.yaml"
+    sweep.write_text(f"dir: {tmp_path / 'out'}\noverrides: [seeds=1]\nsweeps:\n"
+                     "  - {controller: random, penalty: 'off,high', 'ekf@reward_ekf': reference}\n"
+                     f"  - {{controller: dqn, controller.policy: {tmp_path / 'none.pt'}}}\n")
+    first = cli("evaluate", "--sweep", str(sweep), *FAST)
+    assert first.returncode == 0, first.stderr
+    assert "2 new, 0 already there" in first.stdout and "warning: skipping " in first.stderr
+    written = {p: p.stat().st_mtime_ns for p in (tmp_path / "out").rglob("*") if p.is_file()}
+    again = cli("evaluate", "--sweep", str(sweep), *FAST)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.strip().splitlines()[-1] == f"results: {tmp_path / 'out'}: 0 new, 2 already there"
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / "out").rglob("*") if p.is_file()} == written
+    waits = [ln for ln in again.stderr.splitlines() if ln.startswith("warning: skipping ")]
+    assert len(waits) == 1 and waits[0].startswith(f"warning: skipping controller.policy={tmp_path / 'none.pt'},"
+                                                   f"controller=dqn,") and ": no policy " in waits[0]

@@ -218,14 +218,15 @@ def _holm_count(p: list[float]) -> int:
     return int(np.count_nonzero(holm(p) <= ALPHA)) if p else 0
 
 
-def _tally(dominated: list[bool], what: str, n_seeds: int, p_of: Callable[[str], list[float]], significant: int,
+def _tally(dominated: list[bool], what: str, n_seeds: int, p_of: Callable[[str], list[float]], uncorrected: int,
            correction: str) -> Tally:
     """A claim's count of pairs dominated on means and, with more than one seed, significantly under each of
-    :data:`wfmon.stats.TESTS` (Holm's step-down over ``p_of(test)``, the family's p-values)."""
+    :data:`wfmon.stats.TESTS` (Holm's step-down over ``p_of(test)``, the family's p-values) and ``uncorrected``:
+    the pairs whose bootstrap intervals alone exclude zero."""
     if n_seeds <= 1:
         return Tally(len(dominated), sum(dominated), what)
     return Tally(len(dominated), sum(dominated), what, tuple(_holm_count(p_of(test)) for test in TESTS),
-                 significant, correction)
+                 uncorrected, correction)
 
 
 def _front(points: dict, dqn: list[tuple], baselines: list[tuple]) -> tuple[list[tuple], list[list]]:

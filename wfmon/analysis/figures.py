@@ -43,7 +43,7 @@ def plot_training_curve(curve, path: str | os.PathLike) -> Path:
 def plot_validation(table, path: str | os.PathLike, title: str = "", rows=None) -> Path:
     """Mean validation return (95 % CI) and observed / flown-over cells against samples, the chosen snapshot
     ringed; written atomically. ``rows``: the run's validation episodes; where they fly several image error
-    rates, the cells are drawn per rate (solid: the lowest, dashed: the highest, as the return averages them)."""
+    rates, the cells are drawn per rate (solid: the lowest, then dashed, dotted), as the return averages them."""
     path = Path(path)
     with atomic_write(path, "wb") as handle:
         validation_figure(table, title, rows).savefig(handle, format="png", dpi=100)
@@ -55,7 +55,7 @@ def validation_figure(table, title: str = "", rows=None) -> Figure:
     rates = sorted(rows.error_rate.unique()) if rows is not None and "error_rate" in rows else []
     fig = Figure(figsize=(7, 5.5), constrained_layout=True)
     (ax_r, ax_c) = fig.subplots(2, 1, sharex=True)
-    each = f" (each at {', '.join(f'{r * 100:.0f} %' for r in rates)} error)" if len(rates) > 1 else ""
+    each = f" (each at {', '.join(f'{r * 100:g} %' for r in rates)} error)" if len(rates) > 1 else ""
     ax_r.errorbar(table.samples, table.return_mean, yerr=table.return_ci95, marker="o", ms=4, capsize=2,
                   color="#0072B2", label=f"mean over {int(table.seeds.max())} validation seeds{each}, 95 % CI")
     chosen = table[table.chosen]
@@ -64,12 +64,12 @@ def validation_figure(table, title: str = "", rows=None) -> Figure:
     ax_r.legend(fontsize=8)
     if len(rates) > 1:
         by_rate = rows.groupby(["error_rate", "samples"])[["fire_cells_observed", "fire_cells_flown_over"]].mean()
-        for rate, style in zip(rates, ["-"] + [":"] * (len(rates) - 2) + ["--"]):
+        for rate, style in zip(rates, ["-", "--", ":", "-."] * len(rates)):
             at = by_rate.loc[rate]
             ax_c.plot(at.index, at.fire_cells_observed, "o" + style, color="#009E73",
-                      label=f"fire cells observed, {rate * 100:.0f} % error")
+                      label=f"fire cells observed, {rate * 100:g} % error")
             ax_c.plot(at.index, at.fire_cells_flown_over, "s" + style, color="#E69F00",
-                      label=f"fire cells flown over, {rate * 100:.0f} % error")
+                      label=f"fire cells flown over, {rate * 100:g} % error")
     else:
         ax_c.plot(table.samples, table.fire_cells_observed, "o-", color="#009E73", label="fire cells observed")
         ax_c.plot(table.samples, table.fire_cells_flown_over, "s-", color="#E69F00", label="fire cells flown over")

@@ -162,48 +162,47 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
     written: list[Path] = []
     tables, claims, claim_rows, fidelity = [], [], [], []
     paper = check_claims(paper_episodes(), "paper")  # the same tests on the paper's own points, beside ours
-    bar = tqdm(total=len(groups) + 1, desc=f"plot {folder}", unit="set", disable=not show_progress)
-    for values, data in groups:
-        suffix, heading, _ = _group_names(keys, values, plain)
-        bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: Fig. 3, Fig. 6, fidelity")
-        if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
-            at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
-            drawn = len(paper_series(at_paper_rate))  # points of the paper's series
-            written += plot_fig3(data, out / f"fig3{suffix}", extended=not drawn)  # none: every series
-            if 0 < drawn < len(at_paper_rate):  # and series the paper did not draw: a figure of them all
-                written += plot_fig3(data, out / f"fig3_extended{suffix}", extended=True)
-        else:
-            log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "
-                        f"{PAPER_ERROR_RATE:.0%} observation error, so no Fig. 3")
-        table = comparison_table(data)
-        if data[data.controller == "dqn"].error_rate.nunique() > 1:
-            written += plot_fig6(data, out / f"fig6{suffix}")
-            table += f"\nFig. 6:\n\n{fig6_table(data)}"
-        tables.append((heading, table))
-        points = fidelity_points(data) if not paper_mismatch(data) else None
-        if points is not None and len(points):
-            fidelity.append((heading, points))
-            written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
-        bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: claims")
-        sections, rows = _claims(episodes[episodes.config_hash.isin(data.config_hash)], data.profile.iloc[0], heading,
-                                 paper)
-        claims += sections
-        claim_rows += rows
+    with tqdm(total=len(groups) + 1, desc=f"plot {folder}", unit="set", disable=not show_progress) as bar:
+        for values, data in groups:
+            suffix, heading, _ = _group_names(keys, values, plain)
+            bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: Fig. 3, Fig. 6, fidelity")
+            if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
+                at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
+                drawn = len(paper_series(at_paper_rate))  # points of the paper's series
+                written += plot_fig3(data, out / f"fig3{suffix}", extended=not drawn)  # none: every series
+                if 0 < drawn < len(at_paper_rate):  # and series the paper did not draw: a figure of them all
+                    written += plot_fig3(data, out / f"fig3_extended{suffix}", extended=True)
+            else:
+                log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "
+                            f"{PAPER_ERROR_RATE:.0%} observation error, so no Fig. 3")
+            table = comparison_table(data)
+            if data[data.controller == "dqn"].error_rate.nunique() > 1:
+                written += plot_fig6(data, out / f"fig6{suffix}")
+                table += f"\nFig. 6:\n\n{fig6_table(data)}"
+            tables.append((heading, table))
+            points = fidelity_points(data) if not paper_mismatch(data) else None
+            if points is not None and len(points):
+                fidelity.append((heading, points))
+                written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
+            bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: claims")
+            mine = episodes[episodes.config_hash.isin(data.config_hash)]
+            sections, rows = _claims(mine, data.profile.iloc[0], heading, paper)
+            claims += sections
+            claim_rows += rows
+            bar.update(1)
+        bar.set_postfix_str("reports, scaling, seed runs")
+        for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
+            if key in summary and summary[key].nunique() > 1:
+                written += plot_scaling(summary, key, out / key.replace(".", "_"))
+                written += _write_scaling(out, episodes, key)
+        written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
+        if claim_rows:
+            counts = ["of", "on_means", *[f"significant_{t}" for t in TESTS], "uncorrected_bootstrap"]
+            written.append(write_csv(pd.DataFrame(claim_rows).astype({c: "Int64" for c in counts}), out / "claims.csv"))
+        if fidelity:
+            written += _write_fidelity(out, fidelity)
+        written += _plot_seed_runs(episodes, keys, plain, out)
         bar.update(1)
-    bar.set_postfix_str("reports, scaling, seed runs")
-    for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
-        if key in summary and summary[key].nunique() > 1:
-            written += plot_scaling(summary, key, out / key.replace(".", "_"))
-            written += _write_scaling(out, episodes, key)
-    written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
-    if claim_rows:
-        counts = ["of", "on_means", *[f"significant_{t}" for t in TESTS], "uncorrected_bootstrap"]
-        written.append(write_csv(pd.DataFrame(claim_rows).astype({c: "Int64" for c in counts}), out / "claims.csv"))
-    if fidelity:
-        written += _write_fidelity(out, fidelity)
-    written += _plot_seed_runs(episodes, keys, plain, out)
-    bar.update(1)
-    bar.close()
     return written
 
 

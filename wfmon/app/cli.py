@@ -203,9 +203,9 @@ def evaluate(
     plans, wanted = _plans(launches, sweep, multirun, count_wanted=not hydra_args.shows)
     if hydra_args.shows:
         _show_jobs(hydra_args.flags, [(job, " ".join(o for o in job if o not in added))
-                                      for _, jobs in plans for job, _, _ in jobs], header_for_one=False)
+                                      for _, jobs, _ in plans for job, _, _ in jobs], header_for_one=False)
         return
-    dirs = sorted({Path(cfg.evaluate.dir) for _, jobs in plans for _, _, cfg in jobs})
+    dirs = sorted({Path(cfg.evaluate.dir) for _, jobs, _ in plans for _, _, cfg in jobs})
     for folder in dirs:
         with reported(folder, "read"):
             check_results_dir(folder)
@@ -242,8 +242,8 @@ def _launches(overrides: list[str], sweep: Path | None) -> list[list[str]]:
 
 def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_wanted: bool) -> tuple[list, int]:
     """Each launch with its jobs, composed and checked (everything a job would fail on, before the first starts
-    and before anything is written), and the episodes they ask for (``count_wanted``; a dqn job without its
-    policy file, which a sweep skips, asks for none)."""
+    and before anything is written), whether each job can run (a dqn job without its policy file, which a sweep
+    skips, cannot), and the episodes they ask for (``count_wanted``; a job that cannot run asks for none)."""
     from wfmon.app.evaluate import check_policy, validate_jobs
 
     plans, wanted = [], 0
@@ -256,31 +256,36 @@ def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_
             jobs = validate_jobs(launch)
             if len(jobs) > 1 and sweep is None and not multirun:
                 fail("comma-separated overrides sweep several configs: add --multirun")
-            if count_wanted:  # --cfg shows a dqn job's config whether or not its policy exists
-                wanted += sum(cfg.seeds for _, _, cfg in jobs if check_policy(cfg))
+            # --cfg shows a dqn job's config whether or not its policy exists
+            ready = [check_policy(cfg) if count_wanted else True for _, _, cfg in jobs]
         except UserError as exc:
             fail(f"{f'sweep file {sweep}, sweeps[{i}]: ' if sweep is not None else ''}{exc}")
-        plans.append((launch, jobs))
+        wanted += sum(cfg.seeds for (_, _, cfg), ok in zip(jobs, ready, strict=True) if ok)
+        plans.append((launch, jobs, ready))
     return plans, wanted
 
 
 def _pending(plans: list) -> list:
     """The launches with a seed left to fly. A launch whose every job is complete (or, in a sweep, waits for its
     policy) does not start: Hydra would rewrite each job's ``.hydra/`` files for nothing."""
-    from wfmon.app.evaluate import check_policy, is_complete, stored_seeds, training_hint
+    from wfmon.app.evaluate import is_complete, stored_seeds, training_hint
 
-    held: dict[str, dict[str, set[int]]] = {}
+    held: dict[str, dict[str, set[int]]] = {}  # per results folder: its stored seeds, read once
+
+    def complete(raw, cfg) -> bool:
+        if cfg.evaluate.dir not in held:
+            held[cfg.evaluate.dir] = stored_seeds(Path(cfg.evaluate.dir))
+        return is_complete(raw, cfg, held[cfg.evaluate.dir])
+
     pending = []
-    for launch, jobs in plans:
-        ready = {i: check_policy(cfg) for i, (_, _, cfg) in enumerate(jobs)}
-        waiting = [(job, cfg) for i, (job, _, cfg) in enumerate(jobs) if not ready[i]]
-        if all(is_complete(raw, cfg, held.setdefault(cfg.evaluate.dir, stored_seeds(Path(cfg.evaluate.dir))))
-               for i, (_, raw, cfg) in enumerate(jobs) if ready[i]):
-            for job, cfg in waiting:  # the warning the job would give
-                label = ",".join(o for o in job if not o.startswith(("hydra", "evaluate."))) or "evaluate"
-                log.warning(f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}")
+    for launch, jobs, ready in plans:
+        if not all(complete(raw, cfg) for (_, raw, cfg), ok in zip(jobs, ready, strict=True) if ok):
+            pending.append((launch, jobs))
             continue
-        pending.append((launch, jobs))
+        for (job, _, cfg), ok in zip(jobs, ready, strict=True):
+            if not ok:  # the warning the job would give, under the job's folder name
+                label = ",".join(sorted(o for o in job if identity.in_folder_name(o))) or "evaluate"
+                log.warning(f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}")
     return pending
 
 
@@ -554,7 +559,6 @@ def main() -> None:
     from wfmon.runtime import tune_allocator
 
     signal.signal(signal.SIGTERM, _terminate)
-    logging.raiseExceptions = False  # a record the terminal can no longer take (`| head`) is dropped, not traced
     mark_parent()
     tune_allocator()  # no result changes; a third off a DQN update here (wfmon.runtime)
     setup_logging()
@@ -590,15 +594,16 @@ def _exit(code: int) -> None:
     try:
         sys.stdout.flush()
     except BrokenPipeError:
-        _pipe_closed()
+        _pipe_closed(code)
     sys.exit(code)
 
 
-def _pipe_closed() -> None:
-    """End quietly once stdout's reader has closed it, with status 1 as Click does inside a command: what is left
-    to print goes nowhere, instead of a traceback at the interpreter's last flush."""
+def _pipe_closed(code: int = 1) -> None:
+    """End quietly once stdout's reader has closed it, with status ``code`` (1, as Click gives inside a command,
+    unless the command had failed): what is left to print goes nowhere, instead of a traceback at the
+    interpreter's last flush."""
     os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-    sys.exit(1)
+    sys.exit(code or 1)
 
 
 def _interrupted() -> None:

@@ -458,7 +458,8 @@ SEARCHPATH = "hydra.searchpath="
 
 def validate_jobs(overrides: list[str]) -> list[tuple[list[str], DictConfig, Config]]:
     """Compose and check every job of a (multi)run before anything starts; one-line errors. Each job comes as its
-    overrides, its config as the Hydra job will see it, and that config typed."""
+    overrides, its config (without the ``hydra`` node: the job's own, to its :func:`config_hash`), and that config
+    typed."""
     from wfmon.compose.build import check_plugins
 
     jobs = []
@@ -481,7 +482,11 @@ def stored_seeds(folder: Path) -> dict[str, set[int]]:
 
 
 def is_complete(raw: DictConfig, cfg: Config, held: dict[str, set[int]]) -> bool:
-    """Whether ``held`` (:func:`stored_seeds`) has every seed of the job already: its launch has nothing to fly."""
+    """Whether ``held`` (:func:`stored_seeds`) has every seed of the job already: its launch has nothing to fly.
+
+    The seeds count wherever under the results folder they are stored: a job whose config another folder holds
+    (``fire=default`` given or not) is complete, as ``wfmon plot`` and ``export`` read it. A job that does run
+    flies what its own folder lacks."""
     wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
     return set(wanted) <= held.get(config_hash(raw), set())
 

@@ -23,6 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.resources import files
 
+from wfmon.app.report import stdout_closed
 from wfmon.errors import UserError
 
 CONFIG_PACKAGE = "pkg://wfmon.conf"
@@ -122,17 +123,19 @@ def show(args: HydraArgs) -> None:
     root = logging.getLogger()
     saved = root.handlers[:], root.level  # --info sets up its own stdout logging on the root logger
     try:
-        if "--info" in args.flags:
+        if "--info" in args.flags:  # through Hydra's own logging: a closed stdout is dropped, not traced
+            logging.raiseExceptions = False
             _show_info(args.value("--info"), args.overrides)
         else:
             _show_cfg(args.overrides, args.value("--cfg"), args.value("--package"), "--resolve" in args.flags)
     except Exception as exc:
-        if isinstance(exc, (UserError, BrokenPipeError)):  # a closed pipe ends the command line (wfmon.app.cli)
-            raise
+        if isinstance(exc, UserError) or isinstance(exc, BrokenPipeError) and stdout_closed():
+            raise  # a closed stdout ends the command line quietly (wfmon.app.cli)
         raise UserError(f"{' '.join(args.flags)}: {type(exc).__name__}: {exc}") from None
     finally:
         root.handlers[:] = saved[0]
         root.setLevel(saved[1])
+        logging.raiseExceptions = True
 
 
 def _show_info(topic: str, overrides: list[str]) -> None:

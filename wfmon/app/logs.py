@@ -26,6 +26,15 @@ class OneLine(logging.Formatter):
         return text if record.levelno < logging.WARNING else f"{record.levelname.lower()}: {text}"
 
 
+class TerminalHandler(logging.StreamHandler):
+    """A terminal stream's handler that drops a record once the stream's reader has gone (``wfmon ... | head``),
+    where logging would print a traceback for each record; any other failure to write is reported as usual."""
+
+    def handleError(self, record: logging.LogRecord) -> None:
+        if not isinstance(sys.exc_info()[1], BrokenPipeError):
+            super().handleError(record)
+
+
 class BelowWarning(logging.Filter):
     """Keeps debug and information records (stdout's); warnings and errors go to stderr."""
 
@@ -46,9 +55,9 @@ def terminal_config(level: str = "INFO") -> dict:
         "formatters": {"line": {"()": OneLine}},
         "filters": {"below_warning": {"()": BelowWarning}},
         "handlers": {
-            "stdout": {"class": "logging.StreamHandler", "stream": sys.stdout, "formatter": "line",
+            "stdout": {"class": "wfmon.app.logs.TerminalHandler", "stream": sys.stdout, "formatter": "line",
                        "filters": ["below_warning"], "level": level},
-            "stderr": {"class": "logging.StreamHandler", "stream": sys.stderr, "formatter": "line",
+            "stderr": {"class": "wfmon.app.logs.TerminalHandler", "stream": sys.stderr, "formatter": "line",
                        "level": "WARNING"},
         },
         "loggers": {LOGGER: {"level": "DEBUG", "handlers": ["stdout", "stderr"], "propagate": False}},

@@ -4,6 +4,7 @@ scripts beside it)."""
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Iterator
 
 import typer
@@ -26,10 +27,26 @@ def reported(path: object, verb: str = "write") -> Iterator[None]:
         fail(str(exc))
     except JobFailed as exc:
         fail(exc.message)
-    except BrokenPipeError:  # stdout's reader went away (`| head`), no file's fault: the command line ends quietly
-        raise
+    except BrokenPipeError as exc:
+        if stdout_closed():  # its reader went away (`| head`), no file's fault: the command line ends quietly
+            raise
+        fail(os_error_message(exc, path, verb))
     except OSError as exc:
         fail(os_error_message(exc, path, verb))
+
+
+def stdout_closed() -> bool:
+    """Whether stdout is a pipe whose reader has closed it (poll reports an error on the writing end)."""
+    import select
+
+    if not hasattr(select, "poll"):
+        return False
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (OSError, ValueError):  # no file descriptor (a test's captured stream)
+        return False
 
 
 def check_overrides(args: list[str]) -> list[str]:

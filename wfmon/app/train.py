@@ -256,7 +256,7 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     table = selection.table.assign(chosen=lambda t: t["samples"] == selection.samples)
     write_csv(table, run_dir / "validation_table.csv")
     plot_validation(table, run_dir / "validation.png", title=f"{run_dir.name}: {validation.RULE}",
-                    rows=pd.read_csv(run_dir / "validation.csv"))
+                    rows=selection.rows)
     return selection
 
 

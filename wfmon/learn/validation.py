@@ -49,6 +49,7 @@ class Selection:
     samples: int  # the chosen snapshot's sample count
     path: Path  # its policy file
     table: pd.DataFrame  # per snapshot: samples, return mean and 95 % CI half-width, observed, flown over
+    rows: pd.DataFrame  # the episodes the table summarises (this run's snapshots, seeds and error rates)
 
 
 def schedule(total: int, every: int) -> list[int]:
@@ -124,7 +125,7 @@ def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int, float]
                 & rows["error_rate"].astype(float).isin([float(e) for e in error_rates])]
     table = summarise(mine)
     chosen = choose(table)
-    return Selection(chosen, snapshots[chosen], table)
+    return Selection(chosen, snapshots[chosen], table, mine)
 
 
 def promote(policies: list[Path], out: Path) -> tuple[Path, float]:

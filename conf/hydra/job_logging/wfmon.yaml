@@ -13,13 +13,13 @@ filters:
     (): wfmon.app.logs.BelowWarning
 handlers:
   stdout:
-    class: logging.StreamHandler
+    class: wfmon.app.logs.TerminalHandler
     stream: ext://sys.stdout
     formatter: line
     filters: [below_warning]
     level: INFO
   stderr:
-    class: logging.StreamHandler
+    class: wfmon.app.logs.TerminalHandler
     stream: ext://sys.stderr
     formatter: line
     level: WARNING
