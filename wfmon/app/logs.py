@@ -27,8 +27,17 @@ class OneLine(logging.Formatter):
 
 
 class TerminalHandler(logging.StreamHandler):
-    """A terminal stream's handler that drops a record once the stream's reader has gone (``wfmon ... | head``),
+    """A terminal stream's handler: a record is written on a line of its own above any progress bar (the bar
+    cleared, then drawn again below it), and dropped once the stream's reader has gone (``wfmon ... | head``),
     where logging would print a traceback for each record; any other failure to write is reported as usual."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        tqdm = getattr(sys.modules.get("tqdm"), "tqdm", None)  # no bar before tqdm is imported: no import here
+        if not getattr(tqdm, "_instances", None):  # no bar on screen (and no tqdm lock made for nothing)
+            super().emit(record)
+            return
+        with tqdm.external_write_mode(file=self.stream):
+            super().emit(record)
 
     def handleError(self, record: logging.LogRecord) -> None:
         if not isinstance(sys.exc_info()[1], BrokenPipeError):
