@@ -1,0 +1,9 @@
+- evaluate.dir=results/paper/fig6
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- controller=dqn_wfmon
+- filter=ekf
+- penalty=off
+- camera.error_rate=0.25
+- evaluate.quiet=True
