@@ -268,7 +268,7 @@ def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_
 def _pending(plans: list) -> list:
     """The launches with a seed left to fly. A launch whose every job is complete (or, in a sweep, waits for its
     policy) does not start: Hydra would rewrite each job's ``.hydra/`` files for nothing."""
-    from wfmon.app.evaluate import is_complete, stored_seeds, training_hint
+    from wfmon.app.evaluate import is_complete, skip_message, stored_seeds
 
     held: dict[str, dict[str, set[int]]] = {}  # per results folder: its stored seeds, read once
 
@@ -285,7 +285,7 @@ def _pending(plans: list) -> list:
         for (job, _, cfg), ok in zip(jobs, ready, strict=True):
             if not ok:  # the warning the job would give, under the job's folder name
                 label = ",".join(sorted(o for o in job if identity.in_folder_name(o))) or "evaluate"
-                log.warning(f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}")
+                log.warning(skip_message(label, cfg))
     return pending
 
 

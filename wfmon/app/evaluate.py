@@ -285,6 +285,11 @@ def training_hint(cfg: Config) -> str:
     return f"train it with `wfmon train filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile}`"
 
 
+def skip_message(label: str, cfg: Config) -> str:
+    """The warning for a dqn job a sweep skips for want of its policy."""
+    return f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}"
+
+
 def check_policy(cfg: Config) -> bool:
     """Whether a job can run: a dqn job needs its policy file (skipped in sweeps, else an error).
 
@@ -342,7 +347,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         its policy.
     """
     if not check_policy(cfg):
-        log.warning(f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}")
+        log.warning(skip_message(label, cfg))
         return None
     store, digest = EpisodeStore(job_dir), config_hash(raw)
     have = _register(store, digest, raw, overrides or [], choices or {})  # a line being appended is read once whole
