@@ -4,6 +4,7 @@ import tracemalloc
 
 import pytest
 
+from wfmon.belief import EKFBelief
 from wfmon.compose.build import make_controller_for, make_env, make_filters_for
 from wfmon.compose.config import ConfigError, load_config
 from wfmon.compose.resources import (
@@ -113,6 +114,15 @@ def test_the_estimate_covers_the_measured_arrays_of_an_episode(env_filter):
         tracemalloc.stop()
     est = estimate(cfg)
     assert peak <= est.grid + est.decisions <= 1.15 * peak
+
+
+@pytest.mark.parametrize("overrides", [["filter=ekf"], ["filter=ekf", "ekf@reward_ekf=reference"], ["filter=pf"],
+                                       ["filter=none"], ["filter=none", "filter.passive_pf=false"]])
+def test_the_estimate_counts_the_ekfs_an_episode_builds(overrides):
+    """The estimate's EKF count is the number of distinct EKFs :func:`make_filters_for` builds for the config."""
+    _, cfg = load_config(overrides)
+    built = [f for f in make_filters_for(cfg).all() if isinstance(f, EKFBelief)]
+    assert cfg.filter.ekf_count(cfg.ekf, cfg.reward_ekf) == len(built)
 
 
 def test_available_memory_reads_meminfo_and_a_cgroup_limit(tmp_path, monkeypatch):

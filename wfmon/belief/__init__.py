@@ -91,9 +91,9 @@ class FilterChoice:
     def ekf_count(self, ekf: EKFParams, reward_ekf: EKFParams) -> int:
         """How many EKFs an episode runs (:func:`filters_around`): the belief's, and the reward's unless it is
         the same."""
-        if self.kind == FilterKind.ekf:
-            return 1 if ekf == reward_ekf else 2
-        return 0 if self.kind == FilterKind.none else 1
+        is_ekf = self.kind == FilterKind.ekf
+        shared = reward_counts_belief(is_ekf, self.kind == FilterKind.none, ekf == reward_ekf)
+        return int(is_ekf) + (not shared)
 
 
 @dataclass
@@ -124,6 +124,12 @@ class FilterSet:
         return next((f for f in self.all() if isinstance(f, ParticleFilter)), None)
 
 
+def reward_counts_belief(is_ekf: bool, is_none: bool, same_params: bool, ekf_reward: bool = True) -> bool:
+    """Whether the reward counts the belief's own map, so that no EKF runs for the reward alone: an EKF belief
+    with the reward's parameters, no belief filter, or another filter when ``ekf_reward`` is off."""
+    return same_params if is_ekf else is_none or not ekf_reward
+
+
 def filters_around(belief: BeliefFilter | None, passive_pf: bool, pf: PFParams, fire: FireParams,
                    reward_ekf: EKFParams, ekf_reward: bool = True, *, error_rate: float) -> FilterSet:
     """The filters of an episode whose belief map ``belief`` makes (None: none).
@@ -138,10 +144,8 @@ def filters_around(belief: BeliefFilter | None, passive_pf: bool, pf: PFParams, 
     """
     passive = (ParticleFilter(pf.for_camera(error_rate), fire)
                if passive_pf and not isinstance(belief, ParticleFilter) else None)
-    if isinstance(belief, EKFBelief):
-        shared = belief.params == reward_ekf
-    else:
-        shared = belief is None or not ekf_reward
+    is_ekf = isinstance(belief, EKFBelief)
+    shared = reward_counts_belief(is_ekf, belief is None, is_ekf and belief.params == reward_ekf, ekf_reward)
     return FilterSet(belief, passive, belief if shared else EKFBelief(reward_ekf, fire))
 
 
