@@ -105,6 +105,30 @@ def test_a_claim_without_every_baseline_is_partial():
     assert dominance(episodes, "default")[1].partial == ""
 
 
+def test_a_point_on_fewer_seeds_makes_the_claim_partial_and_is_paired_on_its_own():
+    episodes = seeded()
+    few = episodes.controller.eq("dqn") & episodes["filter"].eq("pf") & episodes.penalty.eq("low")
+    episodes = episodes[~few | (episodes.seed < 5)]
+    ekf, pf = dominance(episodes, "default")
+    assert ekf.partial == "" and pf.partial == "on fewer than 20 seeds: DQN + PF low (5)"
+    assert "holds (partial: on fewer than 20 seeds" in claims_markdown([pf])
+
+
+def test_flown_over_and_the_metric_are_paired_on_the_same_seeds():
+    """Where the DQN's wind error is missing its flown-over cells do not count: on the seeds with both, it flies
+    over less and estimates the wind better, though on its seed without a wind error it flew over far more."""
+    from wfmon.analysis.claims import against_family
+
+    rows = []
+    for s in range(10):
+        for controller, flown, wind in (("dqn", 50.0, 0.2), ("dqn_wfmon", 40.0 if s else 5000.0, 0.1 if s else np.nan)):
+            rows.append(dict(controller=controller, filter="pf", penalty="off", seed=s, fire_cells_flown_over=flown,
+                             fire_cells_observed=1000.0 + s, belief_map_error=np.nan, wind_error=wind + 0.01 * s))
+    episodes = pd.DataFrame(rows).assign(profile="default", error_rate=0.1)
+    _, pf = against_family(episodes)
+    assert pf.tally.of == 2 and pf.tally.on_means == 1 and "off (observed" in pf.detail  # wind: dominated
+
+
 def test_an_ablation_family_of_dqn_points_gets_its_own_verdicts():
     from wfmon.analysis.claims import ablation_claims
 
@@ -279,6 +303,12 @@ def test_the_wfmon_dqn_gets_its_own_verdicts_against_the_baselines_the_paper_dqn
     assert pf.tally.of == pf.tally.on_means == 9 and pf.tally.correction == "Holm over 9 pairs"  # 3 levels, 3 panels
     noise = keeps_observing(episodes)
     assert noise.holds is False and "PF high: 95%" in noise.evidence and "EKF high: 80%" in noise.evidence
+    assert noise.partial == ""
+    pf_only_clean = episodes[~((episodes.controller == "dqn_wfmon") & ((episodes["filter"] == "ekf") | (
+        (episodes.penalty == "low") & np.isclose(episodes.error_rate, 0.35))))]
+    partly = keeps_observing(pf_only_clean)
+    assert partly.holds and partly.tally.of == 2  # PF off and high keep 95 %: but low is untested, EKF missing
+    assert partly.partial == "not flown at 35 %: PF low; no EKF points"
     verdicts = ours_claims(episodes)
     assert [v.claim.split(" dominates")[0] for v in verdicts[:2]] == ["wfmon DQN + EKF", "wfmon DQN + PF"]
     assert len(verdicts) == 5 and verdicts[-1].claim == noise.claim

@@ -54,6 +54,21 @@ def test_dominance_on_means_and_significant():
     assert lower_error.metric.estimate == pytest.approx(50) and lower_error.significant
 
 
+def test_wilcoxon_counts_for_dominance_only_when_its_ranks_side_with_the_mean():
+    """Most seeds a little worse, two far better: the mean says better and Wilcoxon's two-sided p is small, but
+    its ranks speak for "worse", so it is no evidence of dominance; the negated difference keeps the side."""
+    flown = np.full(20, 100.0)
+    base = np.full(20, 1000.0)
+    mixed = base + np.r_[np.full(18, -10.0), 200.0, 200.0]
+    d = dominates(flown, flown, mixed, base, higher_is_better=True)
+    assert d.on_means and d.metric.p < 0.05 and d.metric.rank_side == -1.0
+    assert d.p("wilcoxon") == 1.0 and d.p("t") == d.metric.p_t
+    lower = dominates(flown, flown, 2 * base - mixed, base, higher_is_better=False)  # the same as an error
+    assert lower.on_means and lower.metric.rank_side == -1.0 and lower.p("wilcoxon") == 1.0
+    clean = dominates(flown, flown, base + np.linspace(1, 20, 20), base, higher_is_better=True)
+    assert clean.p("wilcoxon") == clean.metric.p < 0.05
+
+
 def test_holm_and_bonferroni_on_hand_computed_families():
     p = [0.01, 0.04, 0.03, 0.005]
     # Sorted 0.005, 0.01, 0.03, 0.04 times 4, 3, 2, 1 = 0.02, 0.03, 0.06, 0.04; running maximum 0.02, 0.03, 0.06, 0.06.

@@ -61,6 +61,7 @@ class Paired:
     lo: float
     hi: float
     p: float = float("nan")  # Wilcoxon signed-rank, two-sided
+    rank_side: float = float("nan")  # the sign of Wilcoxon's ranks: +1 where the positive ranks outweigh the negative
     p_t: float = float("nan")  # paired t test, two-sided
     p_bootstrap: float = float("nan")  # percentile bootstrap, two-sided (:func:`bootstrap_p`)
     t_lo: float = float("nan")  # the paired t test's 95 % interval
@@ -75,10 +76,15 @@ class Paired:
         """The two-sided p-value of ``test``, one of :data:`TESTS`."""
         return {"t": self.p_t, "wilcoxon": self.p, "bootstrap": self.p_bootstrap}[test]
 
+    def favours(self, test: str) -> bool:
+        """Whether ``test`` sees the difference on the side of the estimate: the t test and the bootstrap test
+        the mean, so always; Wilcoxon's ranks can point the other way (most seeds worse, a few far better)."""
+        return test != "wilcoxon" or self.rank_side * self.estimate > 0
+
     def negated(self) -> Paired:
         """The same estimate of the opposite difference (b minus a): sign and intervals flipped, p-values kept."""
-        return Paired(self.n, -self.estimate, -self.hi, -self.lo, self.p, self.p_t, self.p_bootstrap,
-                      -self.t_hi, -self.t_lo)
+        return Paired(self.n, -self.estimate, -self.hi, -self.lo, self.p, -self.rank_side, self.p_t,
+                      self.p_bootstrap, -self.t_hi, -self.t_lo)
 
     def text(self, digits: int = 0) -> str:
         return f"{self.estimate:+.{digits}f} [{self.lo:+.{digits}f}, {self.hi:+.{digits}f}]"
@@ -153,7 +159,17 @@ def paired(a, b) -> Paired:
     lo, hi = _interval(resampled)
     p = float(wilcoxon(d).pvalue) if np.any(d != 0) else 1.0
     p_t, t_lo, t_hi = t_test(d)
-    return Paired(n, float(d.mean()), lo, hi, p, p_t, bootstrap_p(resampled), t_lo, t_hi)
+    return Paired(n, float(d.mean()), lo, hi, p, _rank_side(d), p_t, bootstrap_p(resampled), t_lo, t_hi)
+
+
+def _rank_side(d: np.ndarray) -> float:
+    """The sign of Wilcoxon's signed-rank sum (positive ranks minus negative, zeros dropped): the side its
+    two-sided p-value speaks for."""
+    from scipy.stats import rankdata
+
+    d = d[d != 0]
+    ranks = rankdata(np.abs(d))
+    return float(np.sign(ranks[d > 0].sum() - ranks[d < 0].sum()))
 
 
 def paired_ratio(a, b) -> Paired:
@@ -205,8 +221,9 @@ class Dominance:
 
     def p(self, test: str) -> float:
         """The metric's two-sided p-value under ``test`` (one of :data:`TESTS`); 1 where it does not dominate on
-        means, so a candidate that does not dominate is never a significant one."""
-        return self.metric.pvalue(test) if self.on_means else 1.0
+        means, or where the test sees the difference on the other side (:meth:`Paired.favours`), so a candidate
+        that does not dominate is never a significant one."""
+        return self.metric.pvalue(test) if self.on_means and self.metric.favours(test) else 1.0
 
     @property
     def verdict(self) -> str:

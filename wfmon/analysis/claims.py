@@ -170,16 +170,20 @@ def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: Seeds) -> 
     return out
 
 
-def _pair(a: pd.DataFrame, b: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
+def _pair(a: pd.DataFrame, b: pd.DataFrame, *columns: str) -> tuple[np.ndarray, ...]:
+    """``a``'s and ``b``'s values of each column in turn (``a1, b1, a2, b2, ...``) on the seeds both flew where
+    every one of them is finite: the columns of one comparison are paired on one set of seeds."""
     common = a.index.intersection(b.index)
-    x, y = a.loc[common, column].to_numpy(float), b.loc[common, column].to_numpy(float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    return x[ok], y[ok]
+    values = [frame.loc[common, c].to_numpy(float) for c in columns for frame in (a, b)]
+    ok = np.logical_and.reduce([np.isfinite(v) for v in values])
+    return tuple(v[ok] for v in values)
 
 
 def _label(key: tuple) -> str:
     controller, filt, penalty = key
-    return f"DQN + {filt.upper()} {penalty}" if controller == "dqn" else f"{controller} {penalty}"
+    if controller == "dqn":
+        return f"DQN + {filt.upper()} {penalty}"
+    return f"{FAMILY_NAMES[controller]} + {filt.upper()} {penalty}" if filt else f"{controller} {penalty}"
 
 
 def _n_seeds(points: dict) -> int:
@@ -197,6 +201,19 @@ def _partial(baselines: list[tuple], against: tuple[str, ...]) -> str:
     present = sorted({k[0] for k in baselines})
     missing = [b for b in against if b not in present]
     return f"only against {', '.join(present)} ({', '.join(missing)} not run)" if missing else ""
+
+
+def _short(points: dict, keys: Iterable[tuple]) -> str:
+    """Which of a claim's points have fewer seeds than its best-covered one ("" when none): a verdict on them is
+    partial, and paired on the seeds they flew."""
+    keys = list(keys)
+    n = max((len(points[k]) for k in keys), default=0)
+    short = [f"{_label(k)} ({len(points[k])})" for k in keys if len(points[k]) < n]
+    return f"on fewer than {n} seeds: {', '.join(short)}" if short else ""
+
+
+def _partly(*notes: str) -> str:
+    return "; ".join(n for n in notes if n)
 
 
 def _nan_as_one(p: float) -> float:
@@ -241,10 +258,9 @@ def _against(points: dict, dqn: list[tuple], b: tuple, column: str, higher: bool
     """Every DQN point of ``dqn`` against baseline point ``b`` on one panel, on the seeds both flew."""
     out = []
     for d in dqn:
-        flown = _pair(points[d], points[b], "fire_cells_flown_over")
-        metric = _pair(points[d], points[b], column)
-        if len(flown[0]) and len(metric[0]):
-            out.append((d, dominates(*flown, *metric, higher_is_better=higher)))
+        paired_values = _pair(points[d], points[b], "fire_cells_flown_over", column)
+        if len(paired_values[0]):
+            out.append((d, dominates(*paired_values, higher_is_better=higher)))
     return out
 
 
@@ -294,7 +310,8 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = N
         seeds_text = _seeds_text(points) if n > 1 else "the paper's means"
         detail = (f"{seeds_text}; DQN levels {', '.join(sorted({k[2] for k in dqn}))}"
                   + ("; not: " + "; ".join(misses) if misses else ""))
-        out.append(Verdict(claim, all(dominated), detail, _partial(baselines, against), tally))
+        out.append(Verdict(claim, all(dominated), detail,
+                           _partly(_partial(baselines, against), _short(points, dqn + baselines)), tally))
     return out
 
 
@@ -399,8 +416,8 @@ def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference:
             for column, higher, name in PANELS:
                 if not (np.isfinite(mine[column]).any() and np.isfinite(base[column]).any()):
                     continue
-                flown = _pair(mine, base, "fire_cells_flown_over")
-                results.append(dominates(*flown, *_pair(mine, base, column), higher_is_better=higher))
+                results.append(dominates(*_pair(mine, base, "fire_cells_flown_over", column),
+                                         higher_is_better=higher))
                 names.append(f"{level} ({name}; {_signed(results[-1].metric, column)}, flown over "
                              f"{results[-1].flown.estimate:+.0f})")
         if not results:
@@ -414,7 +431,8 @@ def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference:
         misses = [name for name, ok in zip(names, dominated, strict=True) if not ok]
         detail = f"{_seeds_text(points)}; levels {', '.join(levels)}" + ("; not: " + "; ".join(misses) if misses
                                                                            else "")
-        out.append(Verdict(claim, all(dominated), detail, tally=tally))
+        compared = [(f, filt, level) for level in levels for f in (family, reference)]
+        out.append(Verdict(claim, all(dominated), detail, _short(points, compared), tally))
     return out
 
 
@@ -435,8 +453,15 @@ def keeps_observing(episodes: pd.DataFrame, family: str = "dqn_wfmon", profile: 
     detail = "; ".join(f"{f.upper()} {p}: {r.estimate:.0%}" + (f" [{r.lo:.0%}, {r.hi:.0%}]" if r.n > 1 else "")
                        for (f, p), r in ratios.items())
     tally = Tally(len(ratios), sum(keeps), f"(filter, level) points keeping >= {KEEPS_OBSERVING:.0%}")
+    unpaired = [f"{k[1].upper()} {k[2]}" for k in sorted(base) if k[0] == family and k not in noisy]
+    no_filter = [f.upper() for f in FILTERS if not any(k[:2] == (family, f) for k in base)]
+    most = max(r.n for r in ratios.values())
+    short = [f"{f.upper()} {p} ({r.n})" for (f, p), r in ratios.items() if r.n < most]
+    partial = _partly(unpaired and f"not flown at 35 %: {', '.join(unpaired)}",
+                      no_filter and f"no {' or '.join(no_filter)} points",
+                      short and f"paired on fewer than {most} seeds: {', '.join(short)}")
     return Verdict(claim, all(keeps), f"{detail} (observed at 35 % over at 10 %, same seeds; {_seeds_text(noisy)})",
-                   tally=tally)
+                   partial, tally)
 
 
 def check_claims(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = None) -> list[Verdict]:
