@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -96,24 +96,46 @@ hydra:
     disable_existing_loggers: false
   job_logging:
     version: 1
+    disable_existing_loggers: false
     formatters:
-      simple:
+      line:
+        (): wfmon.app.logs.OneLine
+      file:
         format: '[%(asctime)s][%(name)s][%(levelname)s] - %(message)s'
+    filters:
+      below_warning:
+        (): wfmon.app.logs.BelowWarning
     handlers:
-      console:
-        class: logging.StreamHandler
-        formatter: simple
+      stdout:
+        class: wfmon.app.logs.TerminalHandler
         stream: ext://sys.stdout
+        formatter: line
+        filters:
+        - below_warning
+        level: INFO
+      stderr:
+        class: wfmon.app.logs.TerminalHandler
+        stream: ext://sys.stderr
+        formatter: line
+        level: WARNING
       file:
         class: logging.FileHandler
-        formatter: simple
+        formatter: file
         filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
+        level: INFO
+    loggers:
+      wfmon:
+        level: INFO
+        handlers:
+        - stdout
+        - stderr
+        - file
+        propagate: false
     root:
-      level: INFO
+      level: WARNING
       handlers:
-      - console
+      - stderr
       - file
-    disable_existing_loggers: false
   env: {}
   mode: MULTIRUN
   searchpath: []
@@ -121,23 +143,23 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
+    - hydra.launcher.n_jobs=1
+    - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/fig6
     - evaluate.skip_missing_policy=true
-    - seeds=20
+    - seeds=100
     - filter.passive_pf=true
-    - controller=dqn
+    - controller=dqn_wfmon
     - filter=ekf,pf
     - penalty=off,low,high
     - camera.error_rate=0.10,0.15,0.25,0.35
-    - evaluate.quiet=true
   job:
-    name: harness
+    name: evaluate
     chdir: null
-    override_dirname: camera.error_rate=0.10,0.15,0.25,0.35,controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high
+    override_dirname: camera.error_rate=0.10,0.15,0.25,0.35,controller=dqn_wfmon,filter.passive_pf=true,filter=ekf,pf,penalty=off,low,high
     id: ???
     num: ???
     config_name: config
@@ -152,6 +174,7 @@ hydra:
         - first_seed
         - evaluate.dir
         - evaluate.n_jobs
+        - evaluate.threads
         - evaluate.trace_seed
         - evaluate.skip_missing_policy
         - evaluate.quiet
@@ -174,10 +197,12 @@ hydra:
     choices:
       profile: default
       train: default
+      reward_model: null
+      fire_model: null
       dqn: default
       reward: default
       penalty: 'off'
-      controller: dqn
+      controller: dqn_wfmon
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -187,7 +212,7 @@ hydra:
       fire: default
       hydra/env: default
       hydra/callbacks: null
-      hydra/job_logging: default
+      hydra/job_logging: wfmon
       hydra/hydra_logging: default
       hydra/hydra_help: default
       hydra/help: default
@@ -208,6 +233,9 @@ fire:
   pre_steps: 30
   step_s: 2.5
   edge_margin: 6
+  width: 0
+  fuel_map: ''
+  wind_field: ''
 aircraft:
   count: 2
   speed_m_s: 20.0
@@ -266,6 +294,7 @@ pf:
   likelihood_floor: 0.0002
   resample_every: 20
   resample_min_seen: 0
+  resample_without_evidence: false
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
@@ -281,7 +310,8 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${filter.kind}_${penalty.name}.pt
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}_wfmon${policy_suffix}.pt
+  label: wfmon
 penalty:
   name: 'off'
   over_fire: 0.0
@@ -289,6 +319,8 @@ reward:
   proximity_weight: 1.5
   proximity_scale_m: 100.0
   over_radius_m: 40.0
+reward_model: null
+fire_model: null
 dqn:
   image_size: 50
   view_m: 1000.0
@@ -299,8 +331,10 @@ dqn:
   scalar_dense: 64
   head_dense: 128
   ever_source: reward
+  others: nearest
 train:
   name: ''
+  name_suffix: ''
   samples: 1000000
   envs: 8
   gamma: 0.99
@@ -315,8 +349,20 @@ train:
   eps_decay_samples: 500000
   init_policy: ''
   checkpoint_every: 50000
+  log_every: 10
+  tensorboard: false
+  overwrite: false
+  double_dqn: false
+  n_step: 1
+  reward_scale: 1.0
+  error_rate_range: []
+  validate_every: 0
+  validation_seeds: 20
+  validation_first_seed: 100
+  validation_error_rates: []
   seed: 0
-  threads: 2
+  threads: 0
+  device: cpu
   run_dir: outputs/train
   policy_dir: results/policies
 render:
@@ -327,12 +373,14 @@ render:
 evaluate:
   dir: results/paper/fig6
   n_jobs: 2
+  threads: 0
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: default
+policy_suffix: ''
 seed: 0
-seeds: 20
+seeds: 100
 first_seed: 0
 time_limit_s: 300.0
 out_dir: outputs/simulate/${now:%Y-%m-%d_%H-%M-%S}

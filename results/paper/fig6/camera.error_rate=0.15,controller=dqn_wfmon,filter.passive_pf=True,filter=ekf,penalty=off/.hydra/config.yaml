@@ -154,7 +154,7 @@ evaluate:
   threads: 0
   trace_seed: 0
   skip_missing_policy: true
-  quiet: true
+  quiet: false
 profile_name: default
 policy_suffix: ''
 seed: 0

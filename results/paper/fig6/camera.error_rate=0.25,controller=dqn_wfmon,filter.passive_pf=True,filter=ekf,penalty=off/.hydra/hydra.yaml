@@ -6,7 +6,7 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-    n_jobs: 2
+    n_jobs: 1
     backend: null
     prefer: processes
     require: null
@@ -87,7 +87,7 @@ hydra:
         formatter: simple
         stream: ext://sys.stdout
     root:
-      level: WARNING
+      level: INFO
       handlers:
       - console
     loggers:
@@ -107,14 +107,14 @@ hydra:
         (): wfmon.app.logs.BelowWarning
     handlers:
       stdout:
-        class: logging.StreamHandler
+        class: wfmon.app.logs.TerminalHandler
         stream: ext://sys.stdout
         formatter: line
         filters:
         - below_warning
-        level: WARNING
+        level: INFO
       stderr:
-        class: logging.StreamHandler
+        class: wfmon.app.logs.TerminalHandler
         stream: ext://sys.stderr
         formatter: line
         level: WARNING
@@ -143,10 +143,9 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.job_logging.handlers.stdout.level=WARNING
-    - hydra.hydra_logging.root.level=WARNING
+    - hydra.launcher.n_jobs=1
+    - hydra.job_logging.handlers.stdout.level=INFO
     - hydra/launcher=joblib
-    - hydra.launcher.n_jobs=2
     - hydra.mode=MULTIRUN
     task:
     - evaluate.dir=results/paper/fig6
@@ -157,7 +156,6 @@ hydra:
     - filter=ekf
     - penalty=off
     - camera.error_rate=0.25
-    - evaluate.quiet=True
   job:
     name: evaluate
     chdir: null

@@ -6,4 +6,3 @@
 - filter=ekf
 - penalty=off
 - camera.error_rate=0.25
-- evaluate.quiet=True

@@ -6,4 +6,3 @@
 - filter=ekf
 - penalty=off
 - camera.error_rate=0.35
-- evaluate.quiet=True
