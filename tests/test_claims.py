@@ -114,6 +114,14 @@ def test_a_point_on_fewer_seeds_makes_the_claim_partial_and_is_paired_on_its_own
     assert "holds (partial: on fewer than 20 seeds" in claims_markdown([pf])
 
 
+def test_a_baseline_flown_with_another_filter_too_is_compared_as_the_paper_flew_it():
+    episodes = seeded()
+    rh = episodes[episodes.controller.eq("receding_horizon")]
+    with_pf = rh.assign(filter="pf", fire_cells_observed=rh.fire_cells_observed + 5000)
+    for both in (pd.concat([episodes, with_pf]), pd.concat([with_pf, episodes])):
+        assert [v.evidence for v in dominance(both, "default")] == [v.evidence for v in dominance(episodes, "default")]
+
+
 def test_flown_over_and_the_metric_are_paired_on_the_same_seeds():
     """Where the DQN's wind error is missing its flown-over cells do not count: on the seeds with both, it flies
     over less and estimates the wind better, though on its seed without a wind error it flew over far more."""

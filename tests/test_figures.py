@@ -205,3 +205,31 @@ def test_a_validation_at_two_error_rates_draws_each_rate_s_cells():
     assert "each at 10 %, 35 % error" in fig.axes[0].get_legend().get_texts()[-1].get_text()
     one = validation_figure(table, rows=rows[rows.error_rate == 0.1])
     assert [line.get_label() for line in one.axes[1].get_lines()] == ["fire cells observed", "fire cells flown over"]
+
+
+def test_plot_draws_the_scaling_figure_and_table_from_the_points_its_table_compares(tmp_path, monkeypatch, caplog):
+    """A folder flown at one and two aircraft, the DQN also at 35 % error: ``aircraft_count.png`` and the
+    dominance table are written, and the figure's lines run through the 10 % points alone."""
+    import wfmon.analysis.report as report
+
+    for count in (1, 2):
+        for rate in (0.1, 0.35):
+            e = episodes(6, **{"aircraft.count": count}).assign(error_rate=rate)
+            e = e[(e.controller == "dqn") | (rate == 0.1)].replace({"controller": {"random": "receding_horizon"}})
+            for (controller, penalty), rows in e.groupby(["controller", "penalty"]):
+                job = tmp_path / f"aircraft.count={count},{controller},{penalty},{rate}"
+                job.mkdir()
+                rows.assign(config_hash=job.name).to_csv(job / "episodes.csv", index=False)
+    drawn, plot = [], report.plot_scaling
+
+    def recorded(points, key, path):
+        drawn.append(points)
+        return plot(points, key, path)
+
+    monkeypatch.setattr(report, "plot_scaling", recorded)
+    written = {p.name for p in report.plot_results(tmp_path)}
+    assert {"aircraft_count.png", "aircraft_count_dominance.md", "aircraft_count_dominance.csv"} <= written
+    assert len(drawn) == 1 and set(drawn[0].error_rate) == {0.1} and len(drawn[0]) == 8  # 2 counts x 4 points
+    assert "show profile default at 10% error only (4 of 12 points left out)" in caplog.text
+    table = (tmp_path / "figures" / "aircraft_count_dominance.md").read_text()
+    assert "| 1 | " in table and "| 2 | " in table

@@ -81,6 +81,10 @@ TEST_NAMES = {"t": "t", "wilcoxon": "Wilcoxon", "bootstrap": "bootstrap"}
 FAMILY_NAMES = {"dqn": "the paper-procedure DQN", "dqn_4ac": "DQN (trained with 4)", "dqn_wfmon": "wfmon DQN"}
 """What verdicts call a DQN family (``dqn_<label>`` otherwise: ``DQN (<label>)``)."""
 
+BASELINE_FILTER = "ekf"
+"""The belief filter of a baseline point where one was flown with several (the paper's baselines ran an EKF;
+without an EKF's rows, the first filter by name)."""
+
 Seeds = int | range | None  # all seeds (None), the first n flown (int), or those seed numbers (range)
 
 
@@ -166,6 +170,8 @@ def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: Seeds) -> 
     out = {}
     for (controller, filt, penalty), rows in data.groupby(["controller", "filter", "penalty"], sort=True):
         key = (controller, filt if controller.startswith("dqn") else "", penalty)
+        if key in out and filt != BASELINE_FILTER:  # a baseline flown with several belief filters: the paper's
+            continue
         out[key] = rows.drop_duplicates("seed").set_index("seed")
     return out
 

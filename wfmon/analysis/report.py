@@ -193,7 +193,9 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
         bar.set_postfix_str("reports, scaling, seed runs")
         for key in SCALING_KEYS:  # a figure across the values of a swept number, beside the per-value sets
             if key in summary and summary[key].nunique() > 1:
-                written += plot_scaling(summary, key, out / key.replace(".", "_"))
+                points = _scaling_points(summary, folder)
+                if points[key].nunique() > 1:
+                    written += plot_scaling(points, key, out / key.replace(".", "_"))
                 written += _write_scaling(out, episodes, key)
         written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
         if claim_rows:
@@ -204,6 +206,16 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
         written += _plot_seed_runs(episodes, keys, plain, out)
         bar.update(1)
     return written
+
+
+def _scaling_points(summary: pd.DataFrame, folder: Path) -> pd.DataFrame:
+    """The points the scaling figure draws: those its dominance table compares (profile ``default`` at the paper's
+    error rate), so that no line runs through two settings at one count; a warning says how many are left out."""
+    keep = (summary.profile == "default") & np.isclose(summary.error_rate, PAPER_ERROR_RATE)
+    if not keep.all():
+        log.warning(f"{folder}: the scaling figure and table show profile default at {PAPER_ERROR_RATE:.0%} error "
+                    f"only ({int((~keep).sum())} of {len(summary)} points left out)")
+    return summary[keep]
 
 
 def _write_scaling(out: Path, episodes: pd.DataFrame, key: str) -> list[Path]:
