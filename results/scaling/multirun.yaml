@@ -152,13 +152,14 @@ hydra:
     - evaluate.skip_missing_policy=true
     - seeds=40
     - filter.passive_pf=true
-    - controller=receding_horizon
+    - controller=dqn
+    - filter=ekf,pf
     - penalty=off,low
     - aircraft.count=1,2,3,4,6,8,9
   job:
     name: evaluate
     chdir: null
-    override_dirname: aircraft.count=1,2,3,4,6,8,9,controller=receding_horizon,filter.passive_pf=true,penalty=off,low
+    override_dirname: aircraft.count=1,2,3,4,6,8,9,controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low
     id: ???
     num: ???
     config_name: config
@@ -201,7 +202,7 @@ hydra:
       dqn: default
       reward: default
       penalty: 'off'
-      controller: receding_horizon
+      controller: dqn
       pf: default
       ekf@reward_ekf: reference
       ekf: default
@@ -297,7 +298,7 @@ pf:
   threshold: 0.5
   prune_below: 1.0e-06
 controller:
-  kind: receding_horizon
+  kind: dqn
   heuristic:
     standoff_m: 120.0
     gain: 2.0
@@ -309,7 +310,7 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: ''
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
   label: ''
 penalty:
   name: 'off'

@@ -1,0 +1,7 @@
+- evaluate.dir=results/scaling
+- evaluate.skip_missing_policy=True
+- seeds=40
+- filter.passive_pf=True
+- controller=receding_horizon
+- penalty=off
+- aircraft.count=9
