@@ -1,0 +1,7 @@
+- evaluate.dir=results/paper/fig3
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- controller=dqn_wfmon
+- filter=pf
+- penalty=high

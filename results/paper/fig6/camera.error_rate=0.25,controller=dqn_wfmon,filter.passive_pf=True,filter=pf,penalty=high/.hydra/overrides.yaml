@@ -1,0 +1,8 @@
+- evaluate.dir=results/paper/fig6
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- controller=dqn_wfmon
+- filter=pf
+- penalty=high
+- camera.error_rate=0.25
