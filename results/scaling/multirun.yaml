@@ -152,14 +152,14 @@ hydra:
     - evaluate.skip_missing_policy=true
     - seeds=40
     - filter.passive_pf=true
-    - controller=dqn
-    - filter=ekf,pf
-    - penalty=off,low
+    - controller=dqn_4ac
+    - filter=pf
+    - penalty=off
     - aircraft.count=1,2,3,4,6,8,9
   job:
     name: evaluate
     chdir: null
-    override_dirname: aircraft.count=1,2,3,4,6,8,9,controller=dqn,filter.passive_pf=true,filter=ekf,pf,penalty=off,low
+    override_dirname: aircraft.count=1,2,3,4,6,8,9,controller=dqn_4ac,filter.passive_pf=true,filter=pf,penalty=off
     id: ???
     num: ???
     config_name: config
@@ -202,11 +202,11 @@ hydra:
       dqn: default
       reward: default
       penalty: 'off'
-      controller: dqn
+      controller: dqn_4ac
       pf: default
       ekf@reward_ekf: reference
       ekf: default
-      filter: ekf
+      filter: pf
       camera: default
       aircraft: default
       fire: default
@@ -262,7 +262,7 @@ camera:
   range_m: 300.0
   error_rate: 0.1
 filter:
-  kind: ekf
+  kind: pf
   passive_pf: true
 ekf:
   q: 0.01
@@ -310,8 +310,8 @@ controller:
     stale_s: 30.0
     front_cells: 2
     template_stride: 2
-  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}${policy_suffix}.pt
-  label: ''
+  policy: results/policies/dqn_${oc.select:filter.kind,${oc.select:filter.name,plugin}}_${penalty.name}_4ac${policy_suffix}.pt
+  label: 4ac
 penalty:
   name: 'off'
   over_fire: 0.0

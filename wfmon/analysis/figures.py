@@ -124,13 +124,15 @@ METHODS = [  # (controller, filter, label, colour, marker): Fig. 3's curves
     ("dqn_finetune", "pf", "DQN + PF, earlier policies (fine-tuned)", OKABE_ITO["purple"], "s"),
     ("dqn_wfmon", "ekf", "wfmon DQN + EKF (ours, train=wfmon)", "#EE3377", "P"),  # Tol's vibrant magenta
     ("dqn_wfmon", "pf", "wfmon DQN + PF (ours, train=wfmon)", "#009988", "X"),  # and teal
+    ("dqn_4ac", "ekf", "DQN + EKF, trained with 4 aircraft", "#332288", "p"),  # Tol's muted indigo
+    ("dqn_4ac", "pf", "DQN + PF, trained with 4 aircraft", "#999933", "h"),  # and olive
     ("receding_horizon", None, "Receding horizon", OKABE_ITO["green"], "^"),
     ("receding_horizon_reward", None, "Receding horizon, DQN reward", OKABE_ITO["orange"], "v"),
     ("heuristic", None, "Heuristic", OKABE_ITO["black"], "*"),
     ("random", None, "Random", OKABE_ITO["grey"], "D"),
 ]
-OTHER_STYLES = [("#882255", "P"), ("#44AA99", "X"), ("#999933", "h"), ("#332288", "p"), ("#AA4499", "d"),
-                ("#117733", "<"), ("#88CCEE", ">"), ("#DDCC77", "H")]
+OTHER_STYLES = [("#882255", "P"), ("#44AA99", "X"), ("#AA4499", "d"), ("#117733", "<"), ("#88CCEE", ">"),
+                ("#DDCC77", "H")]
 """Colours (Tol's muted palette) and markers of the controllers :data:`METHODS` does not list (plug-ins)."""
 
 
@@ -615,9 +617,13 @@ def scaling_figure(summary, key: str) -> Figure:
     fig = Figure(figsize=(5 * len(panels), 5.6), layout="constrained")
     axes = fig.subplots(1, len(panels))
     cut = 0
-    penalties = sorted(data.penalty.astype(str).unique())
+    penalties = sorted(data.penalty.astype(str).unique(), key=lambda p: (p != "off", p))  # off first, solid
+    styles = dict(zip(penalties, ["-", "--", ":", "-."] * len(penalties)))
+    trained_with_4 = (data.controller == "dqn_4ac").any()
     for controller, filt, label, colour, marker in fig3_methods(data):
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
+        if controller == "dqn" and trained_with_4:
+            label += ", trained with 2 aircraft"
         for penalty in penalties:
             line = rows[rows.penalty.astype(str) == penalty].sort_values("_x")
             if line.empty:
@@ -627,7 +633,7 @@ def scaling_figure(summary, key: str) -> Figure:
                 lo, hi, c = _interval(line, y) if bars else (None, None, 0)
                 cut += c
                 ax.errorbar(line["_x"], line[f"{y}_mean"], yerr=None if lo is None else [lo, hi], color=colour,
-                            marker=marker, ms=6, capsize=2, lw=1.3, label=name)
+                            marker=marker, ms=6, capsize=2, lw=1.3, ls=styles[penalty], label=name)
     ticks = sorted(data["_x"].unique())
     for ax in axes:  # counts that double: 1, 2, 4, 8 evenly spaced
         ax.set_xscale("log", base=2)

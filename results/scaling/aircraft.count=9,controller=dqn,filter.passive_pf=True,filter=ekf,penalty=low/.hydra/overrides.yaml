@@ -1,0 +1,8 @@
+- evaluate.dir=results/scaling
+- evaluate.skip_missing_policy=True
+- seeds=40
+- filter.passive_pf=True
+- controller=dqn
+- filter=ekf
+- penalty=low
+- aircraft.count=9
