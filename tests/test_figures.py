@@ -233,3 +233,7 @@ def test_plot_draws_the_scaling_figure_and_table_from_the_points_its_table_compa
     assert "show profile default at 10% error only (4 of 12 points left out)" in caplog.text
     table = (tmp_path / "figures" / "aircraft_count_dominance.md").read_text()
     assert "| 1 | " in table and "| 2 | " in table
+    from wfmon.analysis.figures import scaling_figure
+
+    lines = {bars.get_label(): bars.lines[0] for bars in scaling_figure(drawn[0], "aircraft.count").axes[0].containers}
+    assert lines["DQN + EKF, off"].get_linestyle() == "-" and lines["DQN + EKF, high"].get_linestyle() == "--"
