@@ -112,6 +112,11 @@ def test_a_point_on_fewer_seeds_makes_the_claim_partial_and_is_paired_on_its_own
     ekf, pf = dominance(episodes, "default")
     assert ekf.partial == "" and pf.partial == "on fewer than 20 seeds: DQN + PF low (5)"
     assert "holds (partial: on fewer than 20 seeds" in claims_markdown([pf])
+    from wfmon.analysis.claims import ablation_claims
+
+    ablated = episodes[episodes.controller == "dqn"].assign(controller="dqn_finetune")
+    _, finetune = ablation_claims(pd.concat([episodes, ablated]), "default")
+    assert finetune.partial == "on fewer than 20 seeds: DQN (finetune) + PF low (5)"
 
 
 def test_a_baseline_flown_with_another_filter_too_is_compared_as_the_paper_flew_it():

@@ -189,7 +189,12 @@ def _label(key: tuple) -> str:
     controller, filt, penalty = key
     if controller == "dqn":
         return f"DQN + {filt.upper()} {penalty}"
-    return f"{FAMILY_NAMES[controller]} + {filt.upper()} {penalty}" if filt else f"{controller} {penalty}"
+    return f"{_family_name(controller)} + {filt.upper()} {penalty}" if filt else f"{controller} {penalty}"
+
+
+def _family_name(family: str) -> str:
+    """A DQN family as verdicts name it (:data:`FAMILY_NAMES`; ``dqn_<label>`` otherwise: ``DQN (<label>)``)."""
+    return FAMILY_NAMES.get(family, f"DQN ({family.removeprefix('dqn_')})")
 
 
 def _n_seeds(points: dict) -> int:
@@ -295,7 +300,7 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = N
     points = _points(episodes, profile, BASE_RATE, seeds)
     baselines = [k for k in points if k[0] in against]
     n = _n_seeds(points)
-    who = "DQN" if family == "dqn" else FAMILY_NAMES.get(family, f"DQN ({family.removeprefix('dqn_')})")
+    who = "DQN" if family == "dqn" else _family_name(family)
     whom = "every baseline" if against == PAPER_BASELINES else " and ".join(against)
     grid = "" if levels is None else f" at {', '.join(levels)}"
     out = []
@@ -406,11 +411,11 @@ def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference:
     survives Holm's step-down over the filter's pairs at 5 % (one candidate per pair: no Bonferroni).
     """
     points = _points(episodes, profile, BASE_RATE, seeds)
-    who = FAMILY_NAMES.get(family, family)
+    who = _family_name(family)
     out = []
     for filt in FILTERS:
         levels = sorted(k[2] for k in points if k[:2] == (family, filt) and (reference, filt, k[2]) in points)
-        claim = f"{who} + {filt.upper()} dominates {FAMILY_NAMES.get(reference, reference)} + {filt.upper()} " \
+        claim = f"{who} + {filt.upper()} dominates {_family_name(reference)} + {filt.upper()} " \
                 f"at the same penalty on every metric"
         if not levels:
             out.append(Verdict(claim, None, f"needs {who} + {filt.upper()} and {reference} + {filt.upper()} at a "
@@ -449,7 +454,7 @@ def keeps_observing(episodes: pd.DataFrame, family: str = "dqn_wfmon", profile: 
     shown are each ratio's own bootstrap interval, uncorrected)."""
     base = _points(episodes, profile, BASE_RATE, seeds)
     noisy = _points(episodes, profile, NOISY_RATE, seeds)
-    who = FAMILY_NAMES.get(family, family)
+    who = _family_name(family)
     claim = f"at 35 % observation error {who} keeps >= {KEEPS_OBSERVING:.0%} of its observed cells at 10 %"
     ratios = {(k[1], k[2]): paired_ratio(*_pair(noisy[k], base[k], "fire_cells_observed"))
               for k in sorted(noisy) if k[0] == family and k in base}
