@@ -40,6 +40,10 @@ def plot_training_curve(curve, path: str | os.PathLike) -> Path:
     return path
 
 
+LINE_STYLES = ("-", "--", ":", "-.")
+"""The line styles that tell apart the series of one colour (error rates, penalties), in the order they are used."""
+
+
 def plot_validation(table, path: str | os.PathLike, title: str = "", rows=None) -> Path:
     """Mean validation return (95 % CI) and observed / flown-over cells against samples, the chosen snapshot
     ringed; written atomically. ``rows``: the run's validation episodes; where they fly several image error
@@ -64,7 +68,7 @@ def validation_figure(table, title: str = "", rows=None) -> Figure:
     ax_r.legend(fontsize=8)
     if len(rates) > 1:
         by_rate = rows.groupby(["error_rate", "samples"])[["fire_cells_observed", "fire_cells_flown_over"]].mean()
-        for rate, style in zip(rates, ["-", "--", ":", "-."] * len(rates)):
+        for rate, style in zip(rates, itertools.cycle(LINE_STYLES)):
             at = by_rate.loc[rate]
             ax_c.plot(at.index, at.fire_cells_observed, "o" + style, color="#009E73",
                       label=f"fire cells observed, {rate * 100:g} % error")
@@ -618,7 +622,7 @@ def scaling_figure(summary, key: str) -> Figure:
     axes = fig.subplots(1, len(panels))
     cut = 0
     penalties = sorted(data.penalty.astype(str).unique(), key=lambda p: (p != "off", p))  # off first, solid
-    styles = dict(zip(penalties, ["-", "--", ":", "-."] * len(penalties)))
+    styles = dict(zip(penalties, itertools.cycle(LINE_STYLES)))
     trained_with_4 = (data.controller == "dqn_4ac").any()
     for controller, filt, label, colour, marker in fig3_methods(data):
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]

@@ -165,7 +165,8 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
     with tqdm(total=len(groups) + 1, desc=f"plot {folder}", unit="set", disable=not show_progress) as bar:
         for values, data in groups:
             suffix, heading, _ = _group_names(keys, values, plain)
-            bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: Fig. 3, Fig. 6, fidelity")
+            step = heading.replace("`", "") or "figures"
+            bar.set_postfix_str(f"{step}: Fig. 3, Fig. 6, fidelity")
             if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
                 at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
                 drawn = len(paper_series(at_paper_rate))  # points of the paper's series
@@ -184,7 +185,7 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
             if points is not None and len(points):
                 fidelity.append((heading, points))
                 written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
-            bar.set_postfix_str(f"{heading.replace('`', '') or 'figures'}: claims")
+            bar.set_postfix_str(f"{step}: claims")
             mine = episodes[episodes.config_hash.isin(data.config_hash)]
             sections, rows = _claims(mine, data.profile.iloc[0], heading, paper)
             claims += sections

@@ -121,7 +121,7 @@ def show(args: HydraArgs) -> None:
         run_hydra(_never_called, ["--hydra-help", *args.overrides], multirun=False)
         return
     root = logging.getLogger()
-    saved = root.handlers[:], root.level  # --info sets up its own stdout logging on the root logger
+    saved = root.handlers[:], root.level, logging.raiseExceptions  # --info sets up its own stdout logging
     try:
         if "--info" in args.flags:  # through Hydra's own logging: a closed stdout is dropped, not traced
             logging.raiseExceptions = False
@@ -135,7 +135,7 @@ def show(args: HydraArgs) -> None:
     finally:
         root.handlers[:] = saved[0]
         root.setLevel(saved[1])
-        logging.raiseExceptions = True
+        logging.raiseExceptions = saved[2]
 
 
 def _show_info(topic: str, overrides: list[str]) -> None:
