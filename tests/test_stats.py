@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from wfmon import stats
 from wfmon.stats import ALPHA, TESTS, bonferroni, bootstrap_p, dominates, holm, paired, paired_ratio, t_test
 
 
@@ -104,3 +105,82 @@ def test_bootstrap_p_is_two_sided_and_never_zero():
     d = paired(rng.normal(0.5, 1, 30), np.zeros(30))
     assert (d.p_bootstrap < 0.05) == d.significant  # the p-value agrees with the interval here
     assert all(0 < d.pvalue(test) <= 1 for test in TESTS)
+
+
+# --- a method of several networks: the two-level bootstrap ------------------------------------------------------
+
+def _networks(offsets, n_seeds=100, seed=0, spread=50.0):
+    """(networks, seeds): each network its own offset, every seed a shared fire effect and a little noise."""
+    rng = np.random.default_rng(seed)
+    fire = rng.normal(0, spread, n_seeds)
+    return np.array([o + fire + rng.normal(0, 5, n_seeds) for o in offsets])
+
+
+def test_the_method_mean_is_the_mean_of_networks_and_seeds_and_is_reproducible():
+    d = _networks([10.0, 20.0, 30.0, 40.0, 50.0])
+    a, b = stats.method_mean(d), stats.method_mean(d)
+    assert (a.lo, a.hi, a.p) == (b.lo, b.hi, b.p)  # a fixed stream: the same data give the same interval
+    assert a.estimate == pytest.approx(d.mean()) and a.lo < a.estimate < a.hi
+    assert a.per_network == pytest.approx(tuple(d.mean(axis=1)))
+    assert (a.networks, a.seeds) == (5, 100)
+
+
+def test_the_spread_of_networks_widens_the_interval_that_a_seed_bootstrap_would_not():
+    same = _networks([30.0] * 5)
+    spread = _networks([-20.0, 0.0, 30.0, 60.0, 80.0])  # the same mean, networks far apart
+    narrow, wide = stats.method_mean(same), stats.method_mean(spread)
+    assert wide.hi - wide.lo > 3 * (narrow.hi - narrow.lo)
+    seed_only = stats.paired(spread.mean(axis=0), np.zeros(100))  # networks averaged, seeds resampled alone
+    assert wide.hi - wide.lo > 3 * (seed_only.hi - seed_only.lo)
+    assert wide.p_networks > narrow.p_networks
+
+
+def test_the_baseline_s_fire_cancels_in_a_paired_method_difference():
+    rng = np.random.default_rng(1)
+    fire = rng.normal(0, 400, 100)  # the seed's fire: the baseline and every network alike
+    method = np.array([fire + 25 + rng.normal(0, 3, 100) for _ in range(5)])
+    paired = stats.method_mean(method - (fire + rng.normal(0, 3, 100))[None, :])
+    assert paired.lo > 15 and paired.hi < 35 and paired.p < 0.01
+
+
+def test_the_interquartile_mean_and_probability_of_improvement_are_rliable_s():
+    from rliable import metrics
+
+    rng = np.random.default_rng(2)
+    x = rng.normal(0, 1, (5, 100))
+    y = rng.normal(-0.3, 1, (3, 100))
+    assert stats.method_iqm(x).estimate == pytest.approx(metrics.aggregate_iqm(x))
+    one = y[:1]
+    mine = stats.probability_of_improvement(stats.improvement_indicator(x, one, higher_is_better=True))
+    assert mine.estimate == pytest.approx(metrics.probability_of_improvement(x, one))
+    assert mine.lo < mine.estimate < mine.hi
+    assert stats.methods_improvement(x, y, higher_is_better=True).estimate == pytest.approx(
+        metrics.probability_of_improvement(x, y))
+    lower = stats.methods_improvement(-x, -y, higher_is_better=False).estimate  # an error: lower is better
+    assert lower == pytest.approx(metrics.probability_of_improvement(x, y))
+
+
+def test_two_methods_are_resampled_apart_and_paired_by_seed():
+    a = _networks([0.0, 5.0, 10.0], seed=3)
+    b = _networks([40.0, 45.0, 50.0], seed=3)  # the same fires: seed 3's stream
+    d = stats.methods_difference(a, b)
+    assert d.estimate == pytest.approx(a.mean() - b.mean()) and d.hi < 0 and d.p < 0.01
+    assert len(d.per_network) == 9 and max(d.per_network) < 0
+
+
+def test_a_ratio_is_each_network_s_averaged_and_a_network_s_seeds_stay_its_own():
+    low = np.full((4, 50), 100.0)
+    high = np.array([np.full(50, 100.0 * r) for r in (0.5, 0.7, 0.9, 1.1)])
+    r = stats.method_ratio(high, low)
+    assert r.estimate == pytest.approx(0.8) and r.per_network == pytest.approx((0.5, 0.7, 0.9, 1.1))
+    assert r.lo < 0.8 < r.hi and r.lo >= 0.5 and r.hi <= 1.1  # only the networks vary
+
+
+def test_a_corrected_interval_is_wider_and_bad_matrices_are_refused():
+    d = _networks([10.0, 20.0, 30.0])
+    e = stats.method_mean(d, corrected_level=1 - 0.05 / 63)
+    assert e.lo_corrected < e.lo < e.hi < e.hi_corrected
+    with pytest.raises(ValueError, match="finite"):
+        stats.method_mean(np.array([[1.0, np.nan]]))
+    with pytest.raises(ValueError, match="networks, seeds"):
+        stats.method_mean(np.ones(5))

@@ -107,8 +107,8 @@ def _resample_index(n: int) -> np.ndarray:
     return index
 
 
-def _interval(values: np.ndarray) -> tuple[float, float]:
-    q = (1.0 - LEVEL) / 2.0
+def _interval(values: np.ndarray, level: float = LEVEL) -> tuple[float, float]:
+    q = (1.0 - level) / 2.0
     lo, hi = np.quantile(values, [q, 1.0 - q])
     return float(lo), float(hi)
 
@@ -244,3 +244,191 @@ def dominates(dqn_flown, base_flown, dqn_metric, base_metric, higher_is_better: 
     metric = raw if higher_is_better else raw.negated()
     on_means = bool(flown.estimate <= 0 and metric.estimate > 0)
     return Dominance(flown, metric, on_means, bool(on_means and metric.lo > 0))
+
+
+# --- a training method: several networks, each flown on the same test seeds ---------------------------------------
+
+TWO_LEVEL_SEED = 20261224  # the analysis plan's stream (results/paper/plan.yaml, bootstrap.seed)
+
+
+@dataclass(frozen=True)
+class MethodEstimate:
+    """A method's estimate over its networks and the test seeds, with its two-level bootstrap 95 % interval.
+
+    ``per_network``: each network's own estimate (its mean over the seeds; its own ratio). ``p``: the two-level
+    bootstrap's two-sided p-value of "zero" (:func:`bootstrap_p`; NaN for a ratio or a probability).
+    ``p_networks``: the t test of the networks' own estimates against zero (``networks - 1`` degrees of freedom;
+    NaN below two networks), the cautious test at a handful of networks.
+    """
+
+    networks: int
+    seeds: int
+    estimate: float
+    lo: float
+    hi: float
+    per_network: tuple[float, ...]
+    p: float = float("nan")
+    p_networks: float = float("nan")
+    lo_corrected: float = float("nan")  # the interval at a corrected level (method_mean's ``corrected_level``)
+    hi_corrected: float = float("nan")
+
+    @property
+    def significant(self) -> bool:
+        """The two-level interval excludes zero, one comparison alone."""
+        return bool(self.lo > 0 or self.hi < 0)
+
+    def negated(self) -> MethodEstimate:
+        return MethodEstimate(self.networks, self.seeds, -self.estimate, -self.hi, -self.lo,
+                              tuple(-v for v in self.per_network), self.p, self.p_networks, -self.hi_corrected,
+                              -self.lo_corrected)
+
+    def text(self, digits: int = 0) -> str:
+        return f"{self.estimate:+.{digits}f} [{self.lo:+.{digits}f}, {self.hi:+.{digits}f}]"
+
+
+def resample_counts(n: int, draws: int, rng: np.random.Generator) -> np.ndarray:
+    """``(draws, n)``: how often each of ``n`` items is drawn in each resample of ``n`` with replacement."""
+    return rng.multinomial(n, np.full(n, 1.0 / n), size=draws).astype(float)
+
+
+@cache
+def _two_level_weights(shape: tuple[int, ...], seed: int, resamples: int) -> tuple[np.ndarray, ...]:
+    """The two-level bootstrap's draws for groups of ``shape[:-1]`` networks on ``shape[-1]`` seeds: one
+    ``(resamples, n)`` count matrix per group of networks, each drawn on its own, then one for the seeds, shared by
+    every group (so that whatever is compared stays paired by seed). Fixed by ``seed``; read-only."""
+    rng = np.random.default_rng([seed, *shape])
+    out = tuple(resample_counts(n, resamples, rng) for n in shape)
+    for w in out:
+        w.setflags(write=False)
+    return out
+
+
+def _check_matrix(values) -> np.ndarray:
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 2 or values.shape[0] < 1 or values.shape[1] < 1:
+        raise ValueError(f"a method's values are (networks, seeds), got shape {values.shape}")
+    if not np.isfinite(values).all():
+        raise ValueError("a method's values must be finite (pair its networks on the seeds all flew)")
+    return values
+
+
+def _network_t(per_network: np.ndarray) -> float:
+    return t_test(per_network)[0] if len(per_network) > 1 else float("nan")
+
+
+def method_mean(differences, seed: int = TWO_LEVEL_SEED, resamples: int = BOOTSTRAP_RESAMPLES,
+                corrected_level: float | None = None) -> MethodEstimate:
+    """The mean over networks and seeds of ``differences`` ``(networks, seeds)``, each row one network's per-seed
+    differences against the same baseline (or one network's metric), with the two-level bootstrap: networks
+    resampled with replacement, then seeds, one draw of the seeds for every network.
+
+    Each replicate's mean is ``w_net @ D @ w_seed / (N S)`` with the two draws' counts, so no resampled matrix is
+    ever built. ``corrected_level``: also the percentile interval at that level (``1 - alpha / m`` for a family
+    of ``m``: Bonferroni's simultaneous intervals)."""
+    d = _check_matrix(differences)
+    n, s = d.shape
+    w_net, w_seed = _two_level_weights((n, s), seed, resamples)
+    replicates = np.einsum("bn,ns,bs->b", w_net, d, w_seed) / (n * s)
+    lo, hi = _interval(replicates)
+    c_lo, c_hi = _interval(replicates, corrected_level) if corrected_level else (float("nan"), float("nan"))
+    per_network = d.mean(axis=1)
+    return MethodEstimate(n, s, float(d.mean()), lo, hi, tuple(per_network.tolist()), bootstrap_p(replicates),
+                          _network_t(per_network), c_lo, c_hi)
+
+
+def method_iqm(values, seed: int = TWO_LEVEL_SEED, resamples: int = BOOTSTRAP_RESAMPLES) -> MethodEstimate:
+    """The interquartile mean of every (network, seed) value pooled (rliable's ``aggregate_iqm``: the mean of the
+    middle 50 %, ``scipy.stats.trim_mean(..., 0.25)``), with the same two-level bootstrap as :func:`method_mean`."""
+    from scipy.stats import trim_mean
+
+    v = _check_matrix(values)
+    n, s = v.shape
+    w_net, w_seed = _two_level_weights((n, s), seed, resamples)
+    replicates = np.empty(resamples)
+    net = _indices(w_net)
+    seeds = _indices(w_seed)
+    for start in range(0, resamples, 1000):  # in blocks: a replicate's (N, S) matrix is N S values
+        stop = min(start + 1000, resamples)
+        block = v[net[start:stop, :, None], seeds[start:stop, None, :]]
+        replicates[start:stop] = trim_mean(block.reshape(stop - start, -1), 0.25, axis=1)
+    lo, hi = _interval(replicates)
+    per_network = trim_mean(v, 0.25, axis=1)
+    return MethodEstimate(n, s, float(trim_mean(v, 0.25, axis=None)), lo, hi, tuple(per_network.tolist()))
+
+
+def _indices(counts: np.ndarray) -> np.ndarray:
+    """A count matrix ``(B, n)`` as the drawn indices ``(B, n)`` (each row's indices in order): the same draws."""
+    draws, n = counts.shape
+    return np.repeat(np.tile(np.arange(n), draws), counts.astype(int).ravel()).reshape(draws, n)
+
+
+def probability_of_improvement(better, seed: int = TWO_LEVEL_SEED,
+                               resamples: int = BOOTSTRAP_RESAMPLES) -> MethodEstimate:
+    """The probability that a network of the method beats the other side on a seed drawn at random.
+
+    ``better``: ``(networks, seeds)``, 1 where the network beat the other side on that seed, 0.5 for a tie, 0
+    otherwise; its mean is rliable's ``probability_of_improvement`` with the seeds as tasks and the other side one
+    run (a baseline is no training method: each seed is one episode). The interval is the two-level bootstrap's."""
+    e = method_mean(better, seed, resamples)
+    return MethodEstimate(e.networks, e.seeds, e.estimate, e.lo, e.hi, e.per_network)
+
+
+def improvement_indicator(a, b, higher_is_better: bool) -> np.ndarray:
+    """1 where ``a`` is better than ``b`` (broadcast), 0.5 where they tie, 0 where it is worse."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    sign = np.sign(a - b) if higher_is_better else np.sign(b - a)
+    return (sign + 1.0) / 2.0
+
+
+def method_ratio(numerator, denominator, seed: int = TWO_LEVEL_SEED,
+                 resamples: int = BOOTSTRAP_RESAMPLES) -> MethodEstimate:
+    """Each network's ratio ``sum(numerator) / sum(denominator)`` over its seeds (the same seeds in both: observed
+    at 35 % over observed at 10 %), averaged over networks, with the two-level bootstrap (a network whose
+    resampled denominator is zero is left out of that replicate)."""
+    a, b = _check_matrix(numerator), _check_matrix(denominator)
+    if a.shape != b.shape:
+        raise ValueError(f"a ratio's two matrices must be of one shape, got {a.shape} and {b.shape}")
+    n, s = a.shape
+    w_net, w_seed = _two_level_weights((n, s), seed, resamples)
+    den = w_seed @ b.T  # (B, N): each network's resampled sum
+    ratios = np.where(den > 0, (w_seed @ a.T) / np.where(den > 0, den, 1.0), np.nan)
+    weights = np.where(np.isfinite(ratios), w_net, 0.0)
+    replicates = np.nansum(weights * np.nan_to_num(ratios), axis=1) / weights.sum(axis=1)
+    lo, hi = _interval(replicates[np.isfinite(replicates)])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        per_network = a.sum(axis=1) / b.sum(axis=1)
+    return MethodEstimate(n, s, float(np.nanmean(per_network)), lo, hi, tuple(per_network.tolist()))
+
+
+def methods_difference(a, b, seed: int = TWO_LEVEL_SEED, resamples: int = BOOTSTRAP_RESAMPLES) -> MethodEstimate:
+    """Method ``a``'s mean minus method ``b``'s, ``(networks_a, seeds)`` and ``(networks_b, seeds)`` on the same
+    seeds: two independently trained sets of networks, paired by seed. Each side's networks are resampled on their
+    own, the seeds once for both. ``per_network``: every (a, b) pair of networks' difference, a-major; the
+    t-test p-value is Welch's, on the two sides' network means."""
+    from scipy.stats import ttest_ind
+
+    a, b = _check_matrix(a), _check_matrix(b)
+    if a.shape[1] != b.shape[1]:
+        raise ValueError(f"two methods are paired on one set of seeds, got {a.shape[1]} and {b.shape[1]}")
+    (na, s), nb = a.shape, b.shape[0]
+    w_a, w_b, w_seed = _two_level_weights((na, nb, s), seed, resamples)
+    replicates = (np.einsum("bn,ns,bs->b", w_a, a, w_seed) / (na * s)
+                  - np.einsum("bn,ns,bs->b", w_b, b, w_seed) / (nb * s))
+    lo, hi = _interval(replicates)
+    ma, mb = a.mean(axis=1), b.mean(axis=1)
+    p_networks = float(ttest_ind(ma, mb, equal_var=False).pvalue) if na > 1 and nb > 1 else float("nan")
+    return MethodEstimate(na + nb, s, float(ma.mean() - mb.mean()), lo, hi,
+                          tuple((ma[:, None] - mb[None, :]).ravel().tolist()), bootstrap_p(replicates), p_networks)
+
+
+def methods_improvement(a, b, higher_is_better: bool, seed: int = TWO_LEVEL_SEED,
+                        resamples: int = BOOTSTRAP_RESAMPLES) -> MethodEstimate:
+    """The probability that a network of ``a`` beats a network of ``b`` on a seed (rliable's probability of
+    improvement, the seeds as tasks), with the two-level bootstrap of :func:`methods_difference`."""
+    a, b = _check_matrix(a), _check_matrix(b)
+    (na, s), nb = a.shape, b.shape[0]
+    better = improvement_indicator(a[:, None, :], b[None, :, :], higher_is_better)  # (na, nb, s)
+    w_a, w_b, w_seed = _two_level_weights((na, nb, s), seed, resamples)
+    replicates = np.einsum("bi,bj,bs,ijs->b", w_a, w_b, w_seed, better) / (na * nb * s)
+    lo, hi = _interval(replicates)
+    return MethodEstimate(na + nb, s, float(better.mean()), lo, hi, tuple(better.mean(axis=2).ravel().tolist()))

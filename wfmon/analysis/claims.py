@@ -162,7 +162,7 @@ def _select(data: pd.DataFrame, seeds: Seeds) -> pd.DataFrame:
     return data[data.seed < data.seed.min() + seeds]
 
 
-def _points(episodes: pd.DataFrame, profile: str, rate: float, seeds: Seeds) -> dict[tuple, pd.DataFrame]:
+def points_at(episodes: pd.DataFrame, profile: str, rate: float, seeds: Seeds) -> dict[tuple, pd.DataFrame]:
     """(controller, filter, penalty) -> that point's episodes on ``seeds`` (:data:`Seeds`), indexed by seed."""
     data = episodes[(episodes.profile == profile) & np.isclose(episodes.error_rate, rate)]
     data = _select(data, seeds).copy()
@@ -297,7 +297,7 @@ def dominance(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds = N
     A pair is significant under a test when its p-value (Bonferroni over the front's DQN points) survives
     Holm's step-down over the claim's pairs at 5 %.
     """
-    points = _points(episodes, profile, BASE_RATE, seeds)
+    points = points_at(episodes, profile, BASE_RATE, seeds)
     baselines = [k for k in points if k[0] in against]
     n = _n_seeds(points)
     who = "DQN" if family == "dqn" else _family_name(family)
@@ -349,7 +349,7 @@ def pf_map_better(episodes: pd.DataFrame, profile: str = "default", seeds: Seeds
     A level is significant under a test when the PF's mean is below the EKF's and its p-value survives Holm's
     step-down over the levels at 5 %.
     """
-    points = _points(episodes, profile, BASE_RATE, seeds)
+    points = points_at(episodes, profile, BASE_RATE, seeds)
     claim = "the PF's map error is below the EKF's"
     diffs: dict[str, Paired] = {}
     for penalty in sorted({k[2] for k in points if k[0] == "dqn"}):
@@ -380,8 +380,8 @@ def noise_robustness(episodes: pd.DataFrame, profile: str = "default", seeds: Se
     On means only: a level holds where the PF's ratio is at least :data:`KEEPS_OBSERVING` and the EKF's below
     it; the intervals shown are each ratio's own bootstrap interval, uncorrected, and no significance is counted.
     """
-    base = _points(episodes, profile, BASE_RATE, seeds)
-    noisy = _points(episodes, profile, NOISY_RATE, seeds)
+    base = points_at(episodes, profile, BASE_RATE, seeds)
+    noisy = points_at(episodes, profile, NOISY_RATE, seeds)
     claim = "at 35 % observation error the PF controller keeps observing fire, the EKF controller's count drops"
     ratios: dict[tuple[str, str], Paired] = {}
     for key in noisy:
@@ -410,7 +410,7 @@ def against_family(episodes: pd.DataFrame, family: str = "dqn_wfmon", reference:
     better on the panel's metric (:func:`wfmon.stats.dominates`); significant under a test when its p-value
     survives Holm's step-down over the filter's pairs at 5 % (one candidate per pair: no Bonferroni).
     """
-    points = _points(episodes, profile, BASE_RATE, seeds)
+    points = points_at(episodes, profile, BASE_RATE, seeds)
     who = _family_name(family)
     out = []
     for filt in FILTERS:
@@ -452,8 +452,8 @@ def keeps_observing(episodes: pd.DataFrame, family: str = "dqn_wfmon", profile: 
     """Whether ``family`` keeps at least :data:`KEEPS_OBSERVING` of its observed cells at 35 % error, at every
     filter and penalty level: observed at 35 % over observed at 10 %, paired by seed, on means (the intervals
     shown are each ratio's own bootstrap interval, uncorrected)."""
-    base = _points(episodes, profile, BASE_RATE, seeds)
-    noisy = _points(episodes, profile, NOISY_RATE, seeds)
+    base = points_at(episodes, profile, BASE_RATE, seeds)
+    noisy = points_at(episodes, profile, NOISY_RATE, seeds)
     who = _family_name(family)
     claim = f"at 35 % observation error {who} keeps >= {KEEPS_OBSERVING:.0%} of its observed cells at 10 %"
     ratios = {(k[1], k[2]): paired_ratio(*_pair(noisy[k], base[k], "fire_cells_observed"))
@@ -547,7 +547,7 @@ def scaling_dominance(episodes: pd.DataFrame, key: str = "aircraft.count", again
     """
     rows = []
     for value, at in episodes.groupby(key, sort=True):
-        points = _points(at, profile, BASE_RATE, seeds)
+        points = points_at(at, profile, BASE_RATE, seeds)
         baselines = [k for k in points if k[0] in against]
         families = sorted({(k[0], k[1]) for k in points if k[0].startswith("dqn")})
         for family, filt in families:

@@ -38,7 +38,17 @@ from wfmon.analysis.figures import (
     plot_scaling,
     plot_trajectories,
 )
+from wfmon.analysis.methods import (
+    METHOD_TESTS,
+    MethodAnalysis,
+    analyse,
+    method_markdown,
+    network_rows,
+    pair_rows,
+    verdict_row,
+)
 from wfmon.analysis.paper import comparison_table, fig6_table, paper_episodes, profile_table
+from wfmon.analysis.plan import PLAN_FILE, load_plan
 from wfmon.analysis.results import gather, identity_keys, summarise
 from wfmon.errors import first_line
 from wfmon.files import atomic_write, write_csv
@@ -152,6 +162,12 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
     folder = Path(folder)
     episodes = gather(folder)
     episodes = episodes[~episodes.superseded]
+    plan = load_plan(folder / PLAN_FILE) if (folder / PLAN_FILE).is_file() else None
+    everything, judged = episodes, set()
+    if plan is not None:  # the plan's networks are judged as methods; every other figure shows one network a point
+        nets = network_rows(episodes, plan)
+        judged = set(episodes.profile[nets]) & set(plan.profiles)  # the profiles whose Fig. 3 is the methods'
+        episodes = episodes[~nets]
     summary = summarise(episodes.drop(columns="_dir"))
     out = folder / "figures"
     keys, groups = figure_groups(summary)
@@ -170,8 +186,10 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
             if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
                 at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
                 drawn = len(paper_series(at_paper_rate))  # points of the paper's series
-                written += plot_fig3(data, out / f"fig3{suffix}", extended=not drawn)  # none: every series
-                if 0 < drawn < len(at_paper_rate):  # and series the paper did not draw: a figure of them all
+                by_plan = bool(drawn) and str(values[0] if isinstance(values, tuple) else values) in judged
+                if not by_plan:  # with a plan, fig3<suffix> is the methods' figure (below)
+                    written += plot_fig3(data, out / f"fig3{suffix}", extended=not drawn)  # none: every series
+                if by_plan or 0 < drawn < len(at_paper_rate):  # series the paper did not draw: a figure of them all
                     written += plot_fig3(data, out / f"fig3_extended{suffix}", extended=True)
             else:
                 log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "
@@ -198,14 +216,41 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
                 if points[key].nunique() > 1:
                     written += plot_scaling(points, key, out / key.replace(".", "_"))
                 written += _write_scaling(out, episodes, key)
+        if plan is not None:
+            bar.set_postfix_str("the plan's methods")
+            analysis = analyse(everything, plan)
+            commit = plan.commit()
+            claims.insert(0, method_markdown(analysis, commit) + "\n# Single networks (one trained network a point: "
+                                                                "the promoted policy; not a verdict on the method)\n\n")
+            claim_rows = [{**row, "unit": "one network"} for row in claim_rows]
+            claim_rows += [verdict_row(v, plan, commit) for v in analysis.verdicts]
+            written += _write_methods(out, analysis)
         written += _write_reports(out, tables, claims, summary if keys == ["profile"] else None)
         if claim_rows:
-            counts = ["of", "on_means", *[f"significant_{t}" for t in TESTS], "uncorrected_bootstrap"]
-            written.append(write_csv(pd.DataFrame(claim_rows).astype({c: "Int64" for c in counts}), out / "claims.csv"))
+            counts = ["of", "on_means", *[f"significant_{t}" for t in TESTS], "uncorrected_bootstrap",
+                      *[f"significant_{t}" for t in METHOD_TESTS], "every_network"]
+            frame = pd.DataFrame(claim_rows)
+            written.append(write_csv(frame.astype({c: "Int64" for c in counts if c in frame}), out / "claims.csv"))
         if fidelity:
             written += _write_fidelity(out, fidelity)
         written += _plot_seed_runs(episodes, keys, plain, out)
         bar.update(1)
+    return written
+
+
+def _write_methods(out: Path, analysis: MethodAnalysis) -> list[Path]:
+    """The plan's tables and figures: ``method_pairs.csv`` (every method point against every baseline pair),
+    ``method_points.csv`` (each point's mean and IQM over networks), and per profile ``fig3_<profile>`` (the
+    paper's series, each network faint beside its method's mean) and ``forest_<profile>`` (the paired
+    differences the verdicts rest on), each with its caption as ``.txt``."""
+    from wfmon.analysis.method_figures import plot_forest, plot_method_fig3
+
+    pairs = [row for v in analysis.verdicts for row in pair_rows(v)]
+    written = [write_csv(pd.DataFrame(pairs), out / "method_pairs.csv"),
+               write_csv(analysis.points, out / "method_points.csv")]
+    for profile in analysis.plan.profiles:  # a profile with no network flown keeps its single networks' Fig. 3
+        written += plot_method_fig3(analysis, profile, out / f"fig3_{profile}")
+        written += plot_forest(analysis, profile, out / f"forest_{profile}")
     return written
 
 
