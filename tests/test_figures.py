@@ -174,12 +174,14 @@ def test_a_long_set_of_swept_keys_names_its_figures_within_a_file_name_and_apart
     assert short == "_default_aircraft.count=4"  # the names committed figures have
 
 
-def test_the_wfmon_dqn_has_its_own_legend_entries_in_fig3_and_fig6_beside_the_paper_procedure_dqn():
+def test_the_wfmon_dqn_has_its_own_legend_entries_in_the_extended_fig3_and_in_fig6_not_in_the_paper_s_fig3():
     e = episodes(6)
     ours = e[e.controller == "dqn"].assign(controller="dqn_wfmon", config_hash=lambda d: d.config_hash + "w")
     both = pd.concat([e, ours])
-    labels = {t.get_text() for t in fig3_figure(summarise(both)).legends[0].get_texts()}
+    labels = {t.get_text() for t in fig3_figure(summarise(both), extended=True).legends[0].get_texts()}
     assert {"DQN + EKF", "wfmon DQN + EKF (ours, train=wfmon)"} <= labels
+    paper_only = {t.get_text() for t in fig3_figure(summarise(both)).legends[0].get_texts()}
+    assert "DQN + EKF" in paper_only and not any("wfmon" in label for label in paper_only)
     noisy = pd.concat([both[both.controller.str.startswith("dqn")].assign(
         error_rate=rate, config_hash=lambda d, r=rate: d.config_hash + str(r)) for rate in (0.1, 0.35)])
     labels = {t.get_text() for t in fig6_figure(summarise(noisy)).legends[0].get_texts()}

@@ -84,8 +84,9 @@ NEUTRAL_COLUMNS = frozenset({"filter.passive_pf", "controller.policy", "controll
 figure does not split its series by them."""
 
 OURS = ("dqn_wfmon",)
-"""Results ``controller`` names of wfmon's own procedures (``train=wfmon``), not the paper's: Fig. 3 draws them
-beside the paper's series, with legend entries of their own, and ``claims.md`` gives them verdicts of their own."""
+"""Results ``controller`` names of wfmon's own procedures (``train=wfmon``), not the paper's: the extended Fig. 3
+and Fig. 6 draw them with legend entries of their own (the headline Fig. 3 shows the paper's series alone), and
+``claims.md`` gives them verdicts of their own."""
 
 NOT_IN_FOLDER_NAMES = ("seeds", "first_seed", "evaluate", "hydra")
 """Keys whose overrides do not name a job's folder: how many seeds and where and how it runs (the same command

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from wfmon.files import atomic_write
-from wfmon.identity import NEUTRAL_COLUMNS, OURS
+from wfmon.identity import NEUTRAL_COLUMNS
 from wfmon.sim.camera import PAPER_ERROR_RATE
 
 
@@ -323,16 +323,15 @@ def _paper_drawn(summary) -> np.ndarray:
 def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels.
 
-    The paper's series (:func:`paper_series`) and wfmon's own DQN (:data:`wfmon.identity.OURS`, with its
-    own legend entries), or with ``extended`` every series the summary has (our dense penalty front, earlier
+    The paper's series alone (:func:`paper_series`), or with ``extended`` every series the summary has (wfmon's
+    own DQN, :data:`wfmon.identity.OURS`, with its own legend entries; our dense penalty front, earlier
     policies, the receding horizon on the DQN's reward, plug-ins).
 
     With ``paper``, the paper's own points are drawn too, hollow and grey, when the settings are the paper's
     (:func:`paper_mismatch`); otherwise the caption says why not.
     """
     data = _with_map_error(summary[np.isclose(summary.error_rate, PAPER_ERROR_RATE)])
-    ours = data.controller.isin(OURS).to_numpy()  # our own DQN, beside the paper's series with its own entries
-    data = data if extended else data[_paper_drawn(data) | ours]
+    data = data if extended else data[_paper_drawn(data)]
     bars = _with_bars(data)
     fig = Figure(figsize=(15, 6.4), layout="constrained")
     axes = fig.subplots(1, 3)
@@ -353,8 +352,7 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
         _paper_points(axes)
     _finish(fig, axes, data, bars)
     _legend_below(fig, axes)
-    title = ("Simulation results, every series" if extended else "Simulation results, the paper's series"
-             + (" and the wfmon DQN" if ours.any() and not extended else ""))
+    title = "Simulation results, every series" if extended else "Simulation results, the paper's series"
     fig.suptitle(_caption(title, data, bars, cut, paper, reason), fontsize=9)
     return fig
 
