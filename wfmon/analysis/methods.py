@@ -557,3 +557,33 @@ def _pairs_markdown(v: MethodVerdict) -> str:
                      f"{pair.p['two_level']:.2g} / {pair.p['network_t']:.2g} | "
                      f"{'yes' if pair.on_means else 'no'} |")
     return "\n".join(lines) + "\n"
+
+
+def method_summary(analysis: MethodAnalysis, profile: str) -> pd.DataFrame:
+    """The method points and baselines of ``profile`` as a summary frame (``<metric>_mean``, ``_ci95``, ``n``)
+    that the fidelity table reads (:func:`wfmon.analysis.fidelity.fidelity_points`): a DQN point is its mean over
+    networks, its half-width half its two-level interval; the wind error is the plan's primary reading."""
+    plan = analysis.plan
+    rename = {"fire_cells_flown_over": "fire_cells_flown_over", "fire_cells_observed": "fire_cells_observed",
+              "map_error": "passive_map_error", "belief_map_error": "belief_map_error",
+              plan.wind_primary: "wind_error"}
+    rows = []
+    points = analysis.points[analysis.points.profile == profile]
+    for (filt, level), part in points.groupby(["filter", "level"], sort=True):
+        row = {"controller": "dqn", "filter": filt, "penalty": level, "error_rate": plan.noise_rates[0],
+               "n": int(part.seeds.min())}
+        for r in part.itertuples(index=False):
+            if r.metric in rename:
+                row[f"{rename[r.metric]}_mean"] = r.mean
+                row[f"{rename[r.metric]}_ci95"] = (r.mean_hi - r.mean_lo) / 2
+        rows.append(row)
+    bases = analysis.baselines[analysis.baselines.profile == profile]
+    for (controller, penalty), part in bases.groupby(["controller", "penalty"], sort=True):
+        row = {"controller": controller, "filter": "ekf", "penalty": penalty, "error_rate": plan.noise_rates[0],
+               "n": int(part.seeds.min())}
+        for r in part.itertuples(index=False):
+            if r.metric in rename:
+                row[f"{rename[r.metric]}_mean"] = r.mean
+                row[f"{rename[r.metric]}_ci95"] = (r.hi - r.lo) / 2
+        rows.append(row)
+    return pd.DataFrame(rows)

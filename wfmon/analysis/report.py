@@ -43,6 +43,7 @@ from wfmon.analysis.methods import (
     MethodAnalysis,
     analyse,
     method_markdown,
+    method_summary,
     network_rows,
     pair_rows,
     verdict_row,
@@ -167,7 +168,8 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
     if plan is not None:  # the plan's networks are judged as methods; every other figure shows one network a point
         nets = network_rows(episodes, plan)
         judged = set(episodes.profile[nets]) & set(plan.profiles)  # the profiles whose Fig. 3 is the methods'
-        episodes = episodes[~nets]
+        held_back = episodes.seed.isin(list(plan.confirmation_seeds))  # the methods' confirmation alone reads them
+        episodes = episodes[~nets & ~held_back]
     summary = summarise(episodes.drop(columns="_dir"))
     out = folder / "figures"
     keys, groups = figure_groups(summary)
@@ -248,9 +250,22 @@ def _write_methods(out: Path, analysis: MethodAnalysis) -> list[Path]:
     pairs = [row for v in analysis.verdicts for row in pair_rows(v)]
     written = [write_csv(pd.DataFrame(pairs), out / "method_pairs.csv"),
                write_csv(analysis.points, out / "method_points.csv")]
+    fidelity = []
     for profile in analysis.plan.profiles:  # a profile with no network flown keeps its single networks' Fig. 3
         written += plot_method_fig3(analysis, profile, out / f"fig3_{profile}")
         written += plot_forest(analysis, profile, out / f"forest_{profile}")
+        if not analysis.points[analysis.points.profile == profile].empty:
+            fidelity.append((f"Profile `{profile}`, method means", fidelity_points(method_summary(analysis, profile))))
+    if fidelity:
+        with atomic_write(out / "fidelity_methods.md") as handle:
+            handle.write("# Fidelity with the method means\n\nEach DQN point is its mean over the plan's networks on "
+                         f"the test seeds; the wind error is the plan's primary reading (`{analysis.plan.wind_primary}"
+                         "`).\n\n" + fidelity_markdown(fidelity))
+        written.append(out / "fidelity_methods.md")
+        written += [write_csv(pd.concat([p.assign(set=h.replace("`", "")) for h, p in fidelity], ignore_index=True),
+                              out / "fidelity_methods.csv"),
+                    write_csv(pd.concat([geometric_factors(p).assign(set=h.replace("`", "")) for h, p in fidelity],
+                                        ignore_index=True), out / "fidelity_methods_factors.csv")]
     return written
 
 
