@@ -171,9 +171,8 @@ class PairVerdict:
 
     @property
     def share(self) -> tuple[int, int]:
-        """The most networks of one point that dominate the pair alone, and that point's networks."""
-        best = max(self.candidates, key=lambda c: (c.dominating_networks / len(c.networks), c.on_means))
-        return best.dominating_networks, len(best.networks)
+        """How many of the deciding point's networks dominate the pair alone, of its networks."""
+        return self.deciding.dominating_networks, len(self.deciding.networks)
 
     def significant(self, test: str, alpha: float) -> bool:
         return bool(self.p.get(test, 1.0) <= alpha)
@@ -192,8 +191,8 @@ class MethodVerdict:
     on_means: int
     significant: dict[str, int]  # per test of METHOD_TESTS, after the correction; {} for a claim on means only
     correction: str
-    network_share: float  # the mean over the comparisons of the share of networks that hold alone
-    every_network: int  # comparisons that every network (of the deciding point) holds alone
+    network_share: float  # the mean over the comparisons of the share of networks that hold alone (claim 1: of the
+    every_network: int  # deciding point); and the comparisons that every such network holds alone
     improvement: float  # the mean probability of improvement over the comparisons (NaN where none applies)
     networks: str  # the networks flown per point
     detail: str
