@@ -100,7 +100,8 @@ def test_an_episode_claimed_by_another_process_is_left_to_it(tmp_path):
 
 
 @pytest.mark.parametrize("edit, message", [
-    (lambda text: text[:-12], "line 3: 22 fields where the header has 25"),  # a truncated last row
+    (lambda text: text[:-12], "line 3: the last row lacks its line end"),  # a last row cut off
+    (lambda text: text[:-12] + "\n", "line 3: 22 fields where the header has 25"),  # a truncated row, ended
     # a field too many
     (lambda text: text.replace("\nrandom", "\nrandom,extra", 1), "line 2: 26 fields where the header has 25"),
     (lambda text: text.replace(",default,", ",,", 1), "line 2: empty field profile"),

@@ -24,11 +24,13 @@ What it promises:
   other's rows. A reader that finds the last line without its line end (a row
   being written) reads again under the lock.
 - **A torn last line.** A kill cannot cut a row short (one ``write`` of a line
-  is not interrupted); a crash of the machine can. A last line without its line
-  end, found while holding the lock, was cut off by a crash: readers report it
-  (file and line); the next append moves it to ``episodes.csv.torn`` with a
-  warning and appends after the last whole row. Its episode was never marked
-  stored, so it is flown again.
+  is not interrupted); a crash of the machine can. A full disk cannot: an
+  append that fails cuts the file back to its last whole row. A last line
+  without its line end, found while holding the lock, was cut off by a crash:
+  readers report it (file and line) and change nothing; the first command that
+  writes into the folder (:meth:`EpisodeStore.repair`, before it checks the
+  folder) or the next append moves it to ``episodes.csv.torn`` with a warning
+  naming its seed. Its episode was never marked stored, so it is flown again.
 - **Claimed.** An episode being flown holds a lock on
   ``.claims/<config_hash>.seed<N>.lock``; a second process asked for the same
   episode skips it while the first flies it, and flies it itself only if the
@@ -223,19 +225,30 @@ def _read_episodes(path: Path) -> pd.DataFrame:
 
 
 def _check_field_counts(path: Path) -> None:
-    """Every row has as many fields as the header (pandas would shift or drop the fields of a row that has not)."""
+    """Every row has as many fields as the header (pandas would shift or drop the fields of a row that has not);
+    a last row without its line end is reported as cut off, whatever its fields."""
+    torn = _unterminated(path)
     with open(path, newline="", encoding="utf-8") as handle:
         reader = csv.reader(handle)
         header = next(reader, None)
         if header is None:
             raise pd.errors.EmptyDataError
+        previous = None
         for values in reader:
-            if values and len(values) != len(header):
-                raise HarnessError(f"{path}, line {reader.line_num}: {len(values)} fields where the header has "
-                                   f"{len(header)} (a truncated or damaged row)")
-    if _unterminated(path):
-        raise HarnessError(f"{path}, line {reader.line_num}: the last row lacks its line end (cut off by a crash; "
-                           f"the next wfmon evaluate into this folder moves it to {TORN_FILE})")
+            if previous is not None:
+                _check_width(path, *previous, len(header))
+            previous = (values, reader.line_num)
+        if previous is not None and not torn:
+            _check_width(path, *previous, len(header))
+    if torn:
+        raise HarnessError(f"{path}, line {reader.line_num}: the last row lacks its line end (cut off by a crash or "
+                           f"a full disk; the next wfmon evaluate into this folder moves it to {TORN_FILE})")
+
+
+def _check_width(path: Path, values: list[str], line: int, width: int) -> None:
+    if values and len(values) != width:
+        raise HarnessError(f"{path}, line {line}: {len(values)} fields where the header has {width} (a truncated "
+                           f"or damaged row)")
 
 
 def order_columns(columns) -> list[str]:
@@ -421,14 +434,33 @@ class EpisodeStore:
             data = out.getvalue().encode("utf-8")
             fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
             try:
-                written = 0
-                while written < len(data):  # one write of a line; a loop only for a write the kernel cut short
-                    written += os.write(fd, data[written:])
-                os.fsync(fd)
+                before = os.fstat(fd).st_size
+                try:
+                    written = 0
+                    while written < len(data):  # one write of a line; a loop only for a write the kernel cut short
+                        written += os.write(fd, data[written:])
+                    os.fsync(fd)
+                except OSError:  # a full disk mid-row: cut the file back to its last whole row, which needs no space
+                    os.ftruncate(fd, before)
+                    raise
             finally:
                 os.close(fd)
             index.add(new, len(data))
             return len(new)
+
+    def repair(self) -> bool:
+        """Set aside a last line a crash cut off (:meth:`_set_aside_torn_tail`), under the lock, so that the
+        folder reads again; whether there was one. Every command that writes into a folder calls this before it
+        reads the folder (a reader only reports such a line)."""
+        if not _unterminated(self.path):
+            return False
+        with self.locked():  # an append in progress holds the lock: a line still unterminated now was cut off
+            if not _unterminated(self.path):
+                return False
+            data = self.path.read_bytes()
+            self._set_aside_torn_tail(data.rfind(b"\n") + 1)
+            _index(self.path).reset()
+            return True
 
     def settle(self) -> bool:
         """Put the file's lines in the canonical order, once a job's appends are done; whether it was rewritten.
@@ -471,19 +503,23 @@ class EpisodeStore:
         return len(merged) - len(old)
 
     def _set_aside_torn_tail(self, end: int) -> None:
-        """Move the bytes after the last whole line (a write a crash cut off) to ``episodes.csv.torn``."""
+        """Move the bytes after the last whole line (a write a crash cut off) to ``episodes.csv.torn``.
+
+        The tail is added to the ``.torn`` file first and cut from the episodes file after, so a failure between
+        leaves it in both, never in neither; a failed write to the ``.torn`` file takes back what it added (no
+        empty ``.torn`` file is left)."""
+        torn_path = self.job_dir / TORN_FILE
         with open(self.path, "rb+") as handle:
             handle.seek(end)
             tail = handle.read()
-            with open(self.job_dir / TORN_FILE, "ab") as torn:
-                torn.write(tail + b"\n")
-                torn.flush()
-                os.fsync(torn.fileno())
+            if tail:
+                _append_undoably(torn_path, tail + b"\n")
             handle.truncate(end)
             handle.flush()
             os.fsync(handle.fileno())
-        log.warning(f"{self.path}: its last line was cut off (a crash while it was written); moved to "
-                    f"{self.job_dir / TORN_FILE}, its episode is flown again")
+        if tail:
+            log.warning(f"{self.path}: its last line{_seed_of(tail, self.path)} was cut off (a crash or a full disk "
+                        f"while it was written); moved to {torn_path}, its episode is flown again")
 
     def ensure_file(self) -> None:
         """Create an empty episodes CSV (header only) if there is none."""
@@ -516,6 +552,43 @@ class EpisodeStore:
                   **record}
         with atomic_write(path) as handle:
             yaml.safe_dump(record, handle, sort_keys=False)
+
+
+def _append_undoably(path: Path, data: bytes) -> None:
+    """Append ``data`` to ``path`` and sync it; on failure cut the file back (and remove it if this made it)."""
+    existed = path.exists()
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+    try:
+        before = os.fstat(fd).st_size
+        try:
+            written = 0
+            while written < len(data):
+                written += os.write(fd, data[written:])
+            os.fsync(fd)
+        except OSError:
+            os.ftruncate(fd, before)
+            raise
+    except OSError:
+        os.close(fd)
+        if not existed:
+            with contextlib.suppress(OSError):
+                path.unlink()
+        raise
+    os.close(fd)
+
+
+def _seed_of(tail: bytes, path: Path) -> str:
+    """`` (seed N, config H)`` of a cut-off line, as far as its fields reach; "" when they do not reach the seed."""
+    try:
+        with open(path, "rb") as handle:
+            columns = _columns(handle.readline().rstrip(b"\n"), path)
+        values = next(csv.reader([tail.decode("utf-8", errors="replace")]))
+    except (OSError, HarnessError, StopIteration, csv.Error):
+        return ""
+    at = columns.index("seed")
+    if len(values) <= at or not values[at].strip():
+        return ""
+    return f" (seed {values[at]})"
 
 
 def read_registry(job_dir: Path, digest: str) -> dict | None:

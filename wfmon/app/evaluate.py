@@ -231,7 +231,8 @@ def fly_side_by_side(job: Job, seeds: list[int], workers: int, stored: Callable[
 
 
 def check_results_dir(folder: Path) -> None:
-    """Before a run writes anything: ``folder`` can hold results and every episodes CSV already in it reads.
+    """Before a run flies anything: ``folder`` can hold results and every episodes CSV already in it reads (a
+    last line a crash cut off is first set aside, :meth:`wfmon.analysis.store.EpisodeStore.repair`).
 
     Raises:
         HarnessError: ``folder`` is a file, lies below a file, cannot be written, or holds a bad episodes CSV.
@@ -249,6 +250,7 @@ def check_results_dir(folder: Path) -> None:
         except OSError as exc:
             raise HarnessError(f"cannot read {folder}: {exc.strerror or first_line(exc)}") from exc
         for path in paths:
+            EpisodeStore(path.parent).repair()  # a last line a crash cut off is set aside before any check
             read_episodes(path)
 
 
