@@ -56,6 +56,10 @@ def make_files(tmp: Path) -> dict[str, Path]:
     write_episodes(files["CORRUPT_DIR"] / "job", [good_row()])
     with open(files["CORRUPT_DIR"] / "job" / "episodes.csv", "a") as handle:
         handle.write("random,ekf,off,0.0,0.1,defau")  # a truncated last row
+    files["DAMAGED_DIR"] = tmp / "damaged"  # a row cut short in the middle: no crash leaves that, a hand does
+    write_episodes(files["DAMAGED_DIR"], [good_row(), good_row(seed=1)])
+    text = (files["DAMAGED_DIR"] / "episodes.csv").read_text().split("\n")
+    (files["DAMAGED_DIR"] / "episodes.csv").write_text("\n".join([text[0], text[1][:30], *text[2:]]))
     files["TEXT_DIR"] = tmp / "text"
     write_episodes(files["TEXT_DIR"], [good_row(), good_row(seed=1, fire_cells_observed="lots")])
     files["NEGATIVE_DIR"] = tmp / "negative"
@@ -133,7 +137,7 @@ CASES = [
     ("evaluate", ["controller=dqn", "controller.policy=FOREIGN_PT"], "FOREIGN_PT"),
     ("evaluate", ["controller=dqn", "controller.policy=MALICIOUS_PT"], "MALICIOUS_PT"),
     ("evaluate", ["controller=dqn", "controller.policy=BROKEN_PT"], "BROKEN_PT"),
-    ("evaluate", ["evaluate.dir=CORRUPT_DIR"], "CORRUPT_DIR/job/episodes.csv"),
+    ("evaluate", ["evaluate.dir=DAMAGED_DIR"], "DAMAGED_DIR/episodes.csv, line 2"),  # a cut-off last row is mended
     ("evaluate", ["evaluate.dir=TEXT_DIR"], "TEXT_DIR/episodes.csv"),
     ("evaluate", ["evaluate.dir=A_FILE"], "A_FILE"),
     ("evaluate", ["evaluate.dir=A_FILE/sub"], "A_FILE"),

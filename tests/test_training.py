@@ -143,7 +143,7 @@ def test_bad_checkpoints_fail_in_one_line(cli, tmp_path):
     run.mkdir(parents=True)
     (run / "checkpoint.pt").write_bytes(b"\x00garbage")
     proc = cli("train", "-q", "train.samples=100", *TINY, *dirs(tmp_path))
-    assert proc.returncode == 2 and proc.stderr.startswith("error: cannot read checkpoint")
+    assert proc.returncode == 2 and proc.stderr.startswith(f"error: checkpoint {run / 'checkpoint.pt'} is damaged")
     assert len(proc.stderr.splitlines()) == 1
     (run / "checkpoint.pt").unlink()
     assert cli("train", "-q", "train.samples=100", *TINY, *dirs(tmp_path)).returncode == 0

@@ -7,6 +7,7 @@ A bad config, count or file ends with a one-line ``error:`` and exit code 2.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import logging
 import math
@@ -216,13 +217,39 @@ def evaluate(
         before = sum(count_rows(d) for d in dirs)
         pending = _pending(plans)
     many = sweep is not None or multirun
-    for launch, jobs in pending:
-        with reported(jobs[0][2].evaluate.dir):
-            run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many else launch,
-                      many)
+    with _flown_count() as flown:
+        for launch, jobs in pending:
+            with reported(jobs[0][2].evaluate.dir):
+                run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many
+                          else launch, many)
+        mine = flown()
     with reported(dirs[0], "read"):
         new = sum(count_rows(d) for d in dirs) - before
-    typer.echo(f"results: {', '.join(map(str, dirs))}: {new} new, {max(wanted - new, 0)} already there")
+    others = f", {new - mine} by another process meanwhile" if new > mine else ""
+    typer.echo(f"results: {', '.join(map(str, dirs))}: {mine} new{others}, {max(wanted - new, 0)} already there")
+
+
+@contextlib.contextmanager
+def _flown_count():
+    """A file for this command's jobs to add up the episodes they fly themselves in (:data:`COUNTS_ENV`), and a
+    function that reads the sum; gone with the command."""
+    import tempfile
+
+    from wfmon.app.evaluate import COUNTS_ENV, flown_by_command
+
+    fd, path = tempfile.mkstemp(prefix="wfmon-flown-", suffix=".txt")
+    os.close(fd)
+    saved = os.environ.get(COUNTS_ENV)
+    os.environ[COUNTS_ENV] = path
+    try:
+        yield lambda: flown_by_command(Path(path))
+    finally:
+        if saved is None:
+            os.environ.pop(COUNTS_ENV, None)
+        else:
+            os.environ[COUNTS_ENV] = saved
+        with contextlib.suppress(OSError):
+            os.unlink(path)
 
 
 def _launches(overrides: list[str], sweep: Path | None) -> list[list[str]]:

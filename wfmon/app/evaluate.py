@@ -361,14 +361,42 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
               f"{n_jobs} worker(s), into {store.path}")
     bar = _progress(label, cfg.seeds, cfg.seeds - len(seeds), side_by_side, show_progress)
     log.debug(f"{label}: the first episode starts at {time.time():.3f} (epoch s)")  # wfmon bench reads this
-    counts = _fly_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
-    bar.close()
+    try:
+        counts = _fly_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
+    finally:  # closed before an error is printed, so that its line is not glued to the bar's
+        bar.close()
+    report_flown(counts["flown"])
     if counts["flown"]:
         store.settle()  # the rows in their canonical order, once a job (appended in the order they finished)
     n = store.count(digest)
     log.info(f"{label}: {n} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
              f"{cfg.seeds - counts['flown']} already there or flown by another process)")
     return n
+
+
+COUNTS_ENV = "WFMON_FLOWN_FILE"
+"""Where a command's jobs add up the episodes they flew themselves (a file ``wfmon evaluate`` names; its jobs may
+run in other processes, which inherit the variable), so that it can tell its own rows from another's."""
+
+
+def report_flown(flown: int) -> None:
+    """Add a job's own episodes to the command's count (:data:`COUNTS_ENV`; nothing when no command asks)."""
+    path = os.environ.get(COUNTS_ENV)
+    if not path or not flown:
+        return
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+    try:
+        os.write(fd, f"{flown}\n".encode())  # one short write: whole, whatever the jobs beside it write
+    finally:
+        os.close(fd)
+
+
+def flown_by_command(path: Path) -> int:
+    """The episodes the jobs of one command flew themselves (:func:`report_flown`)."""
+    try:
+        return sum(int(line) for line in path.read_text().split() if line.strip().isdigit())
+    except OSError:
+        return 0
 
 
 def _register(store: EpisodeStore, digest: str, raw: DictConfig, overrides: list, choices: dict) -> set[int]:
@@ -533,7 +561,22 @@ def evaluate_task(raw: DictConfig) -> None:
                      choices=choices)
     except (UserError, PolicyError) as exc:  # a config, results folder, policy file or plug-in
         raise JobFailed(str(exc)) from None
-    except OSError as exc:
+    except OSError as exc:  # a full disk, a folder made read-only: what was kept, and how to go on
         from wfmon.errors import os_error_message
 
-        raise JobFailed(os_error_message(exc, out)) from None
+        raise JobFailed(f"{os_error_message(exc, out)} ({kept(out)})") from None
+    from wfmon.app.logs import failed_file
+
+    log_failure = failed_file()
+    if log_failure:  # the log file stopped (a full disk) but every episode went on and was stored
+        raise JobFailed(f"{log_failure} ({kept(out)})")
+
+
+def kept(job_dir: Path) -> str:
+    """What a job that failed to write left, in words: its stored episodes and how to go on."""
+    try:
+        n = EpisodeStore(job_dir).count() if (job_dir / EPISODE_FILE).exists() else 0
+    except (OSError, UserError):
+        return f"the episodes stored in {job_dir / EPISODE_FILE} are kept; rerun the same command to go on"
+    return (f"{n} episode{'s' * (n != 1)} stored in {job_dir / EPISODE_FILE}, none lost; free space and rerun the "
+            f"same command to fly only the missing ones")

@@ -18,6 +18,7 @@ with its launchers and sweepers). Three things have no public API and are done h
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -101,12 +102,19 @@ def run_hydra(task: Callable, args: list[str], multirun: bool) -> None:
 
     register_schemas()
     main_fn = hydra.main(version_base="1.3", config_path=CONFIG_PACKAGE, config_name="config")(task)
-    saved = sys.argv
+    saved, full_error = sys.argv, os.environ.get("HYDRA_FULL_ERROR")
     sys.argv = ["wfmon", *(["--multirun"] if multirun else []), *args]
+    # Hydra prints any exception as a traceback and exits 1; raised instead, an OSError (a full disk while Hydra
+    # writes a job's .hydra files) reaches the command's one-line report, and a bug keeps its whole traceback.
+    os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         main_fn()
     finally:
         sys.argv = saved
+        if full_error is None:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        else:
+            os.environ["HYDRA_FULL_ERROR"] = full_error
 
 
 def show(args: HydraArgs) -> None:

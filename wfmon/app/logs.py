@@ -11,6 +11,7 @@ terminal streams and, in the job's folder, ``evaluate.log`` with a time and the 
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import logging.config
 import sys
@@ -42,6 +43,36 @@ class TerminalHandler(logging.StreamHandler):
     def handleError(self, record: logging.LogRecord) -> None:
         if not isinstance(sys.exc_info()[1], BrokenPipeError):
             super().handleError(record)
+
+
+class FileLog(logging.FileHandler):
+    """A job's log file (``evaluate.log``) that a full disk cannot turn into a traceback: the first record it
+    cannot write stops the file (what it holds stays) and is remembered (:func:`failed_file`), for the job to
+    report as one line when it ends; every other record still reaches the terminal."""
+
+    failures: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if getattr(self, "_broken", False):
+            return
+        super().emit(record)
+
+    def handleError(self, record: logging.LogRecord) -> None:
+        exc = sys.exc_info()[1]
+        if not isinstance(exc, OSError):
+            super().handleError(record)
+            return
+        self._broken = True
+        FileLog.failures.append(f"cannot write {self.baseFilename}: {exc.strerror or exc}")
+        with contextlib.suppress(OSError):
+            self.close()
+
+
+def failed_file() -> str:
+    """The first log file a job could not write (``cannot write F: reason``), "" when none; and forget it."""
+    out = FileLog.failures[0] if FileLog.failures else ""
+    FileLog.failures.clear()
+    return out
 
 
 class BelowWarning(logging.Filter):

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import logging
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +30,7 @@ from wfmon.compose.build import (
 from wfmon.compose.config import Config
 from wfmon.compose.plugins import Plugin
 from wfmon.control.dqn import DQNController, load_policy, save_policy
+from wfmon.errors import UserError
 from wfmon.files import atomic_write, write_csv
 from wfmon.learn import validation
 from wfmon.learn.checkpoint import fingerprint
@@ -162,11 +165,75 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
 
 
 def fly(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
-    """Train ``run`` with ``trainer`` (resumed from its checkpoint), choose its snapshot and write its policy."""
+    """Train ``run`` with ``trainer`` (resumed from its checkpoint), choose its snapshot and write its policy; the
+    run folder is held (one process trains a run at a time) from the first read to the policy."""
+    with hold_run(run.run_dir):
+        trainer.checkpointer.remove_stale_files()
+        return _fly(run, trainer, show_progress)
+
+
+@contextlib.contextmanager
+def hold_run(run_dir: Path):
+    """Hold the run folder while this process trains the run: an exclusive ``flock`` on the folder itself, which
+    leaves no file behind and which the kernel drops if the process dies. A folder this made is removed again if
+    the run fails before writing into it.
+
+    Raises:
+        UserError: another process holds it.
+    """
+    existed = run_dir.exists()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        import fcntl
+    except ImportError:  # no flock (Windows): one process a run is the user's to keep
+        fcntl = None
+    fd = os.open(run_dir, os.O_RDONLY)
+    try:
+        if fcntl is not None:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise UserError(f"another process is training the run in {run_dir}; wait for it, or set "
+                                f"train.name to train another run") from None
+        try:
+            yield
+        except BaseException:
+            if not existed and not any(run_dir.iterdir()):
+                run_dir.rmdir()
+            raise
+    finally:
+        os.close(fd)
+
+
+def _earlier_run(run_dir: Path) -> list[Path]:
+    """The files an earlier run of this folder left that a new run from zero would mix with its own: its snapshots
+    (they come only with checkpoints, so a run that has them but no checkpoint lost it)."""
+    return sorted((run_dir / "snapshots").glob("*.pt"))
+
+
+def _set_aside(run_dir: Path) -> Path:
+    """Move an earlier run's files into ``run_dir/earlier-<UTC time>/`` (train.overwrite=true starting afresh)."""
+    from datetime import datetime, timezone
+
+    aside = run_dir / f"earlier-{datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ')}"
+    aside.mkdir()
+    for path in run_dir.iterdir():
+        if path != aside and not path.name.startswith("earlier-"):
+            os.replace(path, aside / path.name)
+    return aside
+
+
+def _fly(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
     cfg, name, run_dir, monitor = run.cfg, run.name, run.run_dir, run.monitor
     if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
-        log.info(f"resumed {name} from {trainer.checkpoint_path} at {trainer.samples} samples")
-    run_dir.mkdir(parents=True, exist_ok=True)
+        log.info(f"resumed {name} from {trainer.checkpointer.loaded_from} at {trainer.samples} samples")
+    elif _earlier_run(run_dir):
+        if not cfg.train.overwrite:
+            raise UserError(f"{run_dir} holds an earlier run's snapshots ({len(_earlier_run(run_dir))}) but no "
+                            f"checkpoint to resume from; train.overwrite=true sets them aside and trains afresh, "
+                            f"train.name=NEW trains beside them")
+        log.warning(f"{run_dir}: no checkpoint to resume from; the earlier run's files are set aside in "
+                    f"{_set_aside(run_dir)} and this run starts from zero")
     with atomic_write(run_dir / "config.yaml") as handle:
         handle.write(run.config_yaml)
     monitor.start(trainer.curve, trainer.samples)

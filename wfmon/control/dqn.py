@@ -69,12 +69,34 @@ def save_policy(path: str | os.PathLike, network: QNetwork, params: DQNParams, m
     return path
 
 
+def damaged_member(path: Path) -> str:
+    """Why a torch file does not read whole: the first member whose bytes fail its CRC-32, or an archive cut short;
+    "" when every member checks (or the file cannot be opened: :func:`torch.load` then says why)."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+    except zipfile.BadZipFile as exc:
+        return f"not a whole zip archive ({first_line(exc)}; cut short or overwritten)"
+    except (OSError, EOFError, ValueError):
+        return ""
+    return f"its member {bad} fails its CRC-32 checksum (flipped bytes)" if bad else ""
+
+
 def read_torch_file(path: Path, file_format: str, noun: str, kind: str, device: str = "cpu") -> dict:
     """A policy or checkpoint file read with ``weights_only=True``: its dict, checked to be of ``file_format``.
 
+    Every member of the file (a zip archive) is first checked against its stored CRC-32: torch reads a file whose
+    bytes were flipped without a word, and would fly or resume different weights.
+
     Raises:
-        PolicyError: ``cannot read <noun> <path>: ...`` or ``<path> is not a wfmon <kind>``.
+        PolicyError: ``cannot read <noun> <path>: ...``, ``<noun> <path> is damaged: ...`` or ``<path> is not a
+            wfmon <kind>``.
     """
+    damage = damaged_member(path)
+    if damage:
+        raise PolicyError(f"{noun} {path} is damaged: {damage}")
     try:
         blob = torch.load(path, map_location=device, weights_only=True)
     except Exception as exc:  # torch raises many types for a corrupt file

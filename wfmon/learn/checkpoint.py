@@ -4,12 +4,21 @@ A checkpoint holds the networks, the optimiser, the replay buffer, the counters,
 states and the episodes in flight (pickled, and read back through an unpickler that admits wfmon's classes
 and NumPy's, nothing else); the rest loads with ``torch.load(..., weights_only=True)``. The state is copied
 at one sample and written atomically, while training goes on if asked (a full checkpoint is about 1 GB).
+
+Every member of a checkpoint carries its CRC-32 (it is a zip archive), checked before it is read
+(:func:`wfmon.control.dqn.damaged_member`). A save first moves the current checkpoint to
+``checkpoint.previous.pt`` and removes it only once the new one has been written and reads whole; a resume whose
+checkpoint is missing or damaged falls back to the previous one with a warning, and with none is one error.
+Temporary files that a killed write left are removed when the next run opens the folder.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
+import logging
+import os
 import pickle
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -17,12 +26,14 @@ from pathlib import Path
 
 import torch
 
-from wfmon.control.dqn import PolicyError, QNetwork, read_torch_file, save_policy
+from wfmon.control.dqn import PolicyError, QNetwork, damaged_member, read_torch_file, save_policy
 from wfmon.control.features import DQNParams
-from wfmon.files import atomic_write
+from wfmon.files import atomic_write, sync_folder
 from wfmon.task.episode import Episode
 
 CHECKPOINT_FORMAT = "wfmon-dqn-checkpoint/1"
+
+log = logging.getLogger(__name__)
 
 
 _EPISODE_GLOBALS = {
@@ -101,10 +112,28 @@ class Checkpointer:
         self.meta = meta or {}  # what every snapshot's policy file says of the run (config, version, name)
         self._writer: ThreadPoolExecutor | None = None
         self._saving: Future | None = None
+        self.loaded_from: Path | None = None  # the checkpoint file the run resumed from
 
     @property
     def path(self) -> Path:
         return self.run_dir / "checkpoint.pt"
+
+    @property
+    def previous_path(self) -> Path:
+        """The checkpoint before the last, kept while the next one is written and checked."""
+        return self.run_dir / "checkpoint.previous.pt"
+
+    def remove_stale_files(self) -> list[Path]:
+        """Remove the temporary files a killed write left in the run folder (a checkpoint's can be a gigabyte);
+        call it only while holding the run (:meth:`wfmon.learn.trainer.Trainer.hold`). Returns what it removed."""
+        stale = [*self.run_dir.glob(".checkpoint*.tmp"), *self.run_dir.glob("snapshots/.*.tmp")]
+        for path in stale:
+            with contextlib.suppress(FileNotFoundError):
+                path.unlink()
+        if stale:
+            log.warning(f"{self.run_dir}: removed {len(stale)} temporary file(s) a killed write left "
+                        f"({', '.join(p.name for p in stale[:3])}{', ...' if len(stale) > 3 else ''})")
+        return stale
 
     def snapshot_path(self, samples: int) -> Path:
         return self.run_dir / "snapshots" / f"{samples}.pt"
@@ -123,9 +152,18 @@ class Checkpointer:
         meta = {**self.meta, **counters}
 
         def write() -> None:
+            if self.path.exists():  # kept until the new checkpoint has been written and reads whole
+                os.replace(self.path, self.previous_path)
             with atomic_write(self.path, "wb") as handle:
                 torch.save(blob, handle)
+            damage = damaged_member(self.path)
+            if damage:
+                raise PolicyError(f"checkpoint {self.path} was written damaged ({damage}); the one before is kept "
+                                  f"as {self.previous_path}")
             save_policy(snapshot, policy, self.dqn, meta)
+            with contextlib.suppress(FileNotFoundError):
+                self.previous_path.unlink()
+            sync_folder(self.run_dir)
 
         if wait:
             write()
@@ -147,15 +185,31 @@ class Checkpointer:
             self._writer = None
 
     def load(self, device: torch.device | str = "cpu") -> dict | None:
-        """The run's checkpoint (None: there is none yet).
+        """The run's checkpoint (None: there is none yet); where it is missing or damaged, the previous one, with a
+        warning (a save that a crash or a full disk cut short). :attr:`loaded_from` says which file was read.
 
         Raises:
-            PolicyError: it cannot be read, is not a checkpoint, or was written under another config.
+            PolicyError: no checkpoint reads whole, one is not a checkpoint, or it was written under another config.
         """
-        if not self.path.exists():
+        candidates = [p for p in (self.path, self.previous_path) if p.exists()]
+        if not candidates:
             return None
-        blob = read_torch_file(self.path, CHECKPOINT_FORMAT, "checkpoint", "training checkpoint", device)
-        if blob.get("fingerprint") != self.fingerprint:
-            raise PolicyError(f"checkpoint {self.path} was written under another config; "
-                              f"delete it or set train.name to start a new run")
-        return blob
+        problems = [] if self.path.exists() else [f"checkpoint {self.path} is missing (a save cut short)"]
+        for path in candidates:
+            try:
+                blob = read_torch_file(path, CHECKPOINT_FORMAT, "checkpoint", "training checkpoint", device)
+            except PolicyError as exc:
+                if "is not a wfmon" in str(exc):
+                    raise
+                problems.append(str(exc))
+                continue
+            if blob.get("fingerprint") != self.fingerprint:
+                raise PolicyError(f"checkpoint {path} was written under another config; "
+                                  f"delete it or set train.name to start a new run")
+            if problems:
+                log.warning(f"{'; '.join(problems)}: resuming from the previous checkpoint, {path}, at "
+                            f"{blob.get('samples')} samples")
+            self.loaded_from = path
+            return blob
+        raise PolicyError(f"{'; '.join(problems)}; no earlier checkpoint reads whole: move {self.run_dir} aside "
+                          f"(or set train.name) to train this run afresh")

@@ -24,7 +24,7 @@ handlers:
     formatter: line
     level: WARNING
   file:
-    class: logging.FileHandler
+    class: wfmon.app.logs.FileLog   # a full disk stops the file, not the job, and is reported as one line
     formatter: file
     filename: ${hydra.runtime.output_dir}/${hydra.job.name}.log
     level: INFO
