@@ -211,3 +211,44 @@ def test_two_writers_on_the_same_seeds_each_count_their_own_episodes(tmp_path):
         own.append(int(found.group(1)))
         assert int(found.group(1)) + int(found.group(2) or 0) + int(found.group(3)) == 20
     assert sum(own) == 20 and len(pd.read_csv(folder / "episodes.csv")) == 20  # each seed flown by one of them
+
+
+@pytest.mark.slow
+def test_a_full_disk_while_a_checkpoint_is_saved_keeps_the_one_before_and_the_rerun_resumes(cli, tmp_path):
+    with small_disk(tmp_path, 16384) as disk:
+        base = disk / "t"
+        first = tiny_run(cli, base, 400)
+        assert first.returncode == 0, first.stderr
+        (base / "policies" / "tiny.pt").unlink()
+        run_dir = base / "runs" / "tiny"
+        size_kb = (run_dir / "checkpoint.pt").stat().st_size // 1024
+        filler = fill(disk, size_kb // 2)  # room for half a checkpoint
+        full = tiny_run(cli, base, 800)
+        lines = error_lines(full.stderr)
+        assert full.returncode == 2 and len(lines) == 1 and "Traceback" not in full.stderr, full.stderr
+        assert "No space left on device" in lines[0] and "checkpoint" in lines[0] and "is kept" in lines[0]
+        assert not list(run_dir.glob(".checkpoint*.tmp"))  # nothing half-written left
+        assert (run_dir / "checkpoint.previous.pt").exists() or (run_dir / "checkpoint.pt").exists()
+        filler.unlink()
+        again = tiny_run(cli, base, 800)
+        assert again.returncode == 0, again.stderr
+
+
+@pytest.mark.slow
+def test_a_full_disk_under_export_and_plot_is_one_line_and_leaves_no_partial_file(cli, tmp_path):
+    folder = tmp_path / "D"
+    assert cli("evaluate", "seeds=4", f"evaluate.dir={folder}", *FAST).returncode == 0
+    with small_disk(tmp_path, 128) as disk:
+        fill(disk, 0)
+        export = cli("export", str(folder), "-o", str(disk / "all.csv"))
+        assert export.returncode == 2 and "No space left on device" in export.stderr, export.stderr
+        assert len(error_lines(export.stderr)) == 1 and not list(disk.glob("*all*"))
+    import shutil
+
+    with small_disk(tmp_path, 160) as disk:
+        copy = disk / "D"
+        shutil.copytree(folder, copy)
+        fill(disk, 0)
+        plot = cli("plot", "-q", str(copy))
+        assert plot.returncode == 2 and "No space left on device" in plot.stderr, plot.stderr
+        assert len(error_lines(plot.stderr)) == 1 and not list((copy / "figures").glob(".*.tmp"))

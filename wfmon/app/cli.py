@@ -126,7 +126,7 @@ def train(
     raw, cfg = _load(_hydra_args(overrides))
     _RESUME["hint"] = (f"the last checkpoint in {Path(cfg.train.run_dir) / run_name(cfg)} is kept; "
                        f"rerun the same command to resume from it")
-    with reported(cfg.train.run_dir):
+    with reported(cfg.train.run_dir, kept=_RESUME["hint"]):
         result, run_dir, policy = run(raw, cfg, show_progress=not quiet)
     if result.resumed_from:
         typer.echo(f"resumed at {result.resumed_from} samples")
@@ -174,7 +174,7 @@ def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     if not any(a.startswith("hydra/launcher=") for a in args):
         args += ["hydra/launcher=joblib", f"hydra.launcher.n_jobs={min(len(jobs), usable_cores())}"]
     _RESUME["hint"] = f"each run's last checkpoint in {run_dir} is kept; rerun the same command to resume"
-    with reported(run_dir):
+    with reported(run_dir, kept=_RESUME["hint"]):
         run_hydra(train_task, args, multirun=True)
     for _, cfg, name in jobs:
         typer.echo(f"policy: {policy_file(cfg, name)}")
@@ -219,7 +219,7 @@ def evaluate(
     many = sweep is not None or multirun
     with _flown_count() as flown:
         for launch, jobs in pending:
-            with reported(jobs[0][2].evaluate.dir):
+            with reported(jobs[0][2].evaluate.dir, kept=_RESUME["hint"]):
                 run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many
                           else launch, many)
         mine = flown()

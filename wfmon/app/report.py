@@ -19,8 +19,9 @@ def fail(message: str) -> None:
 
 
 @contextlib.contextmanager
-def reported(path: object, verb: str = "write") -> Iterator[None]:
-    """Turn a user error raised inside into its one line and exit status 2 (``path``: the file an OSError meant)."""
+def reported(path: object, verb: str = "write", kept: str = "") -> Iterator[None]:
+    """Turn a user error raised inside into its one line and exit status 2 (``path``: the file an OSError meant;
+    ``kept``: what the command keeps and how to go on, added to an OSError's line: a full disk, say)."""
     try:
         yield
     except UserError as exc:
@@ -32,7 +33,7 @@ def reported(path: object, verb: str = "write") -> Iterator[None]:
             raise
         fail(os_error_message(exc, path, verb))
     except OSError as exc:
-        fail(os_error_message(exc, path, verb))
+        fail(os_error_message(exc, path, verb) + (f" ({kept})" if kept else ""))
 
 
 def stdout_closed() -> bool:

@@ -64,9 +64,20 @@ def save_policy(path: str | os.PathLike, network: QNetwork, params: DQNParams, m
     """Write a trained policy atomically: weights, network params, and ``meta`` (config, samples, version)."""
     path = Path(path)
     with atomic_write(path, "wb") as handle:
-        torch.save({"format": POLICY_FORMAT, "state_dict": network.state_dict(),
-                    "dqn": asdict(params), "meta": meta}, handle)
+        torch_save({"format": POLICY_FORMAT, "state_dict": network.state_dict(), "dqn": asdict(params),
+                    "meta": meta}, handle)
     return path
+
+
+def torch_save(blob, handle) -> None:
+    """``torch.save`` that lets a full disk's OSError out: torch's zip writer, closing after a failed write, raises
+    a RuntimeError ("unexpected pos") in its place."""
+    try:
+        torch.save(blob, handle)
+    except RuntimeError as exc:
+        if isinstance(exc.__context__, OSError):
+            raise exc.__context__ from None
+        raise
 
 
 def damaged_member(path: Path) -> str:

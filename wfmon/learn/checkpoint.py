@@ -26,7 +26,7 @@ from pathlib import Path
 
 import torch
 
-from wfmon.control.dqn import PolicyError, QNetwork, damaged_member, read_torch_file, save_policy
+from wfmon.control.dqn import PolicyError, QNetwork, damaged_member, read_torch_file, save_policy, torch_save
 from wfmon.control.features import DQNParams
 from wfmon.files import atomic_write, sync_folder
 from wfmon.task.episode import Episode
@@ -155,7 +155,7 @@ class Checkpointer:
             if self.path.exists():  # kept until the new checkpoint has been written and reads whole
                 os.replace(self.path, self.previous_path)
             with atomic_write(self.path, "wb") as handle:
-                torch.save(blob, handle)
+                torch_save(blob, handle)
             damage = damaged_member(self.path)
             if damage:
                 raise PolicyError(f"checkpoint {self.path} was written damaged ({damage}); the one before is kept "
