@@ -252,3 +252,32 @@ def test_a_full_disk_under_export_and_plot_is_one_line_and_leaves_no_partial_fil
         plot = cli("plot", "-q", str(copy))
         assert plot.returncode == 2 and "No space left on device" in plot.stderr, plot.stderr
         assert len(error_lines(plot.stderr)) == 1 and not list((copy / "figures").glob(".*.tmp"))
+
+
+def _no_space(*_, **__):
+    raise OSError(28, "No space left on device")
+
+
+@pytest.mark.parametrize("where", ["hydra_config", "job_log", "reordering"])
+def test_a_simulated_full_disk_at_each_write_point_is_one_error_line(cli, tmp_path, monkeypatch, where):
+    import logging
+
+    from hydra.core import utils as hydra_utils
+
+    from wfmon.analysis.store import EpisodeStore
+
+    if where == "hydra_config":  # Hydra writes the job's .hydra/*.yaml before the job runs
+        monkeypatch.setattr(hydra_utils, "_save_config", _no_space)
+    elif where == "job_log":  # the job's evaluate.log fills at a record
+        monkeypatch.setattr(logging.FileHandler, "_open", lambda self: open(os.devnull, "w"))
+        monkeypatch.setattr(logging.StreamHandler, "flush", lambda self: _no_space()
+                            if getattr(self, "baseFilename", "").endswith(".log") else None)
+    else:  # the job's last pass, which puts its rows in order
+        monkeypatch.setattr(EpisodeStore, "settle", lambda self: _no_space())
+    folder = tmp_path / "D"
+    run = cli("evaluate", "seeds=3", f"evaluate.dir={folder}", *FAST[:-1])
+    lines = error_lines(run.stderr)
+    assert run.returncode == 2 and "Traceback" not in run.stderr and "Logging error" not in run.stderr, run.stderr
+    assert len(lines) == 1 and lines[0].startswith("error: cannot write") and "No space left" in lines[0], lines
+    if where != "hydra_config":  # every row was stored before the failing write, and the line says so
+        assert "3 episodes stored" in lines[0] and len(pd.read_csv(folder / "episodes.csv")) == 3
