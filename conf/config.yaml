@@ -40,6 +40,7 @@ evaluate:
   trace_seed: 0              # keep this seed's trajectory and final maps for the trajectory figures (-1: none)
   skip_missing_policy: false # sweeps: skip a dqn job whose policy is not trained yet
   quiet: false
+  flown_file: ""             # wfmon evaluate sets it: where its jobs count the episodes they fly themselves
 
 hydra:
   run:
@@ -53,4 +54,4 @@ hydra:
         kv_sep: "="
         item_sep: ","
         exclude_keys: [seeds, first_seed, evaluate.dir, evaluate.n_jobs, evaluate.threads, evaluate.trace_seed,
-                       evaluate.skip_missing_policy, evaluate.quiet, hydra.launcher.n_jobs]
+                       evaluate.skip_missing_policy, evaluate.quiet, evaluate.flown_file, hydra.launcher.n_jobs]

@@ -201,7 +201,7 @@ def test_dqn_controller_needs_a_policy_file(tmp_path):
                         PenaltyParams(), RewardParams())
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a torch file")
-    with pytest.raises(PolicyError, match="cannot read policy"):
+    with pytest.raises(PolicyError, match=f"policy {bad} is damaged: not a whole zip archive"):
         make_controller(ControllerParams(kind=ControllerKind.dqn, policy=str(bad)), WORLD, PenaltyParams(),
                         RewardParams())
 

@@ -217,8 +217,9 @@ def evaluate(
         before = sum(count_rows(d) for d in dirs)
         pending = _pending(plans)
     many = sweep is not None or multirun
-    with _flown_count() as flown:
+    with _flown_count() as (flown_file, flown):
         for launch, jobs in pending:
+            launch = [*launch, f"evaluate.flown_file={flown_file}"]
             with reported(jobs[0][2].evaluate.dir, kept=_RESUME["hint"]):
                 run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many
                           else launch, many)
@@ -231,23 +232,17 @@ def evaluate(
 
 @contextlib.contextmanager
 def _flown_count():
-    """A file for this command's jobs to add up the episodes they fly themselves in (:data:`COUNTS_ENV`), and a
-    function that reads the sum; gone with the command."""
+    """A file for this command's jobs to add up the episodes they fly themselves in (``evaluate.flown_file``), and
+    a function that reads the sum; gone with the command."""
     import tempfile
 
-    from wfmon.app.evaluate import COUNTS_ENV, flown_by_command
+    from wfmon.app.evaluate import flown_by_command
 
     fd, path = tempfile.mkstemp(prefix="wfmon-flown-", suffix=".txt")
     os.close(fd)
-    saved = os.environ.get(COUNTS_ENV)
-    os.environ[COUNTS_ENV] = path
     try:
-        yield lambda: flown_by_command(Path(path))
+        yield path, lambda: flown_by_command(Path(path))
     finally:
-        if saved is None:
-            os.environ.pop(COUNTS_ENV, None)
-        else:
-            os.environ[COUNTS_ENV] = saved
         with contextlib.suppress(OSError):
             os.unlink(path)
 

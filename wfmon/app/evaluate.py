@@ -365,7 +365,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         counts = _fly_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
     finally:  # closed before an error is printed, so that its line is not glued to the bar's
         bar.close()
-    report_flown(counts["flown"])
+    report_flown(cfg.evaluate.flown_file, counts["flown"])
     if counts["flown"]:
         store.settle()  # the rows in their canonical order, once a job (appended in the order they finished)
     n = store.count(digest)
@@ -374,14 +374,9 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     return n
 
 
-COUNTS_ENV = "WFMON_FLOWN_FILE"
-"""Where a command's jobs add up the episodes they flew themselves (a file ``wfmon evaluate`` names; its jobs may
-run in other processes, which inherit the variable), so that it can tell its own rows from another's."""
-
-
-def report_flown(flown: int) -> None:
-    """Add a job's own episodes to the command's count (:data:`COUNTS_ENV`; nothing when no command asks)."""
-    path = os.environ.get(COUNTS_ENV)
+def report_flown(path: str, flown: int) -> None:
+    """Add a job's own episodes to its command's count in ``path`` (``evaluate.flown_file``: the jobs of a sweep
+    run in other processes; nothing where no command asks), so that the command tells its rows from another's."""
     if not path or not flown:
         return
     fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)

@@ -55,6 +55,7 @@ class EvaluateParams:
     trace_seed: int = 0  # this seed's trajectory and final maps are kept for the trajectory figures (-1: none)
     skip_missing_policy: bool = False  # a dqn job without its policy file is skipped (sweeps) instead of failing
     quiet: bool = False
+    flown_file: str = ""  # set by wfmon evaluate: where its jobs add up the episodes they fly themselves
 
     def __post_init__(self) -> None:
         check_bounds(self)
