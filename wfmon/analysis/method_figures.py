@@ -110,10 +110,9 @@ def method_fig3_figure(analysis: MethodAnalysis, profile: str) -> tuple[Figure, 
                 continue
             line, = ax.plot(xs, ys, color=colour, lw=1.2, zorder=3)
             for (lv, f), x, y in zip(frames, xs, ys, strict=True):
-                lo = "mean_lo" if controller == "dqn" else "lo"
-                hi = "mean_hi" if controller == "dqn" else "hi"
-                xerr = _bar(x, _value(f, "fire_cells_flown_over", lo), _value(f, "fire_cells_flown_over", hi))
-                yerr = _bar(y, _value(f, metric, lo), _value(f, metric, hi))
+                xerr = _bar(x, _value(f, "fire_cells_flown_over", "mean_lo"), _value(f, "fire_cells_flown_over",
+                                                                                      "mean_hi"))
+                yerr = _bar(y, _value(f, metric, "mean_lo"), _value(f, metric, "mean_hi"))
                 ax.errorbar([x], [y], xerr=xerr, yerr=yerr, color=colour, marker=marker, ms=7 if controller ==
                             "dqn" else 6, capsize=2, lw=1.0, zorder=4, mec="white" if controller == "dqn" else
                             colour, mew=0.6)

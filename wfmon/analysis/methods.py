@@ -383,7 +383,7 @@ belief's own map."""
 
 POINT_TABLE = ("profile", "filter", "level", "error_rate", "metric", "networks", "training_seeds", "seeds", "mean",
                "mean_lo", "mean_hi", "iqm", "iqm_lo", "iqm_hi", "network_means")
-BASELINE_TABLE = ("profile", "controller", "penalty", "metric", "seeds", "mean", "lo", "hi")
+BASELINE_TABLE = ("profile", "controller", "penalty", "metric", "seeds", "mean", "mean_lo", "mean_hi")
 
 
 def method_points(episodes: pd.DataFrame, plan: Plan, profile: str, seeds: range, rate: float) -> pd.DataFrame:
@@ -484,7 +484,7 @@ def baseline_points(episodes: pd.DataFrame, plan: Plan, profile: str, seeds: ran
                 if len(values) > 1 else float("nan")
             mean = float(values.mean())
             rows.append({"profile": profile, "controller": controller, "penalty": penalty, "metric": column,
-                         "seeds": len(values), "mean": mean, "lo": mean - half, "hi": mean + half})
+                         "seeds": len(values), "mean": mean, "mean_lo": mean - half, "mean_hi": mean + half})
     return pd.DataFrame(rows, columns=BASELINE_TABLE)
 
 
@@ -566,23 +566,16 @@ def method_summary(analysis: MethodAnalysis, profile: str) -> pd.DataFrame:
     rename = {"fire_cells_flown_over": "fire_cells_flown_over", "fire_cells_observed": "fire_cells_observed",
               "map_error": "passive_map_error", "belief_map_error": "belief_map_error",
               plan.wind_primary: "wind_error"}
+    points = analysis.points[analysis.points.profile == profile].assign(controller="dqn")
+    bases = analysis.baselines[analysis.baselines.profile == profile].rename(columns={"penalty": "level"})
     rows = []
-    points = analysis.points[analysis.points.profile == profile]
-    for (filt, level), part in points.groupby(["filter", "level"], sort=True):
-        row = {"controller": "dqn", "filter": filt, "penalty": level, "error_rate": plan.noise_rates[0],
-               "n": int(part.seeds.min())}
-        for r in part.itertuples(index=False):
-            if r.metric in rename:
-                row[f"{rename[r.metric]}_mean"] = r.mean
-                row[f"{rename[r.metric]}_ci95"] = (r.mean_hi - r.mean_lo) / 2
-        rows.append(row)
-    bases = analysis.baselines[analysis.baselines.profile == profile]
-    for (controller, penalty), part in bases.groupby(["controller", "penalty"], sort=True):
-        row = {"controller": controller, "filter": "ekf", "penalty": penalty, "error_rate": plan.noise_rates[0],
-               "n": int(part.seeds.min())}
-        for r in part.itertuples(index=False):
-            if r.metric in rename:
-                row[f"{rename[r.metric]}_mean"] = r.mean
-                row[f"{rename[r.metric]}_ci95"] = (r.hi - r.lo) / 2
-        rows.append(row)
+    for frame in (points, bases.assign(filter="ekf")):
+        for (controller, filt, level), part in frame.groupby(["controller", "filter", "level"], sort=True):
+            row = {"controller": controller, "filter": filt, "penalty": level, "error_rate": plan.noise_rates[0],
+                   "n": int(part.seeds.min())}
+            for r in part.itertuples(index=False):
+                if r.metric in rename:
+                    row[f"{rename[r.metric]}_mean"] = r.mean
+                    row[f"{rename[r.metric]}_ci95"] = (r.mean_hi - r.mean_lo) / 2
+            rows.append(row)
     return pd.DataFrame(rows)

@@ -187,29 +187,24 @@ class _Reader:
     def fail(self, key: str, what: str, value: Any) -> HarnessError:
         return HarnessError(f"{self.path}: {key} must be {what}, got {value!r}")
 
-    def text(self, key: str) -> str:
+    def typed(self, key: str, ok, what: str) -> Any:
+        """The value at ``key`` if ``ok(value)``, else an error saying it must be ``what``."""
         value = self.get(key)
-        if not isinstance(value, str) or not value:
-            raise self.fail(key, "a non-empty string", value)
+        if not ok(value):
+            raise self.fail(key, what, value)
         return value
+
+    def text(self, key: str) -> str:
+        return self.typed(key, lambda v: isinstance(v, str) and bool(v), "a non-empty string")
 
     def flag(self, key: str) -> bool:
-        value = self.get(key)
-        if not isinstance(value, bool):
-            raise self.fail(key, "true or false", value)
-        return value
+        return self.typed(key, lambda v: isinstance(v, bool), "true or false")
 
     def mapping(self, key: str) -> dict:
-        value = self.get(key)
-        if not isinstance(value, dict) or not value:
-            raise self.fail(key, "a non-empty mapping", value)
-        return value
+        return self.typed(key, lambda v: isinstance(v, dict) and bool(v), "a non-empty mapping")
 
     def list(self, key: str) -> list:
-        value = self.get(key)
-        if not isinstance(value, list) or not value:
-            raise self.fail(key, "a non-empty list", value)
-        return value
+        return self.typed(key, lambda v: isinstance(v, list) and bool(v), "a non-empty list")
 
     def texts(self, key: str) -> list[str]:
         values = self.list(key)
