@@ -12,6 +12,8 @@ import pandas as pd
 import pytest
 from tiny import TINY, dirs
 
+from wfmon.control.dqn import damaged_member
+
 FAST = ["controller=random", "time_limit_s=15", "filter.passive_pf=false", "evaluate.quiet=true"]
 
 
@@ -162,6 +164,8 @@ def test_flipped_bytes_in_a_checkpoint_are_one_error_or_a_warned_fallback_never_
     assert "resuming from the previous checkpoint" in resumed.stderr and "is damaged" in resumed.stderr
     assert "removed 1 temporary file" in resumed.stderr and not list(run_dir.glob(".checkpoint*.tmp"))
     assert not (run_dir / "checkpoint.previous.pt").exists()  # removed once the next one read whole
+    assert (run_dir / "checkpoint.damaged.pt").exists()  # kept aside: never rotated over the good one
+    assert not damaged_member(run_dir / "checkpoint.pt")
 
 
 @pytest.mark.slow
@@ -228,7 +232,8 @@ def test_a_full_disk_while_a_checkpoint_is_saved_keeps_the_one_before_and_the_re
         assert full.returncode == 2 and len(lines) == 1 and "Traceback" not in full.stderr, full.stderr
         assert "No space left on device" in lines[0] and "checkpoint" in lines[0] and "is kept" in lines[0]
         assert not list(run_dir.glob(".checkpoint*.tmp"))  # nothing half-written left
-        assert (run_dir / "checkpoint.previous.pt").exists() or (run_dir / "checkpoint.pt").exists()
+        kept = [p for p in (run_dir / "checkpoint.pt", run_dir / "checkpoint.previous.pt") if p.exists()]
+        assert kept and not damaged_member(kept[-1])  # the checkpoint kept reads whole
         filler.unlink()
         again = tiny_run(cli, base, 800)
         assert again.returncode == 0, again.stderr
@@ -281,3 +286,37 @@ def test_a_simulated_full_disk_at_each_write_point_is_one_error_line(cli, tmp_pa
     assert len(lines) == 1 and lines[0].startswith("error: cannot write") and "No space left" in lines[0], lines
     if where != "hydra_config":  # every row was stored before the failing write, and the line says so
         assert "3 episodes stored" in lines[0] and len(pd.read_csv(folder / "episodes.csv")) == 3
+
+
+def test_a_second_process_on_one_run_is_refused_and_the_lock_leaves_no_file(cli, tmp_path):
+    from wfmon.app.train import hold_run
+
+    run_dir = tmp_path / "runs" / "tiny"
+    with hold_run(run_dir):
+        run = tiny_run(cli, tmp_path, 200)
+    assert run.returncode == 2 and "another process is training the run in" in run.stderr, run.stderr
+    assert not (run_dir / ".run.lock").exists()
+
+
+def test_a_full_disk_while_setting_a_cut_off_line_aside_leaves_no_empty_torn_file(tmp_path, monkeypatch):
+    from test_store import row
+
+    from wfmon.analysis import store as store_module
+    from wfmon.analysis.store import EpisodeStore
+    from wfmon.errors import HarnessError
+
+    store = EpisodeStore(tmp_path)
+    store.append([row(0), row(1)])
+    cut = store.path.read_bytes()[:-20]
+    store.path.write_bytes(cut)
+    monkeypatch.setattr(store_module.os, "write", _no_space)
+    with pytest.raises(HarnessError, match="cannot set the cut-off last line of .* aside into .*: No space"):
+        store.repair()
+    assert not (tmp_path / "episodes.csv.torn").exists() and store.path.read_bytes() == cut
+
+
+def test_a_bad_hydra_override_inside_the_launch_is_one_line(cli, tmp_path):
+    run = cli("evaluate", "--multirun", "controller=random,heuristic", "seeds=1", "hydra.launcher.n_jobs=two",
+              f"evaluate.dir={tmp_path}", *FAST)
+    assert run.returncode == 2 and "Traceback" not in run.stderr, run.stderr
+    assert len(error_lines(run.stderr)) == 1 and "n_jobs" in run.stderr

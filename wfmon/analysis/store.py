@@ -64,7 +64,7 @@ import yaml
 from filelock import FileLock, Timeout
 
 from wfmon.errors import HarnessError, first_line
-from wfmon.files import atomic_write, write_csv
+from wfmon.files import atomic_write, sync_folder, write_csv
 from wfmon.task.metrics import EpisodeMetrics
 
 EPISODE_FILE = "episodes.csv"
@@ -458,7 +458,11 @@ class EpisodeStore:
             if not _unterminated(self.path):
                 return False
             data = self.path.read_bytes()
-            self._set_aside_torn_tail(data.rfind(b"\n") + 1)
+            try:
+                self._set_aside_torn_tail(data.rfind(b"\n") + 1)
+            except OSError as exc:
+                raise HarnessError(f"cannot set the cut-off last line of {self.path} aside into "
+                                   f"{self.job_dir / TORN_FILE}: {exc.strerror or exc}") from None
             _index(self.path).reset()
             return True
 
@@ -575,6 +579,8 @@ def _append_undoably(path: Path, data: bytes) -> None:
                 path.unlink()
         raise
     os.close(fd)
+    if not existed:  # its name reaches the disk before the tail leaves the episodes file
+        sync_folder(path.parent)
 
 
 def _seed_of(tail: bytes, path: Path) -> str:

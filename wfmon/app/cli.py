@@ -217,9 +217,9 @@ def evaluate(
         before = sum(count_rows(d) for d in dirs)
         pending = _pending(plans)
     many = sweep is not None or multirun
-    with _flown_count() as (flown_file, flown):
+    with reported(dirs[0]), _flown_count(dirs[0]) as (flown_file, flown):
         for launch, jobs in pending:
-            launch = [*launch, f"evaluate.flown_file={flown_file}"]
+            launch = [*launch, f"evaluate.flown_file='{flown_file}'"]
             with reported(jobs[0][2].evaluate.dir, kept=_RESUME["hint"]):
                 run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many
                           else launch, many)
@@ -231,14 +231,16 @@ def evaluate(
 
 
 @contextlib.contextmanager
-def _flown_count():
-    """A file for this command's jobs to add up the episodes they fly themselves in (``evaluate.flown_file``), and
-    a function that reads the sum; gone with the command."""
+def _flown_count(folder: Path):
+    """A file in the results ``folder`` (where every job of the command can write, on a cluster's other nodes too)
+    for the command's jobs to add up the episodes they fly themselves in (``evaluate.flown_file``), and a function
+    that reads the sum; gone with the command."""
     import tempfile
 
     from wfmon.app.evaluate import flown_by_command
 
-    fd, path = tempfile.mkstemp(prefix="wfmon-flown-", suffix=".txt")
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, path = tempfile.mkstemp(dir=folder, prefix=".wfmon-flown-", suffix=".tmp")
     os.close(fd)
     try:
         yield path, lambda: flown_by_command(Path(path))

@@ -365,9 +365,9 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
         counts = _fly_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
     finally:  # closed before an error is printed, so that its line is not glued to the bar's
         bar.close()
-    report_flown(cfg.evaluate.flown_file, counts["flown"])
     if counts["flown"]:
         store.settle()  # the rows in their canonical order, once a job (appended in the order they finished)
+    report_flown(cfg.evaluate.flown_file, counts["flown"])
     n = store.count(digest)
     log.info(f"{label}: {n} episodes of config {digest} in {store.path} ({counts['flown']} flown now, "
              f"{cfg.seeds - counts['flown']} already there or flown by another process)")
@@ -379,11 +379,14 @@ def report_flown(path: str, flown: int) -> None:
     run in other processes; nothing where no command asks), so that the command tells its rows from another's."""
     if not path or not flown:
         return
-    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
-    try:
-        os.write(fd, f"{flown}\n".encode())  # one short write: whole, whatever the jobs beside it write
-    finally:
-        os.close(fd)
+    try:  # a count, not a result: a file that cannot be written costs the command's summary line, not the job
+        fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o600)
+        try:
+            os.write(fd, f"{flown}\n".encode())  # one short write: whole, whatever the jobs beside it write
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        log.warning(f"cannot count this job's episodes in {path}: {exc.strerror or exc}")
 
 
 def flown_by_command(path: Path) -> int:
@@ -538,9 +541,11 @@ def evaluate_task(raw: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from wfmon.app.logs import failed_file
     from wfmon.app.workers import watch_cli
 
     watch_cli()
+    failed_file()  # a failure another job of this process met is not this job's
     hc = HydraConfig.get()
     out = Path(hc.runtime.output_dir)
     try:
@@ -560,8 +565,6 @@ def evaluate_task(raw: DictConfig) -> None:
         from wfmon.errors import os_error_message
 
         raise JobFailed(f"{os_error_message(exc, out)} ({kept(out)})") from None
-    from wfmon.app.logs import failed_file
-
     log_failure = failed_file()
     if log_failure:  # the log file stopped (a full disk) but every episode went on and was stored
         raise JobFailed(f"{log_failure} ({kept(out)})")

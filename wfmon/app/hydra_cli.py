@@ -109,6 +109,13 @@ def run_hydra(task: Callable, args: list[str], multirun: bool) -> None:
     os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         main_fn()
+    except Exception as exc:  # Hydra's and OmegaConf's own errors (a bad hydra.* override) stay one line
+        from hydra.errors import HydraException
+        from omegaconf.errors import OmegaConfBaseException
+
+        if isinstance(exc, (HydraException, OmegaConfBaseException)):
+            raise UserError(" ".join(str(exc).split()) or type(exc).__name__) from None
+        raise
     finally:
         sys.argv = saved
         if full_error is None:

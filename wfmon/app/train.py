@@ -79,9 +79,11 @@ def train_task(raw: DictConfig) -> None:
     when SLURM requeues it). A user error ends the job as :class:`~wfmon.errors.JobFailed` (one line)."""
     from hydra.core.hydra_config import HydraConfig
 
+    from wfmon.app.logs import failed_file
     from wfmon.compose.config import to_params
     from wfmon.errors import JobFailed, UserError, os_error_message
 
+    failed_file()  # a failure another job of this process met is not this job's
     hc = HydraConfig.get()
     side_by_side = "joblib" in str(hc.launcher.get("_target_", ""))
     try:
@@ -96,8 +98,12 @@ def train_task(raw: DictConfig) -> None:
     except UserError as exc:
         raise JobFailed(str(exc)) from None
     except OSError as exc:
-        raise JobFailed(os_error_message(exc, raw.train.run_dir)) from None
+        raise JobFailed(f"{os_error_message(exc, raw.train.run_dir)} (the run's last checkpoint is kept; rerun the "
+                        f"same command to resume from it)") from None
     log.info(f"{name}: {result.samples} samples, {result.episodes} episodes; policy: {policy}")
+    log_failure = failed_file()
+    if log_failure:  # the job's log stopped (a full disk); the policy above was written
+        raise JobFailed(f"{log_failure} (the run finished; its policy is {policy})")
 
 
 def training_config(raw: DictConfig) -> str:
@@ -168,41 +174,60 @@ def fly(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple
     """Train ``run`` with ``trainer`` (resumed from its checkpoint), choose its snapshot and write its policy; the
     run folder is held (one process trains a run at a time) from the first read to the policy."""
     with hold_run(run.run_dir):
-        trainer.checkpointer.remove_stale_files()
-        return _fly(run, trainer, show_progress)
+        try:
+            trainer.checkpointer.remove_stale_files()
+            return _fly(run, trainer, show_progress)
+        finally:  # a checkpoint still being written beside the run is finished before the folder is let go
+            with contextlib.suppress(Exception):
+                trainer.checkpointer.close()
 
 
 @contextlib.contextmanager
 def hold_run(run_dir: Path):
-    """Hold the run folder while this process trains the run: an exclusive ``flock`` on the folder itself, which
-    leaves no file behind and which the kernel drops if the process dies. A folder this made is removed again if
-    the run fails before writing into it.
+    """Hold the run folder while this process trains the run: an exclusive, non-blocking ``flock`` on
+    ``.run.lock`` inside it, which the kernel drops if the process dies, and which is removed when the run ends
+    (nobody waits on it, so removing it while held is safe). A folder this made is removed again if the run
+    fails before writing into it. Where the system or the file system has no ``flock`` (Windows; a cluster file
+    system mounted without it), the run goes on unguarded, with a warning.
 
     Raises:
         UserError: another process holds it.
     """
+    import errno
+
     existed = run_dir.exists()
     run_dir.mkdir(parents=True, exist_ok=True)
+    lock_path = run_dir / ".run.lock"
+    fd = None
     try:
         import fcntl
-    except ImportError:  # no flock (Windows): one process a run is the user's to keep
-        fcntl = None
-    fd = os.open(run_dir, os.O_RDONLY)
+
+        fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except ImportError:
+        pass
+    except OSError as exc:
+        if fd is not None:
+            os.close(fd)
+            fd = None
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise UserError(f"another process is training the run in {run_dir}; wait for it, or set train.name "
+                            f"to train another run") from None
+        log.warning(f"{run_dir}: cannot lock the run folder ({exc.strerror or exc}); training it unguarded: run "
+                    f"one process per run")
     try:
-        if fcntl is not None:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise UserError(f"another process is training the run in {run_dir}; wait for it, or set "
-                                f"train.name to train another run") from None
-        try:
-            yield
-        except BaseException:
-            if not existed and not any(run_dir.iterdir()):
+        yield
+    except BaseException:
+        if not existed and not [p for p in run_dir.iterdir() if p != lock_path]:
+            with contextlib.suppress(OSError):
+                lock_path.unlink()
                 run_dir.rmdir()
-            raise
+        raise
     finally:
-        os.close(fd)
+        if fd is not None:
+            with contextlib.suppress(OSError):
+                lock_path.unlink()
+            os.close(fd)
 
 
 def _earlier_run(run_dir: Path) -> list[Path]:

@@ -85,13 +85,15 @@ def damaged_member(path: Path) -> str:
     "" when every member checks (or the file cannot be opened: :func:`torch.load` then says why)."""
     import zipfile
 
+    if not Path(path).is_file():
+        return ""
     try:
         with zipfile.ZipFile(path) as archive:
             bad = archive.testzip()
     except zipfile.BadZipFile as exc:
         return f"not a whole zip archive ({first_line(exc)}; cut short or overwritten)"
-    except (OSError, EOFError, ValueError):
-        return ""
+    except Exception as exc:  # a flipped flag byte: zipfile raises RuntimeError, NotImplementedError, ...
+        return f"its zip directory does not read ({type(exc).__name__}: {first_line(exc)})"
     return f"its member {bad} fails its CRC-32 checksum (flipped bytes)" if bad else ""
 
 

@@ -8,7 +8,8 @@ at one sample and written atomically, while training goes on if asked (a full ch
 Every member of a checkpoint carries its CRC-32 (it is a zip archive), checked before it is read
 (:func:`wfmon.control.dqn.damaged_member`). A save first moves the current checkpoint to
 ``checkpoint.previous.pt`` and removes it only once the new one has been written and reads whole; a resume whose
-checkpoint is missing or damaged falls back to the previous one with a warning, and with none is one error.
+checkpoint is missing or damaged falls back to the previous one with a warning (the damaged one is kept as
+``checkpoint.damaged.pt``, never moved over the previous), and with none is one error.
 Temporary files that a killed write left are removed when the next run opens the folder.
 """
 
@@ -113,6 +114,9 @@ class Checkpointer:
         self._writer: ThreadPoolExecutor | None = None
         self._saving: Future | None = None
         self.loaded_from: Path | None = None  # the checkpoint file the run resumed from
+        # Whether checkpoint.pt is known to read whole (read or written by this process): only then does a save move
+        # it over the previous one, so that a damaged file never replaces the last good one.
+        self._current_good = False
 
     @property
     def path(self) -> Path:
@@ -152,7 +156,7 @@ class Checkpointer:
         meta = {**self.meta, **counters}
 
         def write() -> None:
-            if self.path.exists():  # kept until the new checkpoint has been written and reads whole
+            if self._current_good and self.path.exists():  # kept until the new checkpoint reads whole
                 os.replace(self.path, self.previous_path)
             with atomic_write(self.path, "wb") as handle:
                 torch_save(blob, handle)
@@ -160,6 +164,7 @@ class Checkpointer:
             if damage:
                 raise PolicyError(f"checkpoint {self.path} was written damaged ({damage}); the one before is kept "
                                   f"as {self.previous_path}")
+            self._current_good = True
             save_policy(snapshot, policy, self.dqn, meta)
             with contextlib.suppress(FileNotFoundError):
                 self.previous_path.unlink()
@@ -207,9 +212,12 @@ class Checkpointer:
                 raise PolicyError(f"checkpoint {path} was written under another config; "
                                   f"delete it or set train.name to start a new run")
             if problems:
+                if self.path.exists():  # kept for a look, out of the way of the next save's rotation
+                    os.replace(self.path, self.run_dir / "checkpoint.damaged.pt")
                 log.warning(f"{'; '.join(problems)}: resuming from the previous checkpoint, {path}, at "
                             f"{blob.get('samples')} samples")
             self.loaded_from = path
+            self._current_good = path == self.path
             return blob
         raise PolicyError(f"{'; '.join(problems)}; no earlier checkpoint reads whole: move {self.run_dir} aside "
                           f"(or set train.name) to train this run afresh")

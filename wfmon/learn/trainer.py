@@ -252,7 +252,8 @@ class Trainer:
             raise
         except (RuntimeError, ValueError, KeyError, TypeError, IndexError, EOFError,
                 pickle.UnpicklingError, AttributeError, ImportError) as exc:  # an incomplete or foreign blob
-            raise PolicyError(f"checkpoint {path} does not match this run: {type(exc).__name__}: "
+            raise PolicyError(f"checkpoint {self.checkpointer.loaded_from or path} does not match this run: "
+                              f"{type(exc).__name__}: "
                               f"{first_line(exc)}") from exc
         if self.curve:  # the curve's wall time goes on from where the stopped run left it
             self._wall0 = time.perf_counter() - self.curve[-1]["wall_s"]
