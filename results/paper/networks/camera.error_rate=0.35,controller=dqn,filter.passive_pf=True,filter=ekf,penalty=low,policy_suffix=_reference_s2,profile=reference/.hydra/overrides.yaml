@@ -1,0 +1,13 @@
+- evaluate.dir=results/paper/networks
+- evaluate.skip_missing_policy=True
+- seeds=100
+- filter.passive_pf=True
+- evaluate.trace_seed=-1
+- profile=reference
+- controller=dqn
+- filter=ekf
+- penalty=low
+- policy_suffix=_reference_s2
+- camera.error_rate=0.35
+- evaluate.n_jobs=2
+- evaluate.flown_file='/work/main/results/paper/networks/.wfmon-flown-4ld5wv_0.tmp'
