@@ -38,3 +38,15 @@ def test_every_committed_policy_loads_and_flies_a_decision(path):
     world, ctx = first_decision(params.image_size)
     actions = DQNController.load(path, world).act(ctx)
     assert actions.shape == (world.aircraft.count,) and set(actions.tolist()) <= {0, 1}
+
+
+def test_every_package_under_wfmon_is_listed_for_the_wheel():
+    import tomllib
+
+    from setuptools import find_packages
+
+    root = Path(__file__).resolve().parents[1]
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {p for p in find_packages(str(root), include=["wfmon", "wfmon.*"])}
+    assert found - listed == set()  # a package left out of the list is left out of a built wheel
+    assert "wfmon.conf" in listed
