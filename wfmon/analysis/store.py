@@ -432,19 +432,7 @@ class EpisodeStore:
             for r in new:
                 writer.writerow([_field(r.get(c)) for c in index.columns])
             data = out.getvalue().encode("utf-8")
-            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
-            try:
-                before = os.fstat(fd).st_size
-                try:
-                    written = 0
-                    while written < len(data):  # one write of a line; a loop only for a write the kernel cut short
-                        written += os.write(fd, data[written:])
-                    os.fsync(fd)
-                except OSError:  # a full disk mid-row: cut the file back to its last whole row, which needs no space
-                    os.ftruncate(fd, before)
-                    raise
-            finally:
-                os.close(fd)
+            _append_undoably(self.path, data)  # a full disk mid-row cuts the file back to its last whole row
             index.add(new, len(data))
             return len(new)
 
@@ -559,14 +547,15 @@ class EpisodeStore:
 
 
 def _append_undoably(path: Path, data: bytes) -> None:
-    """Append ``data`` to ``path`` and sync it; on failure cut the file back (and remove it if this made it)."""
+    """Append ``data`` to ``path`` and sync it; on failure cut the file back, which needs no space (and remove it
+    if this made it)."""
     existed = path.exists()
     fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
     try:
         before = os.fstat(fd).st_size
         try:
             written = 0
-            while written < len(data):
+            while written < len(data):  # one write of a line; a loop only for a write the kernel cut short
                 written += os.write(fd, data[written:])
             os.fsync(fd)
         except OSError:
