@@ -243,12 +243,13 @@ def method_dominance(episodes: pd.DataFrame, plan: Plan, profile: str, wind: str
                                      float("nan"), _networks_text(nets, plan, profile, filt),
                                      "needs the plan's networks and baselines flown (sweeps/networks.yaml)"))
             continue
-        pairs = []
+        pairs, flown_memo = [], {}  # a point's flown-over difference, the same on every panel paired on its seeds
         for base, rows in bases.items():
             for panel in panels:
                 if not np.isfinite(rows[panel.column].to_numpy(float)).any():
                     continue
-                candidates = tuple(_method_pair(lv, level_nets, rows, plan, panel) for lv, level_nets in points)
+                candidates = tuple(_method_pair(lv, level_nets, rows, plan, panel, flown_memo)
+                                   for lv, level_nets in points)
                 candidates = tuple(c for c in candidates if c is not None)
                 if candidates:
                     pairs.append(PairVerdict(base, panel, candidates))
@@ -270,14 +271,20 @@ def method_dominance(episodes: pd.DataFrame, plan: Plan, profile: str, wind: str
     return out
 
 
-def _method_pair(level: str, nets: list[Network], base: pd.DataFrame, plan: Plan, panel: Panel) -> MethodPair | None:
+def _method_pair(level: str, nets: list[Network], base: pd.DataFrame, plan: Plan, panel: Panel,
+                 flown_memo: dict | None = None) -> MethodPair | None:
     flown, metric, base_flown, base_metric = _matrix(nets, base, plan.flown_over, panel.column)
     if flown.shape[1] == 0:
         return None
     signed = 1.0 if panel.higher_is_better else -1.0
     kwargs = {"seed": plan.bootstrap_seed, "resamples": plan.resamples}
     better = improvement_indicator(metric, base_metric[None, :], panel.higher_is_better)
-    return MethodPair(level, tuple(n.seed for n in nets), method_mean(flown - base_flown[None, :], **kwargs),
+    difference = flown - base_flown[None, :]
+    key = (difference.shape, difference.tobytes())
+    memo = {} if flown_memo is None else flown_memo
+    if key not in memo:
+        memo[key] = method_mean(difference, **kwargs)
+    return MethodPair(level, tuple(n.seed for n in nets), memo[key],
                       method_mean(signed * (metric - base_metric[None, :]), **kwargs,
                                   corrected_level=1.0 - plan.alpha / plan.comparisons),
                       probability_of_improvement(better, **kwargs))
