@@ -121,9 +121,11 @@ CASES = [
     ("train", ["train.name=../../x"], "train.name"),
     ("train", ["train.samples=-5"], "train.samples"),
     ("train", ["dqn.image_size=0"], "dqn.image_size"),
-    ("train", ["train.run_dir=RUN_DIR", "train.samples=10"], "checkpoint.pt"),
-    ("train", ["train.device=tpu", "train.samples=10"], "train.device='tpu'"),
-    ("train", ["train.init_policy=GARBAGE_PT", "train.run_dir=NOWHERE", "train.samples=10"], "GARBAGE_PT"),
+    ("train", ["train.samples=3000"], "train.learning_starts=35000"),  # a budget that would update nothing
+    ("train", ["train.replay_size=8"], "train.replay_size=8"),
+    ("train", ["train.run_dir=RUN_DIR", "train.samples=600000"], "checkpoint.pt"),
+    ("train", ["train.device=tpu", "train.samples=600000"], "train.device='tpu'"),
+    ("train", ["train.init_policy=GARBAGE_PT", "train.run_dir=NOWHERE", "train.samples=600000"], "GARBAGE_PT"),
     # evaluate: configs, policies, results folders, sweep files
     ("evaluate", ["controller=kalman"], "controller/kalman"),
     ("evaluate", ["controller=random,heuristic"], "--multirun"),

@@ -31,4 +31,4 @@ seed: 0
 threads: 0                # 0: share the cores with what runs beside (two alone, one beside another training)
 device: cpu               # cpu, cuda or cuda:N
 run_dir: outputs/train    # checkpoints and curves go to <run_dir>/<name>/
-policy_dir: results/policies
+policy_dir: outputs/policies  # a new policy; the committed ones are results/policies (docs/configuration.md)

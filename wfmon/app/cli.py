@@ -135,7 +135,8 @@ def train(
         last = [row["return_mean"] for row in result.curve[-20:]]
         typer.echo(f"mean return of the last {len(last)} episodes: {sum(last) / len(last):.1f}")
     typer.echo(f"curve: {run_dir / 'curve.csv'}, {run_dir / 'curve.png'}")
-    typer.echo(f"policy: {policy}")
+    typer.echo(f"policy: {policy} (fly it: wfmon simulate controller=dqn filter={cfg.filter.kind} "
+               f"penalty={cfg.penalty.name} controller.policy={policy})")
 
 
 def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:

@@ -48,6 +48,7 @@ from wfmon.control import flies_network
 from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 from wfmon.identity import drop_later_keys, in_folder_name, is_column_key, not_evaluated
+from wfmon.paths import COMMITTED_POLICIES, find_input, where_looked
 
 log = logging.getLogger(__name__)
 
@@ -55,8 +56,8 @@ log = logging.getLogger(__name__)
 def config_hash(raw: DictConfig) -> str:
     """A short hash of what a job evaluates (not how or where it runs)."""
     what = evaluated_config(raw)
-    policy = Path(str(what.get("controller", {}).get("policy", "")))
-    if flies_network(what.get("controller", {}).get("kind")) and policy.is_file():
+    policy = find_input(str(what.get("controller", {}).get("policy", "")))
+    if flies_network(what.get("controller", {}).get("kind")) and policy is not None:
         what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
     # The files a config reads, by their bytes: a regenerated map or a retrained model is new.
     files = [("fire", key) for key in ("fuel_map", "wind_field")]
@@ -278,18 +279,29 @@ def count_rows(folder: Path) -> int:
 
 
 def training_hint(cfg: Config) -> str:
-    """How the missing policy of a dqn job is made: the command for the default name, else the page's section
-    (a labelled controller's policies, ``dqn_4ac`` or ``dqn_wfmon``, are trained by their own procedure)."""
+    """How the missing policy of a dqn job is made: for the default policy, the command that writes that file
+    (where it is looked for first); for a labelled controller (``dqn_4ac``, ``dqn_wfmon``) the page of its own
+    procedure; for a policy named by hand, nothing ("")."""
     if cfg.controller.label:
         return (f"controller=dqn_{cfg.controller.label}'s policies are trained and promoted as docs/training.md "
                 f"says")
+    default = Path(COMMITTED_POLICIES) / f"dqn_{cfg.filter.kind}_{cfg.penalty.name}{cfg.policy_suffix}.pt"
+    if Path(cfg.controller.policy) != default:
+        return ""
     profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
-    return f"train it with `wfmon train filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile}`"
+    return (f"train it with `wfmon train filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile} "
+            f"train.policy_dir={COMMITTED_POLICIES}`")
+
+
+def missing_policy(cfg: Config) -> str:
+    """The policy a dqn job lacks, where it was looked for, and how it is made (where that is known)."""
+    hint = training_hint(cfg)
+    return f"{cfg.controller.policy} ({where_looked(cfg.controller.policy)}{'; ' + hint if hint else ''})"
 
 
 def skip_message(label: str, cfg: Config) -> str:
     """The warning for a dqn job a sweep skips for want of its policy."""
-    return f"skipping {label}: no policy {cfg.controller.policy}; {training_hint(cfg)}"
+    return f"skipping {label}: no policy {missing_policy(cfg)}"
 
 
 def check_policy(cfg: Config) -> bool:
@@ -301,10 +313,10 @@ def check_policy(cfg: Config) -> bool:
     if not cfg.controller.flies_network:
         return True
     from wfmon.control.dqn import load_policy
-    if not Path(cfg.controller.policy).is_file():
+    if find_input(cfg.controller.policy) is None:
         if cfg.evaluate.skip_missing_policy:
             return False
-        raise PolicyError(f"policy file not found: {cfg.controller.policy} ({training_hint(cfg)})")
+        raise PolicyError(f"policy file not found: {missing_policy(cfg)}")
     load_policy(cfg.controller.policy)
     return True
 

@@ -11,6 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from wfmon.analysis.render import Frame, bare_cells, write_gif
+from wfmon.app.evaluate import check_policy
 from wfmon.compose.build import make_controller_for, make_env, make_filters_for, reward_fn_for
 from wfmon.compose.config import Config
 from wfmon.files import atomic_write, write_csv
@@ -33,7 +34,8 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
 
     ``gif_writer`` draws the frames (:func:`wfmon.analysis.render.write_gif`; ``wfmon bench`` passes one that keeps
     them)."""
-    controller = make_controller_for(cfg)  # first: a bad policy file fails before anything is written
+    check_policy(cfg)  # first: a missing or bad policy file fails before anything is written
+    controller = make_controller_for(cfg)
     out_dir = Path(cfg.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with atomic_write(out_dir / "config.yaml") as handle:

@@ -135,7 +135,16 @@ class TrainingRun:
 
     @classmethod
     def prepare(cls, raw: DictConfig, cfg: Config) -> TrainingRun:
-        """Name the run and check that its policy may be written; nothing is written yet."""
+        """Name the run and check that its budget trains and its policy may be written; nothing is written yet.
+
+        Raises:
+            UserError: the budget allows no update (the policy would be the untrained network).
+        """
+        problem = cfg.train.budget_error()
+        if problem:
+            raise UserError(problem)
+        if cfg.train.budget_warning():
+            log.warning(cfg.train.budget_warning())
         name = run_name(cfg)
         run_dir = Path(cfg.train.run_dir) / name
         policy_path = policy_file(cfg, name)

@@ -22,6 +22,7 @@ from torch import nn
 from wfmon.control.features import N_SCALARS, DQNParams, encode_states
 from wfmon.errors import PolicyError, first_line
 from wfmon.files import atomic_write
+from wfmon.paths import find_input, where_looked
 from wfmon.task.decision import DecisionContext, World
 
 
@@ -125,9 +126,12 @@ def load_policy(path: str | os.PathLike) -> tuple[QNetwork, DQNParams, dict]:
     Raises:
         PolicyError: the file is missing, unreadable, not a policy, or its weights do not fit its network.
     """
-    path = Path(path)
-    if not str(path) or not path.is_file():
-        raise PolicyError(f"policy file not found: {path}")
+    if not str(path):
+        raise PolicyError("policy file not found: the path is empty")
+    found = find_input(path)  # under the working folder, else the project's (the committed policies)
+    if found is None:
+        raise PolicyError(f"policy file not found: {path} ({where_looked(path)})")
+    path = found
     blob = read_torch_file(path, POLICY_FORMAT, "policy", "DQN policy")
     try:
         params = DQNParams(**blob["dqn"])

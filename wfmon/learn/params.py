@@ -65,7 +65,7 @@ class TrainParams:
     threads: int = field(default=0, metadata={"min": 0})  # 0: share the cores with what runs beside (wfmon.runtime)
     device: str = "cpu"  # where the networks live: cpu, cuda or cuda:N
     run_dir: str = "outputs/train"
-    policy_dir: str = "results/policies"
+    policy_dir: str = "outputs/policies"  # the committed policies are results/policies (wfmon.paths)
 
     def __post_init__(self) -> None:
         check_bounds(self)
@@ -82,6 +82,29 @@ class TrainParams:
     def epsilon(self, samples: int) -> float:
         frac = min(samples / self.eps_decay_samples, 1.0)
         return self.eps_start + frac * (self.eps_end - self.eps_start)
+
+    def budget_error(self) -> str:
+        """Why a run of this budget would leave its network as it started ("" when it updates it): no update before
+        ``learning_starts`` samples, and one per ``train_every`` from there once the replay holds a batch."""
+        if self.replay_size < self.batch_size:
+            return (f"train.replay_size={self.replay_size} is below train.batch_size={self.batch_size}: "
+                    "no batch is ever drawn, so the network would never be updated")
+        first = max(self.learning_starts, self.batch_size)
+        if self.samples < first + self.train_every:
+            return (f"train.samples={self.samples} allows no update: the first comes after "
+                    f"train.learning_starts={self.learning_starts} samples (then one per train.train_every="
+                    f"{self.train_every}); raise train.samples or lower train.learning_starts "
+                    "(train=smoke trains in seconds)")
+        return ""
+
+    def budget_warning(self) -> str:
+        """What a run of this budget leaves undone that a user would expect done ("" when nothing): exploration
+        still above ``eps_end`` at the last sample."""
+        if self.samples >= self.eps_decay_samples or self.eps_start <= self.eps_end:
+            return ""
+        return (f"train.samples={self.samples} ends before train.eps_decay_samples={self.eps_decay_samples}: "
+                f"epsilon is still {self.epsilon(self.samples):.2f} at the last sample, not "
+                f"train.eps_end={self.eps_end}")
 
 
 def check_error_rates(key: str, rates: list[float], pair: bool) -> None:

@@ -1,0 +1,72 @@
+"""A researcher's first hour, through the CLI where they meet it: a smoke training that trains, the committed
+policies found wherever the command runs, new files kept out of the committed ones, hints that fit."""
+
+from pathlib import Path
+
+import pytest
+import torch
+from tiny import TINY, dirs
+
+from wfmon.control.dqn import QNetwork, load_policy
+from wfmon.paths import project_root
+
+CHECKOUT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def elsewhere(tmp_path, monkeypatch):
+    """A working folder outside the checkout, as a user's own project folder."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("WFMON_HOME", raising=False)
+    return tmp_path
+
+
+def test_a_budget_that_updates_nothing_is_refused_and_one_that_explores_to_its_end_is_warned_about(cli, elsewhere):
+    none = cli("train", "-q", "train=smoke", "train.samples=600", "train.learning_starts=600")
+    assert none.returncode == 2 and none.stderr.startswith("error: train.samples=600 allows no update")
+    assert not (elsewhere / "outputs").exists()  # refused before anything is written
+    short = cli("train", "-q", "train.samples=200", *TINY, "train.eps_decay_samples=1000", *dirs(elsewhere))
+    assert short.returncode == 0, short.stderr
+    assert short.stderr.startswith("warning: train.samples=200 ends before train.eps_decay_samples=1000: "
+                                   "epsilon is still 0.82")
+
+
+@pytest.mark.slow  # the smoke training itself: some 30 s on two idle cores
+def test_the_smoke_training_updates_its_network_and_writes_outside_the_committed_policies(cli, elsewhere):
+    committed = sorted((CHECKOUT / "results" / "policies").iterdir())
+    run = cli("train", "-q", "filter=ekf", "penalty=off", "train=smoke")
+    assert run.returncode == 0, run.stderr
+    assert "warning" not in run.stderr  # its exploration ends at eps_end, its budget updates
+    policy = elsewhere / "outputs" / "policies" / "dqn_ekf_off_smoke.pt"
+    network, params, meta = load_policy(policy)
+    assert meta["updates"] > 100
+    torch.manual_seed(0)  # the trainer's seed (train.seed=0) before it builds the Q-network
+    initial = QNetwork(params)
+    assert any(not torch.equal(a, b) for a, b in zip(network.state_dict().values(),
+                                                      initial.state_dict().values(), strict=True))
+    assert sorted((CHECKOUT / "results" / "policies").iterdir()) == committed
+    assert f"controller.policy={Path('outputs/policies/dqn_ekf_off_smoke.pt')}" in run.stdout
+
+
+def test_controller_dqn_flies_the_committed_policy_from_outside_the_checkout(cli, elsewhere):
+    assert project_root() == CHECKOUT
+    run = cli("simulate", "-q", "controller=dqn", "time_limit_s=4", "render.gif=false", "out_dir=sim")
+    assert run.returncode == 0, run.stderr
+    assert (elsewhere / "sim" / "trace.csv").exists()
+
+
+def test_a_missing_policy_names_where_it_looked_and_the_command_only_for_the_default(cli, elsewhere):
+    named = cli("simulate", "controller=dqn", "controller.policy=/x/nope.pt")
+    assert named.returncode == 2 and len(named.stderr.splitlines()) == 1
+    assert "looked for /x/nope.pt" in named.stderr and "wfmon train" not in named.stderr
+    default = cli("simulate", "controller=dqn", "penalty=max")
+    assert default.returncode == 2 and len(default.stderr.splitlines()) == 1
+    wanted = Path("results/policies/dqn_ekf_max.pt")
+    assert f"{elsewhere / wanted} and {CHECKOUT / wanted}" in default.stderr
+    assert "`wfmon train filter=ekf penalty=max train.policy_dir=results/policies`" in default.stderr
+
+
+def test_wfmon_home_names_the_checkout_whose_policies_fly(cli, elsewhere, monkeypatch):
+    monkeypatch.setenv("WFMON_HOME", str(elsewhere / "nowhere"))
+    run = cli("simulate", "controller=dqn", "time_limit_s=4", "render.gif=false", "out_dir=sim")
+    assert run.returncode == 2 and str(elsewhere / "nowhere" / "results/policies/dqn_ekf_off.pt") in run.stderr
