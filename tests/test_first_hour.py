@@ -70,3 +70,28 @@ def test_wfmon_home_names_the_checkout_whose_policies_fly(cli, elsewhere, monkey
     monkeypatch.setenv("WFMON_HOME", str(elsewhere / "nowhere"))
     run = cli("simulate", "controller=dqn", "time_limit_s=4", "render.gif=false", "out_dir=sim")
     assert run.returncode == 2 and str(elsewhere / "nowhere" / "results/policies/dqn_ekf_off.pt") in run.stderr
+
+
+@pytest.mark.parametrize("args, said", [
+    (["controler=heuristic"], "did you mean 'controller'?"),
+    (["fire.wind_mx=1"], "did you mean 'fire.wind_max'?"),
+    (["controller=heuristc"], "did you mean 'heuristic'?"),
+    (["seeds:2"], "'seeds:2' is not an override: write seeds=2"),
+    (["seeds", "2"], "'seeds 2' is not an override: write seeds=2"),
+])
+def test_a_misspelt_key_or_option_or_a_colon_is_answered_with_what_was_meant(cli, elsewhere, args, said):
+    run = cli("evaluate", *args)
+    assert run.returncode == 2 and len(run.stderr.splitlines()) == 1 and said in run.stderr, run.stderr
+    assert "base_controller" not in run.stderr and "Lexer" not in run.stderr
+    swept = cli("evaluate", "--multirun", *args, "penalty=off,high")  # the same words inside a multirun
+    assert swept.returncode == 2 and said in swept.stderr, swept.stderr
+
+
+def test_help_names_the_everyday_keys_and_where_output_goes(cli):
+    for command, keys in (("evaluate", ("seeds=N", "first_seed=N", "time_limit_s=S", "evaluate.dir=DIR")),
+                          ("simulate", ("seed=N", "out_dir=DIR")),
+                          ("train", ("train=smoke", "outputs/policies", "train.run_dir"))):
+        text = " ".join(cli(command, "--help").stdout.split())
+        assert all(key in text for key in keys), (command, text)
+        assert "Output:" in text and "Everyday keys:" in text
+    assert "hydra/launcher=submitit_slurm on a cluster" in " ".join(cli("train", "--help").stdout.split())

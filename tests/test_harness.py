@@ -113,13 +113,13 @@ def test_plot_writes_nonempty_figures(cli, tmp_path):
     figures = tmp_path / "figures"
     assert f"plot {tmp_path}: 100%" in plot.stderr  # its progress bar, to the end
     names = {p.name for p in figures.iterdir()}
-    assert {ln.removeprefix("figure: ") for ln in plot.stdout.splitlines()} == {str(p) for p in figures.iterdir()}
+    assert {ln.split(": ", 1)[1] for ln in plot.stdout.splitlines()} == {str(p) for p in figures.iterdir()}
     quiet = cli("plot", "-q", str(tmp_path))
     assert quiet.stdout.strip() == f"{len(names)} files: {figures}" and "plot" not in quiet.stderr
     assert {"fig3.png", "fig3.pdf", "trajectories_off.png", "trajectories_high.pdf", "comparison.md"} <= names
     assert all(p.stat().st_size > 5000 for p in figures.iterdir() if p.suffix in (".png", ".pdf"))
     table = (figures / "comparison.md").read_text()
-    assert table.startswith("| method |") and "| random | off | 2 |" in table and "| heuristic | high | 2 |" in table
+    assert table.startswith("| method |") and "| Random | off | 2 |" in table and "| Heuristic | high | 2 |" in table
     claims = (figures / "claims.md").read_text()
     assert claims.startswith("Profile `default`, 2 seeds:") and claims.count("not yet tested") == 6
 
@@ -195,7 +195,7 @@ def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp
     names = {p.name for p in plot_results(tmp_path)}
     assert {"fig3_default.png", "fig3_reference.png"} <= names and "fig3.png" not in names
     comparison = (tmp_path / "figures" / "comparison.md").read_text()
-    assert "Profile `reference`:" in comparison and comparison.count("| random | off | 3 |") == 2
+    assert "Profile `reference`:" in comparison and comparison.count("| Random | off | 3 |") == 2
     profiles = (tmp_path / "figures" / "profiles.md").read_text().splitlines()
     assert len(profiles) == 3 and profiles[2].startswith("| random | off | 3 / 3 | 11 +- 2 / 21 +- 2 (+10) |")
 

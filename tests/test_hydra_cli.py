@@ -59,7 +59,7 @@ def test_a_bad_hydra_flag_is_one_line_and_exit_2(cli, args, named):
 
 
 @pytest.mark.parametrize("command", ["simulate", "train", "evaluate"])
-def test_help_shows_the_override_syntax_every_group_s_options_and_two_examples(cli, command):
+def test_help_shows_the_override_syntax_every_group_s_options_and_its_examples(cli, command):
     text = " ".join(cli(command, "--help").stdout.split())
     assert "Overrides (Hydra's syntax): key=value" in text and "--cfg job|hydra|all" in text
     conf = files("wfmon.conf")
@@ -68,7 +68,7 @@ def test_help_shows_the_override_syntax_every_group_s_options_and_two_examples(c
                          if f.name.endswith(".yaml"))
         assert f"{group} {' | '.join(options)}" in text, group
     examples = text.split("Examples:")[1]
-    assert examples.count(f"wfmon {command} ") == 2
+    assert examples.count(f"wfmon {command} ") == {"train": 3}.get(command, 2)  # every example given
 
 
 def test_shell_completion_installs_and_completes_groups_options_and_keys(cli, monkeypatch):

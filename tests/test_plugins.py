@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from cli_run import wfmon
+from PIL import Image
 from tiny import TINY, dirs
 
 from wfmon.belief import TARGETS as FILTER_TARGETS
@@ -70,16 +71,20 @@ def test_out_of_tree_controller_sweeps_beside_the_built_ins_through_evaluate_exp
         episodes = pd.read_csv(tmp_path / "all.csv")
         assert episodes.groupby(["controller", "penalty"]).seed.nunique().to_dict() == {
             ("frontier", "high"): 5, ("frontier", "off"): 5, ("heuristic", "high"): 5, ("heuristic", "off"): 5}
-        assert cli("plot", tmp_path / "fig3").returncode == 0
-        assert (tmp_path / "fig3" / "figures" / "fig3_extended.png").stat().st_size > 0
-        from wfmon.analysis.figures import fig3_figure
-        from wfmon.analysis.results import gather, summarise
-
-        summary = summarise(gather(tmp_path / "fig3").drop(columns="_dir"))
-        for extended, expected in ((True, True), (False, False)):  # the headline draws the paper's series only
-            labels = [t.get_text() for legend in fig3_figure(summary, extended=extended).legends
-                      for t in legend.get_texts()]
-            assert ("Frontier" in labels) is expected and "Heuristic" in labels
+        plot = cli("plot", tmp_path / "fig3", "--against", "heuristic")
+        assert plot.returncode == 0, plot.stderr
+        figures = tmp_path / "fig3" / "figures"
+        assert not (figures / "fig3_extended.png").exists()  # a user's folder: the headline holds every series
+        series = Image.open(figures / "fig3.png").text["Description"]
+        assert "Frontier" in series and "Heuristic" in series
+        comparison = (figures / "comparison.md").read_text()
+        assert "| Frontier | off | 5 |" in comparison and "| Heuristic | high | 5 |" in comparison
+        assert " / 5952" not in comparison and "left out: episodes of 20.0 s" in comparison  # not the paper's 300 s
+        assert "+- the half-width of its 95 % t interval" in comparison
+        paired = (figures / "paired.md").read_text()
+        assert "| Frontier | off | 10% | heuristic off | 5 |" in paired
+        assert "| Frontier | high | 10% | heuristic high | 5 |" in paired and "| Heuristic |" not in paired
+        assert f"table: {figures / 'paired.md'}" in plot.stdout and f"figure: {figures / 'fig3.png'}" in plot.stdout
         checked = cli("verify", tmp_path / "fig3", "--seeds", "1")  # recomposed from the stored overrides
         assert checked.returncode == 0 and "differ" not in checked.stdout.replace("0 differ", ""), checked.stdout
     finally:

@@ -205,7 +205,7 @@ def test_a_retrained_policy_keeps_the_old_rows_and_plots_only_the_new(cli, tmp_p
     assert pd.read_csv(tmp_path / "all.csv").superseded.tolist() == [True, False]
     plot = cli("plot", str(tmp_path / "r"))
     assert plot.returncode == 0 and "superseded" in plot.stderr, plot.stderr
-    assert "| dqn ekf | off | 1 |" in (tmp_path / "r" / "figures" / "comparison.md").read_text()
+    assert "| DQN + EKF | off | 1 |" in (tmp_path / "r" / "figures" / "comparison.md").read_text()
 
 
 @pytest.mark.slow
@@ -333,7 +333,7 @@ def test_swept_keys_are_columns_and_split_the_figures(cli, tmp_path):
     assert {"fig3_default_fire.wind_max=0.2.png", "fig3_default_fire.wind_max=0.8.png",
             f"fig3_default_fire.wind_max={FireParams().wind_max}.png"} <= names
     table = (tmp_path / "figures" / "comparison.md").read_text()
-    assert table.count("| heuristic | off | 2 |") == 2 and "fire.wind_max=0.2:" in table
+    assert table.count("| Heuristic | off | 2 |") == 2 and "fire.wind_max=0.2:" in table
 
 
 @pytest.mark.slow

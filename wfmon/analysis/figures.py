@@ -358,8 +358,10 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
 
 
 def plot_fig3(summary, path: Path, paper: bool = True, extended: bool = False) -> list[Path]:
-    """:func:`fig3_figure`, saved as ``path.png`` and ``path.pdf``."""
-    return _save(fig3_figure(summary, paper, extended), path)
+    """:func:`fig3_figure`, saved as ``path.png`` and ``path.pdf``, its legend's entries as their description."""
+    fig = fig3_figure(summary, paper, extended)
+    series = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    return _save(fig, path, "Series: " + "; ".join(series))
 
 
 FIDELITY_STYLE = {f"{c}_{f}" if f else c: (label, colour, marker) for c, f, label, colour, marker in METHODS
@@ -586,10 +588,14 @@ STABLE_METADATA = {".png": None, ".pdf": {"CreationDate": None}}
 """A PDF stamps the time it was drawn unless told not to: without it, the same results draw the same bytes."""
 
 
-def _save(fig, path: Path) -> list[Path]:
+def _save(fig, path: Path, description: str = "") -> list[Path]:
+    """``fig`` as ``path.png`` and ``path.pdf``; ``description`` (its series) in the files' own metadata (PNG
+    ``Description``, PDF ``Subject``), which a reader or a test reads without looking at the pixels."""
     written = []
     for suffix, metadata in STABLE_METADATA.items():
         out = path.parent / f"{path.name}{suffix}"  # not with_suffix: "fire.wind_max=0.2" has a dot of its own
+        if description:
+            metadata = {**(metadata or {}), ("Description" if suffix == ".png" else "Subject"): description}
         with atomic_write(out, "wb") as handle:
             fig.savefig(handle, format=suffix[1:], dpi=110, metadata=metadata)
         written.append(out)

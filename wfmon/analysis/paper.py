@@ -9,6 +9,8 @@ particle filter's.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from wfmon.sim.camera import PAPER_ERROR_RATE
@@ -105,8 +107,19 @@ def _mean_ci(row, column: str, digits: int) -> str:
     return f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
 
 
-def comparison_table(summary) -> str:
-    """A markdown table of our Fig. 3 points (mean +- 95 % CI) beside the paper's, for the points we have.
+COMPARISON_NOTE = ("Each cell: the mean over the test seeds +- the half-width of its 95 % t interval (unpaired; the "
+                   "paired differences against one controller are in `paired.md`)")
+
+
+def comparison_table(summary, series: list[tuple], reason: str = "") -> str:
+    """A markdown table of every configuration at the paper's 10 % error (mean +- 95 % CI), the paper's value
+    beside ours (``ours / paper``) where the point is one the paper drew and the settings are the paper's.
+
+    Args:
+        summary: :func:`wfmon.analysis.results.summarise` rows of one set of figures.
+        series: ``(controller, filter or None, label, ...)`` in the figures' order (``figures.fig3_methods``):
+            the rows' order and names.
+        reason: why the settings are not the paper's (``figures.paper_mismatch``); then no paper value is shown.
 
     The map error is the particle filter's map wherever one ran (passive beside the EKF for the baselines
     and DQN + EKF, the paper's "EKF + PF"; the PF's own for DQN + PF), the source ``claims.md`` uses; DQN +
@@ -114,29 +127,33 @@ def comparison_table(summary) -> str:
     """
     metrics = [("fire_cells_flown_over", 2, "flown over", 0), ("fire_cells_observed", 3, "observed", 0),
                ("map_error", 4, "map error, PF map", 0), ("wind_error", 5, "wind error", 3)]
-    lines = ["| method | penalty | n | " + " | ".join(f"{name} (ours / paper)" for _, _, name, _ in metrics) + " |",
+    papers = {} if reason else {(split_method(p[0])[0], split_method(p[0])[1] or None, p[1]): p for p in FIG3}
+    beside = " (ours / paper)" if papers else ""
+    lines = ["| method | penalty | n | " + " | ".join(f"{name}{beside}" for _, _, name, _ in metrics) + " |",
              "|---|---|---|" + "---|" * len(metrics)]
     data = summary[np.isclose(summary.error_rate, PAPER_ERROR_RATE)]
-    for point in FIG3:
-        method, penalty = point[0], point[1]
-        controller, filt = split_method(method)
+    for controller, filt, label, *_ in series:
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
-        rows = rows if method == "random" else rows[rows.penalty == penalty]
-        if rows.empty:
-            continue
-        row = rows.iloc[0]
-        passive = np.isfinite(row.get("passive_map_error_mean", np.nan))
-        cells = []
-        for column, k, _, digits in metrics:
-            paper = point[6] if column == "map_error" and method == "dqn_ekf" else point[k]
-            if column == "map_error":
-                column = "passive_map_error" if passive else "belief_map_error"
-            cells.append(f"{_mean_ci(row, column, digits)} / {paper:.{digits}f}")
-        lines.append(f"| {method.replace('_', ' ')} | {penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
-        if method == "dqn_ekf":
-            lines.append(f"| dqn ekf, EKF's own map | {penalty} | {int(row.n)} | | | "
-                         f"{_mean_ci(row, 'belief_map_error', 0)} / {point[4]:.0f} | |")
-    return "\n".join(lines) + "\n"
+        several = rows.duplicated(["penalty"], keep=False)
+        for (_, row), twin in zip(rows.sort_values(["over_fire", "penalty"]).iterrows(), several, strict=True):
+            point = papers.get((controller, filt, row.penalty)) or (
+                papers.get((controller, None, "off")) if controller == "random" else None)
+            passive = np.isfinite(row.get("passive_map_error_mean", np.nan))
+            cells = []
+            for column, k, _, digits in metrics:
+                paper = None if point is None else point[6] if column == "map_error" and point[0] == "dqn_ekf" \
+                    else point[k]
+                if column == "map_error":
+                    column = "passive_map_error" if passive else "belief_map_error"
+                cells.append(_mean_ci(row, column, digits) + ("" if paper is None else f" / {paper:.{digits}f}"))
+            name = label + (f" ({Path(str(row.policy)).stem})" if twin and str(row.get("policy", "")) else "")
+            lines.append(f"| {name} | {row.penalty} | {int(row.n)} | " + " | ".join(cells) + " |")
+            if controller == "dqn" and filt == "ekf" and passive:
+                own = _mean_ci(row, "belief_map_error", 0) + ("" if point is None else f" / {point[4]:.0f}")
+                lines.append(f"| {name}, EKF's own map | {row.penalty} | {int(row.n)} | | | {own} | |")
+    note = f"{COMPARISON_NOTE}. " + (f"The paper's values are left out: {reason}." if reason else
+                                     "`/ paper`: the paper's Fig. 3 value, where it drew that point.")
+    return "\n".join(lines) + f"\n\n{note}\n"
 
 
 def profile_table(summary, profiles: tuple[str, str] = ("default", "reference")) -> str:

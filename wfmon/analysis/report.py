@@ -29,6 +29,8 @@ from wfmon.analysis.fidelity import fidelity_markdown, fidelity_points, geometri
 from wfmon.analysis.figures import (
     METHODS,
     SCALING_KEYS,
+    fig3_methods,
+    method_label,
     paper_mismatch,
     paper_series,
     plot_belief_maps,
@@ -48,10 +50,11 @@ from wfmon.analysis.methods import (
     pair_rows,
     verdict_row,
 )
+from wfmon.analysis.paired import paired_markdown, paired_rows
 from wfmon.analysis.paper import comparison_table, fig6_table, paper_episodes, profile_table
 from wfmon.analysis.plan import PLAN_FILE, load_plan
 from wfmon.analysis.results import gather, identity_keys, summarise
-from wfmon.errors import first_line
+from wfmon.errors import UserError, first_line
 from wfmon.files import atomic_write, write_csv
 from wfmon.sim.camera import PAPER_ERROR_RATE
 from wfmon.stats import TESTS
@@ -143,12 +146,18 @@ def _short(value) -> str:
     return Path(value).stem if isinstance(value, str) and value.endswith(".pt") else str(value)
 
 
-def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list[Path]:
+def plot_results(folder: str | os.PathLike, show_progress: bool = False, against: str | None = None) -> list[Path]:
     """Every figure the episodes under ``folder`` allow, into ``folder/figures/``, with ``comparison.md``
     (our Fig. 3 points beside the paper's), ``claims.md`` and ``claims.csv`` (the paper's claims checked, per set
     of figures), ``fidelity.md``, ``fidelity.csv`` and ``fidelity_factors.csv`` (how far each point the paper drew
     is from ours, :mod:`wfmon.analysis.fidelity`; for sets at the paper's settings) and, when the folder holds
-    both, ``profiles.md`` (each configuration under the default and the reference profile).
+    both, ``profiles.md`` (each configuration under the default and the reference profile); with ``against``,
+    ``paired.md`` and ``paired.csv``: every configuration minus that controller, paired by seed
+    (:mod:`wfmon.analysis.paired`).
+
+    Fig. 3 (``fig3<suffix>``) draws every controller the folder holds, except in a folder with an analysis plan
+    (``plan.yaml``: the paper's own, ``results/paper``), whose headline keeps the paper's five series and draws
+    the rest in ``fig3_extended<suffix>``.
 
     Superseded config hashes (:func:`wfmon.analysis.results.gather`) are left out, with a warning naming them. A set of
     figures is drawn per value of every varied key the figures cannot show (:func:`figure_groups`). A missing or
@@ -157,12 +166,16 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
 
     Raises:
         HarnessError: no episodes, or a CSV with a bad row.
+        UserError: ``against`` names a controller the folder has no episodes of.
     """
     from tqdm import tqdm
 
     folder = Path(folder)
     episodes = gather(folder)
     episodes = episodes[~episodes.superseded]
+    if against is not None and not (episodes.controller == against).any():
+        raise UserError(f"--against {against}: {folder} has no episodes of controller {against} (it has "
+                        f"{', '.join(sorted(set(episodes.controller)))})")
     plan = load_plan(folder / PLAN_FILE) if (folder / PLAN_FILE).is_file() else None
     everything, judged = episodes, set()
     if plan is not None:  # the plan's networks are judged as methods; every other figure shows one network a point
@@ -178,7 +191,7 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
         log.warning(f"{folder}: the figures cannot show {', '.join(keys[1:])} in one plot: a set of figures per value "
                     f"({len(groups)} sets)")
     written: list[Path] = []
-    tables, claims, claim_rows, fidelity = [], [], [], []
+    tables, claims, claim_rows, fidelity, pairs = [], [], [], [], []
     paper = check_claims(paper_episodes(), "paper")  # the same tests on the paper's own points, beside ours
     with tqdm(total=len(groups) + 1, desc=f"plot {folder}", unit="set", disable=not show_progress) as bar:
         for values, data in groups:
@@ -189,14 +202,16 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
                 at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
                 drawn = len(paper_series(at_paper_rate))  # points of the paper's series
                 by_plan = bool(drawn) and str(values[0] if isinstance(values, tuple) else values) in judged
+                paper_only = plan is not None and bool(drawn)  # the paper's folder: its headline is the paper's
                 if not by_plan:  # with a plan, fig3<suffix> is the methods' figure (below)
-                    written += plot_fig3(data, out / f"fig3{suffix}", extended=not drawn)  # none: every series
-                if by_plan or 0 < drawn < len(at_paper_rate):  # series the paper did not draw: a figure of them all
+                    written += plot_fig3(data, out / f"fig3{suffix}", extended=not paper_only)
+                if by_plan or (paper_only and drawn < len(at_paper_rate)):  # and a figure of every series
                     written += plot_fig3(data, out / f"fig3_extended{suffix}", extended=True)
             else:
                 log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "
                             f"{PAPER_ERROR_RATE:.0%} observation error, so no Fig. 3")
-            table = comparison_table(data)
+            at_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
+            table = comparison_table(data, fig3_methods(at_rate), paper_mismatch(at_rate))
             if data[data.controller == "dqn"].error_rate.nunique() > 1:
                 written += plot_fig6(data, out / f"fig6{suffix}")
                 table += f"\nFig. 6:\n\n{fig6_table(data)}"
@@ -207,6 +222,8 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
                 written += plot_fidelity(points, out / f"fidelity{suffix}", heading.replace("`", ""))
             bar.set_postfix_str(f"{step}: claims")
             mine = episodes[episodes.config_hash.isin(data.config_hash)]
+            if against is not None:
+                pairs.append((heading, paired_rows(mine.drop(columns="_dir"), against)))
             sections, rows = _claims(mine, data.profile.iloc[0], heading, paper)
             claims += sections
             claim_rows += rows
@@ -235,6 +252,8 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False) -> list
             written.append(write_csv(frame.astype({c: "Int64" for c in counts if c in frame}), out / "claims.csv"))
         if fidelity:
             written += _write_fidelity(out, fidelity)
+        if against is not None:
+            written += _write_paired(out, pairs, against)
         written += _plot_seed_runs(episodes, keys, plain, out)
         bar.update(1)
     return written
@@ -344,6 +363,17 @@ def _write_reports(out: Path, tables: list[tuple[str, str]], claims: list[str], 
         handle.write("".join(claims))
     written.append(out / "claims.md")
     return written
+
+
+def _write_paired(out: Path, pairs: list[tuple[str, pd.DataFrame]], against: str) -> list[Path]:
+    """``paired.md`` (a table per set of figures) and ``paired.csv`` (their rows, ``set`` naming the set)."""
+    text = "".join((f"{heading}:\n\n" if heading else "") + paired_markdown(rows, against, method_label) + "\n"
+                   for heading, rows in pairs)
+    with atomic_write(out / "paired.md") as handle:
+        handle.write(text)
+    frame = pd.concat([rows.assign(set=heading.replace("`", "")) for heading, rows in pairs if len(rows)],
+                      ignore_index=True) if any(len(rows) for _, rows in pairs) else pd.DataFrame()
+    return [out / "paired.md", write_csv(frame, out / "paired.csv")]
 
 
 def _write_fidelity(out: Path, fidelity: list[tuple[str, pd.DataFrame]]) -> list[Path]:

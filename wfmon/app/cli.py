@@ -73,7 +73,11 @@ def _hydra_args(overrides: list[str] | None) -> HydraArgs:
 
 @app.command(context_settings=OVERRIDES, epilog=overrides_help((
         "wfmon simulate controller=heuristic filter=pf seed=3 out_dir=outputs/demo",
-        "wfmon simulate --cfg job controller=receding_horizon   (the composed config; nothing runs)")))
+        "wfmon simulate --cfg job controller=receding_horizon   (the composed config; nothing runs)"),
+        keys="seed=N (the episode's fire, wind and start; 0), time_limit_s=S (flight time, 300), "
+             "controller=, filter=, penalty=, camera.error_rate=R (0.1), render.gif=false.",
+        output="out_dir=DIR (outputs/simulate/<date>_<time>/ under the folder you run in): episode.gif, "
+               "trace.csv, config.yaml."))
 def simulate(
     overrides: Overrides = None,
     quiet: Quiet = False,
@@ -105,7 +109,11 @@ def simulate(
         "wfmon train filter=pf penalty=low train=paper train.seed=1 train.name=dqn_pf_low_s1",
         "wfmon train --cfg job train=paper   (the composed config; nothing trains)",
         "wfmon train -m train.seed=0,1,2 filter=ekf,pf   (six runs, dqn_<filter>_off_s<seed>; "
-        "hydra/launcher=submitit_slurm on a cluster)")))
+        "hydra/launcher=submitit_slurm on a cluster)"),
+        keys="train=smoke|short|paper|finetune|wfmon (the schedule; smoke: well under a minute), filter=, "
+             "penalty=, train.seed=N, train.samples=N, train.name=NAME (dqn_<filter>_<penalty>).",
+        output="checkpoints and curve in train.run_dir/<name>/ (outputs/train/), the policy "
+               "train.policy_dir/<name>.pt (outputs/policies/), both under the folder you run in."))
 def train(
     overrides: Overrides = None,
     multirun: Annotated[bool, typer.Option("--multirun", "-m", help="One training per combination of "
@@ -183,7 +191,12 @@ def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
 
 @app.command(context_settings=OVERRIDES, epilog=overrides_help((
         "wfmon evaluate -m controller=random,heuristic penalty=off,high evaluate.dir=results/s",
-        "wfmon evaluate -m --cfg job controller=random,heuristic   (each job's config; nothing runs)")))
+        "wfmon evaluate -m --cfg job controller=random,heuristic   (each job's config; nothing runs)"),
+        keys="seeds=N (how many, 20), first_seed=N (0: seeds first_seed .. first_seed+N-1, the same for every "
+             "controller), time_limit_s=S (300), evaluate.n_jobs=N (processes, 2), controller=, filter=, "
+             "penalty=.",
+        output="evaluate.dir=DIR (outputs/evaluate/<its overrides>/ under the folder you run in; a sweep: its "
+               "file's dir): episodes.csv, a row per seed; the same command again flies only what is missing."))
 def evaluate(
     overrides: Overrides = None,
     multirun: Annotated[bool, typer.Option("--multirun", "-m", help="Sweep comma-separated overrides.")] = False,
@@ -450,19 +463,30 @@ def export_policy(
 @app.command()
 def plot(
     folder: Annotated[Path, typer.Argument(help="A results folder (as written by wfmon evaluate).")],
+    against: Annotated[str | None, typer.Option("--against", metavar="CONTROLLER", help="Also paired.md and "
+                                                "paired.csv: every configuration minus this controller (as "
+                                                "heuristic), paired by seed, with 95 % intervals.")] = None,
     quiet: Quiet = False,
 ) -> None:
-    """Draw the paper's figures from FOLDER's episodes (PNG and PDF into FOLDER/figures/)."""
+    """Draw the paper's figures and tables from FOLDER's episodes (PNG, PDF and markdown into FOLDER/figures/).
+
+    Fig. 3 (fig3.png) shows every controller FOLDER holds; in a folder with an analysis plan (results/paper) it
+    keeps the paper's five series, and fig3_extended.png shows them all.
+    """
     from wfmon.analysis.report import plot_results
 
     setup_logging(level_for(quiet))
     with reported(folder / "figures"):
-        written = plot_results(folder, show_progress=not quiet)
+        written = plot_results(folder, show_progress=not quiet, against=against)
     if quiet:
         typer.echo(f"{len(written)} files: {folder / 'figures'}")
         return
     for path in written:
-        typer.echo(f"figure: {path}")
+        typer.echo(f"{WRITTEN_KINDS.get(path.suffix, 'file')}: {path}")
+
+
+WRITTEN_KINDS = {".png": "figure", ".pdf": "figure", ".md": "table", ".csv": "table", ".txt": "caption"}
+"""What ``wfmon plot`` calls each file it lists, by its ending."""
 
 
 def _load(args: HydraArgs):

@@ -88,17 +88,32 @@ def split_hydra_args(args: list[str]) -> HydraArgs:
             raise UserError(f"unknown option {word!r}; config overrides look like key=value "
                             "(Hydra's flags: --cfg, --package, --resolve, --info, --shell-completion)")
         else:
+            check_override(word, words[0] if words else None)
             out.overrides.append(word)
     if ("--package" in out.flags or "--resolve" in out.flags) and "--cfg" not in out.flags:
         raise UserError("--package and --resolve only go with --cfg job|hydra|all")
     return out
 
 
+def check_override(word: str, following: str | None) -> None:
+    """Raise a one-line :class:`UserError` for a word that is not a Hydra override, answered with the
+    ``key=value`` form it meant: ``seeds:2``, or ``seeds 2`` (``following``: the next word). ``~key`` deletes a
+    key and needs no value."""
+    if "=" in word or word.startswith("~"):
+        return
+    key, colon, value = word.partition(":")
+    if colon and key and value and "//" not in value:
+        raise UserError(f"{word!r} is not an override: write {key}={value} (Hydra's key=value)")
+    if following is not None and "=" not in following and not following.startswith("-"):
+        raise UserError(f"'{word} {following}' is not an override: write {word}={following} (Hydra's key=value)")
+    raise UserError(f"{word!r} is not an override: write {word}=VALUE (Hydra's key=value; ~{word} removes it)")
+
+
 def run_hydra(task: Callable, args: list[str], multirun: bool) -> None:
     """Call ``task`` as a ``@hydra.main`` app with ``args`` (flags and overrides) as its command line."""
     import hydra
 
-    from wfmon.compose.config import register_schemas
+    from wfmon.compose.config import did_you_mean, register_schemas
 
     register_schemas()
     main_fn = hydra.main(version_base="1.3", config_path=CONFIG_PACKAGE, config_name="config")(task)
@@ -114,7 +129,7 @@ def run_hydra(task: Callable, args: list[str], multirun: bool) -> None:
         from omegaconf.errors import OmegaConfBaseException
 
         if isinstance(exc, (HydraException, OmegaConfBaseException)):
-            raise UserError(" ".join(str(exc).split()) or type(exc).__name__) from None
+            raise UserError(did_you_mean(" ".join(str(exc).split()) or type(exc).__name__)) from None
         raise
     finally:
         sys.argv = saved
@@ -268,14 +283,17 @@ def config_groups() -> dict[str, list[str]]:
             for d in groups}
 
 
-def overrides_help(examples: tuple[str, str]) -> str:
-    """The epilog of a command that takes overrides: their syntax, the groups with their options, two examples."""
+def overrides_help(examples: tuple[str, ...], keys: str = "", output: str = "") -> str:
+    """The epilog of a command that takes overrides: its everyday keys, where its output goes, the syntax, the
+    groups with their options, and examples."""
     groups = "\n".join(f"  {name:<11} {' | '.join(options)}" for name, options in config_groups().items())
     return (
-        "Overrides (Hydra's syntax): key=value (seed=3, fire.wind_max=0.5), group=option (controller=heuristic), "
+        (f"Everyday keys: {keys}\n\n" if keys else "")
+        + (f"Output: {output}\n\n" if output else "")
+        + "Overrides (Hydra's syntax): key=value (seed=3, fire.wind_max=0.5), group=option (controller=heuristic), "
         "+key=value adds a key, ~key removes one. Hydra's flags: --cfg job|hydra|all [--package P] [--resolve] "
         "prints the composed config and runs nothing; --info TOPIC; --hydra-help; "
         "--shell-completion install=bash|zsh|fish.\n\n"
         f"Config groups and their options:\n{groups}\n\n"
-        f"Examples:\n  {examples[0]}\n  {examples[1]}"
+        "Examples:\n" + "\n".join(f"  {example}" for example in examples)
     )

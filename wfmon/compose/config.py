@@ -8,6 +8,8 @@ Only this module and the CLI know about Hydra.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -126,13 +128,56 @@ def _one_line(exc: BaseException | None) -> str:
         lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
         if lines and "$VALUE" not in lines[0]:
             head = lines[0].rstrip(".")
-            if "Available options" in str(exc):  # a wrong group option: list the right ones
+            if "Available options" in str(exc):  # a wrong group option: list the right ones (not the schemas)
                 options = lines[1 : next((i for i, ln in enumerate(lines) if ln.startswith("Config search")), None)]
-                head += " (" + " ".join(options) + ")"
+                head += " (" + " ".join(o for o in options if not o.startswith("base_")) + ")"
             if head not in parts:
                 parts.append(head)
         exc = exc.__cause__ or exc.__context__
     return ": ".join(parts)
+
+
+_UNKNOWN_KEY = re.compile(r"Could not override '([^']+)': Key '([^']+)' not in")
+_UNKNOWN_OPTION = re.compile(r"Could not find '([^'/]+)/([^']+)' \(Available options in '[^']+': ([^)]*)\)")
+
+
+def did_you_mean(message: str) -> str:
+    """``message`` (a one-line config error) with the nearest known key or group option offered, when it names
+    an unknown one that is close to one (``controler`` -> ``controller``, ``heuristc`` -> ``heuristic``)."""
+    import difflib
+
+    unknown = _UNKNOWN_KEY.search(message)
+    if unknown:
+        path, key = unknown.groups()
+        parent = path.rpartition(".")[0]
+        names = _keys_at(parent)
+    else:
+        unknown = _UNKNOWN_OPTION.search(message)
+        if not unknown:
+            return message
+        parent, key, options = unknown.groups()
+        names = [o for o in options.split() if not o.startswith("base_")]
+    close = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
+    if not close:
+        return message
+    better = f"{parent}.{close[0]}" if unknown.re is _UNKNOWN_KEY and parent else close[0]
+    return f"{message}; did you mean {better!r}?"
+
+
+@functools.cache
+def _base_config() -> DictConfig | None:
+    try:
+        return compose_config([])
+    except ConfigError:
+        return None
+
+
+def _keys_at(parent: str) -> list[str]:
+    """The keys of the default config at the dotted ``parent`` ("" the top: every group and key)."""
+    base = _base_config()
+    node = base if not parent or base is None else OmegaConf.select(base, parent, default=None)
+    return [str(k) for k in node.keys() if k != "hydra"] if OmegaConf.is_config(node) and hasattr(node, "keys") \
+        else []
 
 
 def compose_config(overrides: list[str] | None = None, config_name: str = "config") -> DictConfig:
@@ -146,7 +191,7 @@ def compose_config(overrides: list[str] | None = None, config_name: str = "confi
         with initialize_config_module(CONFIG_MODULE, version_base="1.3"):
             return compose(config_name, overrides=list(overrides or []))
     except Exception as exc:  # Hydra raises several types; all are config errors here.
-        raise ConfigError(_one_line(exc)) from exc
+        raise ConfigError(did_you_mean(_one_line(exc))) from exc
 
 
 def to_params(cfg: DictConfig) -> Config:
