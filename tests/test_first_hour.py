@@ -95,3 +95,13 @@ def test_help_names_the_everyday_keys_and_where_output_goes(cli):
         assert all(key in text for key in keys), (command, text)
         assert "Output:" in text and "Everyday keys:" in text
     assert "hydra/launcher=submitit_slurm on a cluster" in " ".join(cli("train", "--help").stdout.split())
+
+
+def test_a_memory_refusal_names_the_keys_that_drive_it_and_only_the_workers_that_run(cli, elsewhere, monkeypatch):
+    monkeypatch.setenv("WFMON_MEMORY_LIMIT_BYTES", str(2 * 2**30))
+    one = cli("simulate", "aircraft.count=100000", "render.gif=false")
+    assert one.returncode == 2 and "aircraft.count=100000" in one.stderr and "time_limit_s=300.0" in one.stderr
+    assert "worker" not in one.stderr and "render.gif" not in one.stderr  # simulate runs in one process
+    many = cli("evaluate", "aircraft.count=100000", "render.gif=false", "evaluate.n_jobs=2")
+    assert many.returncode == 2 and "aircraft.count=100000" in many.stderr
+    assert "x 2 workers (evaluate.n_jobs)" in many.stderr

@@ -87,7 +87,7 @@ def simulate(
     from wfmon.app.simulate import simulate as run
 
     setup_logging(level_for(quiet, verbose))
-    raw, cfg = _load(_hydra_args(overrides))
+    raw, cfg = _load(_hydra_args(overrides), workers=1)  # one episode, in this process
     _RESUME["hint"] = "nothing was kept; an episode is rerun from its seed"
     with reported(cfg.out_dir):
         result = run(raw, cfg, show_progress=not quiet)
@@ -131,7 +131,7 @@ def train(
     if multirun:
         _train_multirun(_hydra_args(overrides), level, quiet)
         return
-    raw, cfg = _load(_hydra_args(overrides))
+    raw, cfg = _load(_hydra_args(overrides), workers=1)  # its episodes step in this process
     _RESUME["hint"] = (f"the last checkpoint in {Path(cfg.train.run_dir) / run_name(cfg)} is kept; "
                        f"rerun the same command to resume from it")
     with reported(cfg.train.run_dir, kept=_RESUME["hint"]):
@@ -489,12 +489,13 @@ WRITTEN_KINDS = {".png": "figure", ".pdf": "figure", ".md": "table", ".csv": "ta
 """What ``wfmon plot`` calls each file it lists, by its ending."""
 
 
-def _load(args: HydraArgs):
-    """The command's config; with ``--cfg`` or ``--info``, Hydra prints it instead and the command ends here."""
+def _load(args: HydraArgs, workers: int | None = None):
+    """The command's config (``workers``: the processes that fly its episodes, None: ``evaluate.n_jobs``); with
+    ``--cfg`` or ``--info``, Hydra prints it instead and the command ends here."""
     from wfmon.compose.config import load_config
 
     with reported("the config", "read"):
-        loaded = load_config(args.overrides)
+        loaded = load_config(args.overrides, workers=workers)
         if args.shows:
             show(args)
             raise typer.Exit(0)

@@ -194,7 +194,7 @@ def compose_config(overrides: list[str] | None = None, config_name: str = "confi
         raise ConfigError(did_you_mean(_one_line(exc))) from exc
 
 
-def to_params(cfg: DictConfig) -> Config:
+def to_params(cfg: DictConfig, workers: int | None = None) -> Config:
     """Build the typed config, checking every value's bounds, then that it fits in memory.
 
     Raises:
@@ -228,7 +228,7 @@ def to_params(cfg: DictConfig) -> Config:
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
 
-    check_memory(params)  # a config too big for the machine fails here, not in numpy or in swap
+    check_memory(params, workers)  # a config too big for the machine fails here, not in numpy or in swap
     return params
 
 
@@ -288,7 +288,9 @@ def _find_key(node: Any, prefix: str, name: str) -> str | None:
     return next((found for found in children if found), None)
 
 
-def load_config(overrides: list[str] | None = None, config_name: str = "config") -> tuple[DictConfig, Config]:
-    """Compose and validate: the raw config (to save beside results) and the typed one."""
+def load_config(overrides: list[str] | None = None, config_name: str = "config", workers: int | None = None
+                ) -> tuple[DictConfig, Config]:
+    """Compose and validate: the raw config (to save beside results) and the typed one. ``workers``: the
+    processes that will fly its episodes at once (None: ``evaluate.n_jobs``; 1 for simulate and train)."""
     cfg = compose_config(overrides, config_name)
-    return cfg, to_params(cfg)
+    return cfg, to_params(cfg, workers)

@@ -17,6 +17,8 @@ an overflow.
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import os
 from dataclasses import dataclass
@@ -224,12 +226,16 @@ def _drivers(cfg: Config, est: MemoryEstimate) -> str:
         keys.append(f"fire.size={cfg.fire.size}" + (f", fire.width={cfg.fire.width}" if cfg.fire.width else ""))
         if cfg.filter.runs_particles:
             keys.append(f"pf.particles={cfg.pf.particles}")
-    if est.decisions * 4 >= est.per_worker:
+    if est.decisions * 4 >= est.per_worker:  # decisions times what each holds: its aircraft, the GIF's frames
         keys.append(f"time_limit_s={cfg.time_limit_s}")
-    return ", ".join(keys) or f"evaluate.n_jobs={cfg.evaluate.n_jobs}"
+        if DECISION_BYTES_PER_AIRCRAFT * cfg.aircraft.count >= DECISION_BYTES:
+            keys.append(f"aircraft.count={cfg.aircraft.count}")
+        if frame_bytes(cfg, decision_count(cfg)) * 2 >= est.decisions:
+            keys.append("render.gif=true")
+    return ", ".join(keys) or f"evaluate.n_jobs={est.workers}"
 
 
-def check_memory(cfg: Config) -> None:
+def check_memory(cfg: Config, workers: int | None = None) -> None:
     """Refuse a config whose episodes would need more memory than the machine has.
 
     Raises:
@@ -244,9 +250,12 @@ def check_memory(cfg: Config) -> None:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     est = estimate(cfg)
+    if workers is not None:
+        est = dataclasses.replace(est, workers=workers)
     if limit is None or est.total <= limit:
         return
     source = f" (${LIMIT_ENV})" if os.environ.get(LIMIT_ENV, "").strip() else ""
-    raise ConfigError(
-        f"{_drivers(cfg, est)}: needs about {_gib(est.per_worker)} per worker x {est.workers} workers "
-        f"(evaluate.n_jobs) = {_gib(est.total)}, more than the {_gib(limit)} available{source}")
+    need = (f"needs about {_gib(est.per_worker)}" if est.workers == 1 and workers is not None else
+            f"needs about {_gib(est.per_worker)} per worker x {est.workers} workers (evaluate.n_jobs) = "
+            f"{_gib(est.total)}")
+    raise ConfigError(f"{_drivers(cfg, est)}: {need}, more than the {_gib(limit)} available{source}")
