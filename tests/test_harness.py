@@ -240,6 +240,7 @@ def test_verify_flies_stored_episodes_again_and_finds_a_changed_number(cli, tmp_
     assert "2 config hashes reproduce (2 to the bit, 0 to rounding), 0 differ, 0 could not be checked" in same.stdout
     random_csv = next(p for p in tmp_path.rglob("episodes.csv") if "controller=random" in str(p))
     rows = pd.read_csv(random_csv, dtype=str, keep_default_na=False)  # every other value kept as written
+    stored = random_csv.read_bytes()
     first = rows.seed == "0"
     rows.loc[first, "wind_x"] = repr(float(np.nextafter(float(rows.loc[first, "wind_x"].iloc[0]), np.inf)))  # 1 ulp
     rows.to_csv(random_csv, index=False)
@@ -259,7 +260,11 @@ def test_verify_flies_stored_episodes_again_and_finds_a_changed_number(cli, tmp_
     unchecked = cli("verify", str(tmp_path), "--seeds", "2")
     assert "not checked" in unchecked.stdout and "no config record" in unchecked.stdout
     assert "0 config hashes reproduce (0 to the bit, 0 to rounding), 1 differ, 1 could not be checked" in \
-        unchecked.stdout
+        unchecked.stdout and unchecked.returncode == 1
+    random_csv.write_bytes(stored)  # nothing differs now, but one hash is still not checkable: no pass
+    partial = cli("verify", str(tmp_path), "--seeds", "2")
+    assert partial.returncode == 3 and "1 to the bit, 0 to rounding), 0 differ, 1 could not be checked" in \
+        partial.stdout
 
 
 @pytest.mark.slow  # two launches in a process of their own

@@ -370,7 +370,8 @@ def verify(
     exact: Annotated[bool, typer.Option("--exact", help="A float off by rounding counts as a difference.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only the differences and the count.")] = False,
 ) -> None:
-    """Fly stored episodes again from their config records; exit 1 if a metric differs (beyond rounding)."""
+    """Fly stored episodes again from their config records; exit 1 if a metric differs (beyond rounding), 3 if
+    none differs but some config hash could not be checked (each named on a `not checked:` line)."""
     from wfmon.app.verify import verify as run
     from wfmon.runtime import configure
 
@@ -395,6 +396,12 @@ def verify(
                f"{len(checks) - bit - rounded - differ} could not be checked")
     if differ:
         raise typer.Exit(1)
+    if len(checks) > bit + rounded:  # asked to check them all: a partial check is no pass
+        raise typer.Exit(UNCHECKED_EXIT)
+
+
+UNCHECKED_EXIT = 3
+"""``wfmon verify``'s exit status when nothing differs but some config hash could not be checked."""
 
 
 @app.command()
