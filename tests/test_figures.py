@@ -1,6 +1,8 @@
 """What the figures say: n, intervals that never go below zero for a count, no interval claimed from too few
 seeds, the paper's points only where the settings are the paper's, labels, units, legends and colours."""
 
+import io
+
 import matplotlib.colors
 import numpy as np
 import pandas as pd
@@ -12,6 +14,7 @@ from wfmon.analysis.figures import (
     fig6_figure,
     method_label,
     plot_trajectories,
+    trajectories_figure,
     validation_figure,
 )
 from wfmon.analysis.results import summarise
@@ -94,11 +97,25 @@ def test_fig3_labels_points_letters_panels_and_gives_units():
     fig = fig3_figure(summarise(episodes(6)))
     axes = fig.axes[:3]
     assert [ax.get_title(loc="left") for ax in axes] == ["(a)", "(b)", "(c)"]
+    notes = set()
     for ax in axes:
         assert "(" in ax.get_xlabel() and "(" in ax.get_ylabel()  # a definition or unit in every label
-        notes = {t.get_text() for t in ax.texts}
-        assert {"off", "high"} <= notes  # each point carries its penalty
+        notes |= {t.get_text() for t in ax.texts}
+    assert {"off", "high"} <= notes  # points carry their penalty (where a label has room beside its point)
     assert "40 m" in axes[0].get_xlabel() and "Hamming" in axes[1].get_ylabel()
+
+
+def test_fig3_labels_of_coinciding_points_do_not_overprint():
+    """Two series on the very same points (a plug-in that flies as the heuristic): each label finds a free
+    place, or is left out; none is drawn over another."""
+    e = episodes(6)
+    twin = e[e.controller == "heuristic"].assign(controller="twin", config_hash=lambda f: f.config_hash + "t")
+    fig = fig3_figure(summarise(pd.concat([e, twin])), extended=True)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes[:3]:
+        boxes = [t.get_window_extent(renderer) for t in ax.texts if t.get_gid() == "point-label"]
+        assert boxes and not any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:])
 
 
 def test_every_series_colour_is_colour_blind_safe():
@@ -129,6 +146,10 @@ def test_trajectory_figures_have_metres_readable_names_and_a_key(tmp_path):
             ("dqn + pf", (tmp_path / "trace_seed3.csv", trace, maps))]
     written = plot_trajectories(jobs, tmp_path / "t", "Trajectories")
     assert all(p.stat().st_size > 0 for p in written)
+    fig = trajectories_figure(jobs, "Trajectories")  # two panels: the key still whole on the canvas
+    fig.savefig(io.BytesIO(), format="png")
+    key = fig.legends[0].get_window_extent()
+    assert fig.bbox.x0 <= key.x0 and key.x1 <= fig.bbox.x1 and fig.bbox.y0 <= key.y0
     assert method_label("receding_horizon") == "Receding horizon" and method_label("dqn + pf") == "DQN + PF"
     assert method_label("dqn_finetune + ekf") == "DQN + EKF, earlier policies (fine-tuned)"
 

@@ -198,8 +198,61 @@ def _interval(rows, column: str) -> tuple[np.ndarray, np.ndarray, int]:
     return np.minimum(half, mean), half, int(np.count_nonzero(half > mean))
 
 
-def _errorbar(ax, rows, y: str, label: str, colour: str, marker: str, bars: bool, **kw) -> int:
-    """One series, points in penalty order, each labelled with its penalty; returns the intervals cut at 0."""
+class LabelPlacer:
+    """Point labels placed so that none covers another, nor a marker: each tries offsets around its point in
+    turn and takes the first free one; a label with no free place is left out (and counted)."""
+
+    OFFSETS = [(5, 4), (5, -10), (-5, 4), (-5, -10), (8, -3), (-8, -3), (0, 9), (0, -14)]
+
+    def __init__(self, fig: Figure):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        if not hasattr(fig.canvas, "get_renderer"):  # a bare Figure: a renderer to measure the labels with
+            FigureCanvasAgg(fig)
+        self.fig = fig
+        self.taken: dict[object, list] = {}
+        self.left_out = 0
+
+    def block(self, ax, x: float, y: float, size_pt: float = 7.0) -> None:
+        """Mark a marker's place as taken."""
+        cx, cy = ax.transData.transform((x, y))
+        half = size_pt * self.fig.dpi / 72.0 / 2.0
+        self.taken.setdefault(ax, []).append(matplotlib.transforms.Bbox([[cx - half, cy - half],
+                                                                          [cx + half, cy + half]]))
+
+    def add(self, ax, x: float, y: float, text: str, colour: str) -> None:
+        """Label the point ``(x, y)`` at the first offset where the label covers nothing already placed."""
+        if not (np.isfinite(x) and np.isfinite(y)):
+            return
+        renderer = self.fig.canvas.get_renderer()
+        boxes = self.taken.setdefault(ax, [])
+        frame = ax.get_window_extent(renderer)
+        for dx, dy in self.OFFSETS:
+            label = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=6.5,
+                                color=colour, ha="left" if dx >= 0 else "right", gid="point-label")
+            box = label.get_window_extent(renderer)
+            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+            if inside and not any(box.overlaps(b) for b in boxes):
+                boxes.append(box)
+                return
+            label.remove()
+        self.left_out += 1
+
+    def place(self, requests: list[tuple]) -> None:
+        """Every marker of ``requests`` (``(ax, x, y, text, colour)``) blocked, then each label added; the figure
+        is drawn first, so that the limits and the layout are the final ones."""
+        self.fig.canvas.draw()
+        for ax, x, y, _, _ in requests:
+            if np.isfinite(x) and np.isfinite(y):
+                self.block(ax, x, y)
+        for ax, x, y, text, colour in requests:
+            if text:
+                self.add(ax, x, y, text, colour)
+
+
+def _errorbar(ax, rows, y: str, label: str, colour: str, marker: str, bars: bool, labels: list, **kw) -> int:
+    """One series, points in penalty order, each to be labelled with its penalty (appended to ``labels`` for
+    :class:`LabelPlacer`); returns the intervals cut at 0."""
     rows = rows.sort_values("over_fire")
     x, ys = rows["fire_cells_flown_over_mean"], rows[f"{y}_mean"]
     cut = 0
@@ -210,10 +263,8 @@ def _errorbar(ax, rows, y: str, label: str, colour: str, marker: str, bars: bool
         cut = cx + cy
     ax.errorbar(x, ys, xerr=xerr, yerr=yerr, color=colour, marker=marker, ms=6, capsize=2, lw=1.3, label=label,
                 **kw)
-    for xi, yi, penalty in zip(x, ys, rows["penalty"], strict=True):
-        if np.isfinite(xi) and np.isfinite(yi):
-            ax.annotate(_penalty_text(penalty), (xi, yi), xytext=(4, 3), textcoords="offset points", fontsize=6,
-                        color=colour)
+    labels += [(ax, float(xi), float(yi), _penalty_text(penalty), colour)
+               for xi, yi, penalty in zip(x, ys, rows["penalty"], strict=True)]
     return cut
 
 
@@ -336,17 +387,18 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     fig = Figure(figsize=(15, 6.4), layout="constrained")
     axes = fig.subplots(1, 3)
     cut = 0
+    labels: list[tuple] = []
     for controller, filt, label, colour, marker in fig3_methods(data):
         rows = data[(data.controller == controller) & ((data["filter"] == filt) if filt else True)]
         if rows.empty:
             continue
         for ax, (y, _) in zip(axes, PANELS):
             if rows[f"{y}_mean"].notna().any():
-                cut += _errorbar(ax, rows, y, label, colour, marker, bars)
+                cut += _errorbar(ax, rows, y, label, colour, marker, bars, labels)
     ekf = data[(data.controller == "dqn") & (data["filter"] == "ekf")]
     if not ekf.empty and ekf["passive_map_error_mean"].notna().any():
         cut += _errorbar(axes[1], ekf, "belief_map_error", "DQN + EKF, EKF's own map", OKABE_ITO["blue"], "o",
-                         bars, mfc="white", ls="--")
+                         bars, labels, mfc="white", ls="--")
     reason = paper_mismatch(data) if paper else ""
     if paper and not reason:
         _paper_points(axes)
@@ -354,6 +406,7 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     _legend_below(fig, axes)
     title = "Simulation results, every series" if extended else "Simulation results, the paper's series"
     fig.suptitle(_caption(title, data, bars, cut, paper, reason), fontsize=9)
+    LabelPlacer(fig).place(labels)  # last: the layout is final, and no label covers another or a marker
     return fig
 
 
@@ -457,6 +510,7 @@ def fig6_figure(summary, paper: bool = True) -> Figure:
     styles = {filt: (marker, ls) for (c, filt), (_, marker, ls) in FIG6_SERIES.items() if c == "dqn"}
     colour = {rate: RATE_COLOURS[i % len(RATE_COLOURS)] for i, rate in enumerate(rates)}
     cut = 0
+    labels: list[tuple] = []
     for rate in rates:
         for (controller, filt), (label, marker, ls) in FIG6_SERIES.items():
             rows = data[np.isclose(data.error_rate, rate) & (data["filter"] == filt) & (data.controller == controller)]
@@ -464,7 +518,8 @@ def fig6_figure(summary, paper: bool = True) -> Figure:
                 continue
             for ax, (y, _) in zip(axes, PANELS):
                 if rows[f"{y}_mean"].notna().any():
-                    cut += _errorbar(ax, rows, y, f"{label}, {rate:.0%} error", colour[rate], marker, bars, ls=ls)
+                    cut += _errorbar(ax, rows, y, f"{label}, {rate:.0%} error", colour[rate], marker, bars, labels,
+                                     ls=ls)
     reason = paper_mismatch(data[data.controller == "dqn"]) if paper else ""
     if paper and not reason:
         from wfmon.analysis.paper import FIG6
@@ -480,6 +535,7 @@ def fig6_figure(summary, paper: bool = True) -> Figure:
     _legend_below(fig, axes)
     title = "DQN controllers with observation errors (EKF's map error: its passive PF's)"
     fig.suptitle(_caption(title, data, bars, cut, paper, reason, paper_look="hollow dotted"), fontsize=9)
+    LabelPlacer(fig).place(labels)
     return fig
 
 
@@ -522,7 +578,9 @@ def _key(fig, labels_colours: list[tuple[str, object]], aircraft: int, extra: li
     handles = [Patch(facecolor=c, edgecolor="0.3", label=label) for label, c in labels_colours] + (extra or [])
     handles += [Line2D([], [], color=AIRCRAFT_COLOURS[i % len(AIRCRAFT_COLOURS)], lw=2, marker="o", mec="black",
                        mew=0.5, label=f"aircraft {i + 1} (dot: where it ended)") for i in range(aircraft)]
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5), fontsize=8)
+    width = fig.get_figwidth()  # entries a row holds without running past the canvas (about 2.6 in each)
+    fig.legend(handles=handles, loc="outside lower center", ncol=max(1, min(len(handles), 5, int(width / 2.6))),
+               fontsize=8)
 
 
 def _seed_name(trace_path: Path) -> str:
@@ -530,14 +588,28 @@ def _seed_name(trace_path: Path) -> str:
     return f"seed {digits}" if digits else trace_path.stem
 
 
+TRAJECTORY_COLUMNS = 4
+"""Panels a row of the trajectory figure holds; more controllers take more rows."""
+
+
 def plot_trajectories(jobs: list[tuple[str, tuple]], path: Path, title: str) -> list[Path]:
-    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller (``jobs``: label, seed run)."""
+    """:func:`trajectories_figure`, saved as ``path.png`` and ``path.pdf``."""
+    return _save(trajectories_figure(jobs, title), path)
+
+
+def trajectories_figure(jobs: list[tuple[str, tuple]], title: str) -> Figure:
+    """Figs. 4-5: one seed's trajectories over its final fire, a panel per controller (``jobs``: label, seed run),
+    :data:`TRAJECTORY_COLUMNS` a row, the key below them within the canvas."""
     from wfmon.analysis.render import FIRE_CMAP, FIRE_STATES
 
-    fig = Figure(figsize=(3.6 * len(jobs), 4.6), layout="constrained")
-    axes = fig.subplots(1, len(jobs), squeeze=False)
+    columns = min(len(jobs), TRAJECTORY_COLUMNS)
+    rows = -(-len(jobs) // columns)
+    fig = Figure(figsize=(3.6 * columns, 4.0 * rows + 0.9), layout="constrained")
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    for ax in axes[len(jobs):]:
+        ax.set_axis_off()
     aircraft = 0
-    for ax, (label, run) in zip(axes[0], jobs):
+    for ax, (label, run) in zip(axes, jobs):
         trace_path, trace, maps = run
         state = np.where(maps["burning"], 1, np.where(maps["ever_burned"], 2, 0))
         ax.imshow(state, cmap=FIRE_CMAP, vmin=0, vmax=2, origin="lower", extent=map_extent(maps),
@@ -547,7 +619,7 @@ def plot_trajectories(jobs: list[tuple[str, tuple]], path: Path, title: str) -> 
         ax.set_title(f"{method_label(label)}, {_seed_name(trace_path)}", fontsize=9)
     _key(fig, list(zip(FIRE_STATES, FIRE_CMAP.colors, strict=True)), aircraft)
     fig.suptitle(title, fontsize=10)
-    return _save(fig, path)
+    return fig
 
 
 def plot_belief_maps(jobs: dict[tuple[str, float], tuple], path: Path, title: str) -> list[Path]:

@@ -15,7 +15,7 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from wfmon.analysis.figures import METHODS, OKABE_ITO, X_LABEL, _save
+from wfmon.analysis.figures import METHODS, OKABE_ITO, X_LABEL, LabelPlacer, _save
 from wfmon.analysis.methods import MethodAnalysis, _label
 from wfmon.files import atomic_write
 
@@ -42,42 +42,6 @@ def _value(frame: pd.DataFrame, metric: str, what: str = "mean") -> float:
 
 def _bar(value: float, lo: float, hi: float) -> list[list[float]]:
     return [[max(value - lo, 0.0)], [max(hi - value, 0.0)]]
-
-
-class _Labels:
-    """Point labels placed so that none covers another, nor a marker: each tries offsets around its point in
-    turn and takes the first free one; a label with no free place is left out (and counted)."""
-
-    OFFSETS = [(5, 4), (5, -10), (-5, 4), (-5, -10), (8, -3), (-8, -3), (0, 9), (0, -14)]
-
-    def __init__(self, fig: Figure):
-        self.fig = fig
-        self.taken: dict[object, list] = {}
-        self.left_out = 0
-
-    def block(self, ax, x: float, y: float, size_pt: float = 7.0) -> None:
-        """Mark a marker's place as taken."""
-        cx, cy = ax.transData.transform((x, y))
-        half = size_pt * self.fig.dpi / 72.0 / 2.0
-        self.taken.setdefault(ax, []).append(matplotlib.transforms.Bbox([[cx - half, cy - half],
-                                                                          [cx + half, cy + half]]))
-
-    def add(self, ax, x: float, y: float, text: str, colour: str) -> None:
-        if not (np.isfinite(x) and np.isfinite(y)):
-            return
-        renderer = self.fig.canvas.get_renderer()
-        boxes = self.taken.setdefault(ax, [])
-        frame = ax.get_window_extent(renderer)
-        for dx, dy in self.OFFSETS:
-            label = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=6.5,
-                                color=colour, ha="left" if dx >= 0 else "right", gid="point-label")
-            box = label.get_window_extent(renderer)
-            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-            if inside and not any(box.overlaps(b) for b in boxes):
-                boxes.append(box)
-                return
-            label.remove()
-        self.left_out += 1
 
 
 def method_fig3_figure(analysis: MethodAnalysis, profile: str) -> tuple[Figure, str]:
@@ -133,7 +97,7 @@ def method_fig3_figure(analysis: MethodAnalysis, profile: str) -> tuple[Figure, 
         ax.tick_params(labelsize=7)
         ax.set_title(f"({letter})", loc="left", fontweight="bold", fontsize=10)
     fig.canvas.draw()  # the limits and the layout are fixed before the labels are placed
-    labels = _Labels(fig)
+    labels = LabelPlacer(fig)
     for ax, x, y, _, _ in series:
         labels.block(ax, x, y)
     for ax, x, y, text, colour in series:

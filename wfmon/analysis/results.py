@@ -171,6 +171,7 @@ def _superseded(episodes: pd.DataFrame) -> pd.Series:
     groups = [rows for frame, key in ((episodes, keys), (jobs, same_job))
               for _, rows in frame.groupby(key, dropna=False, sort=False)]
     seen: set[frozenset] = set()
+    notes: list[tuple[str, str]] = []
     for rows in groups:
         hashes = list(dict.fromkeys(rows.config_hash))
         if len(hashes) < 2 or frozenset(hashes) in seen:
@@ -180,8 +181,16 @@ def _superseded(episodes: pd.DataFrame) -> pd.Series:
         out[rows.index[rows.config_hash != current]] = True
         left = ", ".join(f"{h} ({(rows.config_hash == h).sum()} episodes)" for h in hashes if h != current)
         label = "/".join(str(v) for v in rows.iloc[0][keys[:3]])
-        log.warning(f"{label}: rows of {len(hashes)} config hashes; using the newest, {current} "
-                    f"({(rows.config_hash == current).sum()} episodes), not the superseded {left}")
+        notes.append((label, f"{label}: rows of {len(hashes)} config hashes; using the newest, {current} "
+                             f"({(rows.config_hash == current).sum()} episodes), not the superseded {left}"))
+    if len(notes) == 1:
+        log.warning(notes[0][1])
+    elif notes:  # one line for them all (the export's `superseded` column marks each row)
+        for _, note in notes:
+            log.debug(note)
+        log.warning(f"{len(notes)} configurations have rows of an older config hash, {int(out.sum())} episodes "
+                    f"left out for the newest: {', '.join(label for label, _ in notes)} (the export's "
+                    f"`superseded` column marks them)")
     return out
 
 
