@@ -19,6 +19,7 @@ defaults:
   - train: default
   - profile: default
   - override hydra/job_logging: wfmon   # conf/hydra/job_logging/wfmon.yaml: one line per record, and a log file
+  - override hydra/hydra_logging: wfmon   # conf/hydra/hydra_logging/wfmon.yaml: Hydra's own lines, the same way
   - _self_
 
 seed: 0                     # wfmon simulate: the episode's seed

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from cli_run import wfmon
 from tiny import TINY, dirs
 
 from wfmon.control.dqn import QNetwork, load_policy
@@ -105,3 +106,14 @@ def test_a_memory_refusal_names_the_keys_that_drive_it_and_only_the_workers_that
     many = cli("evaluate", "aircraft.count=100000", "render.gif=false", "evaluate.n_jobs=2")
     assert many.returncode == 2 and "aircraft.count=100000" in many.stderr
     assert "x 2 workers (evaluate.n_jobs)" in many.stderr
+
+
+@pytest.mark.slow  # a process of its own: the user's terminal, the launcher's workers included
+def test_a_multirun_prints_each_job_s_progress_once_and_no_launcher_internals(elsewhere):
+    run = wfmon("evaluate", "-m", "controller=heuristic,random", "seeds=2", "time_limit_s=2", "evaluate.dir=out",
+                cwd=elsewhere)
+    assert run.returncode == 0, run.stderr
+    for job in ("controller=heuristic", "controller=random"):
+        assert run.stdout.count(f"{job},time_limit_s=2: 1 of 2 episodes\n") == 1, run.stdout
+    assert "Joblib.Parallel(" not in run.stdout + run.stderr and "[HYDRA]" not in run.stdout
+    assert "evaluate.flown_file" not in run.stdout and "#0 : controller=heuristic" in run.stdout

@@ -333,10 +333,12 @@ class LineProgress:
             log.info(f"{label}: {total - initial} of {total} episodes to fly")
 
     def update(self, n: int) -> None:
+        """One line when the count passes a quarter (one, however many quarters an update passes); none at the
+        end, which the job's own last line reports."""
         self.done += n
-        while self.show and self._next < self.STEPS and self.done * self.STEPS >= self._next * self.total:
+        if self.show and self.done < self.total and self.done * self.STEPS >= self._next * self.total:
             log.info(f"{self.label}: {self.done} of {self.total} episodes")
-            self._next += 1
+            self._next = self.done * self.STEPS // self.total + 1
 
     def close(self) -> None:  # the job's last line (its episodes, its file) says it ended
         pass

@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import logging.config
+import re
 import sys
 
 LOGGER = "wfmon"
@@ -80,6 +81,22 @@ class BelowWarning(logging.Filter):
 
     def filter(self, record: logging.LogRecord) -> bool:
         return record.levelno < logging.WARNING
+
+
+class LauncherLines(logging.Filter):
+    """Hydra's launcher lines as a user reads them: the joblib launcher's record of its
+    ``Joblib.Parallel(n_jobs=2,backend=loky,...)`` arguments left out, and each job's listed overrides without
+    the ones wfmon adds for itself (``evaluate.flown_file``)."""
+
+    INTERNAL = re.compile(r" evaluate\.flown_file=\S+")
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        message = record.getMessage()
+        if message.startswith("Joblib.Parallel("):
+            return False
+        if "evaluate.flown_file=" in message:
+            record.msg, record.args = self.INTERNAL.sub("", message), ()
+        return True
 
 
 def level_for(quiet: bool = False, verbose: bool = False) -> str:

@@ -18,7 +18,6 @@ an overflow.
 from __future__ import annotations
 
 import dataclasses
-
 import math
 import os
 from dataclasses import dataclass
