@@ -117,3 +117,18 @@ def test_a_multirun_prints_each_job_s_progress_once_and_no_launcher_internals(el
         assert run.stdout.count(f"{job},time_limit_s=2: 1 of 2 episodes\n") == 1, run.stdout
     assert "Joblib.Parallel(" not in run.stdout + run.stderr and "[HYDRA]" not in run.stdout
     assert "evaluate.flown_file" not in run.stdout and "#0 : controller=heuristic" in run.stdout
+
+
+def test_an_unusable_policy_folder_fails_in_one_line_before_the_training(cli, elsewhere):
+    (elsewhere / "a_file").write_text("")
+    run = cli("train", "train=smoke", "train.policy_dir=a_file/policies")
+    assert run.returncode == 2 and run.stderr.splitlines() == [
+        f"error: cannot write {elsewhere / 'a_file' / 'policies'}: Not a directory"]
+    assert sorted(p.name for p in elsewhere.iterdir()) == ["a_file"]  # nothing was written, nothing trained
+
+
+def test_cfg_job_prints_a_plug_in_s_config_even_when_its_code_is_not_on_the_path(cli, elsewhere):
+    conf = CHECKOUT / "examples" / "plugins" / "conf"
+    run = cli("simulate", "--cfg", "job", f"hydra.searchpath=[file://{conf}]", "controller=frontier")
+    assert run.returncode == 0 and "_target_: frontier_planner.FrontierPlanner" in run.stdout
+    assert run.stderr.startswith("warning: controller._target_=frontier_planner.FrontierPlanner: cannot import it")

@@ -76,3 +76,18 @@ def check_writable(path: str | os.PathLike) -> None:
         raise type(exc)(exc.errno, exc.strerror, str(path)) from None
     os.close(fd)
     os.unlink(probe)
+
+
+def check_creatable(folder: str | os.PathLike) -> None:
+    """Fail now, writing nothing, if ``folder`` could not be made and written into later: its nearest existing
+    ancestor must be a folder this process may write to (for a run whose output comes at its end).
+
+    Raises:
+        OSError: naming ``folder`` (a file where a folder should be, no permission).
+    """
+    folder = Path(folder).absolute()
+    existing = next(p for p in (folder, *folder.parents) if p.exists())
+    if not existing.is_dir():
+        raise NotADirectoryError(20, "Not a directory", str(folder))
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(13, "Permission denied", str(folder))

@@ -132,9 +132,13 @@ def train(
         _train_multirun(_hydra_args(overrides), level, quiet)
         return
     raw, cfg = _load(_hydra_args(overrides), workers=1)  # its episodes step in this process
-    _RESUME["hint"] = (f"the last checkpoint in {Path(cfg.train.run_dir) / run_name(cfg)} is kept; "
-                       f"rerun the same command to resume from it")
-    with reported(cfg.train.run_dir, kept=_RESUME["hint"]):
+    run_dir = Path(cfg.train.run_dir) / run_name(cfg)
+    _RESUME["hint"] = f"the last checkpoint in {run_dir} is kept; rerun the same command to resume from it"
+
+    def kept() -> str:  # only once there is a checkpoint to resume from
+        return _RESUME["hint"] if (run_dir / "checkpoint.pt").exists() else ""
+
+    with reported(cfg.train.run_dir, kept=kept):
         result, run_dir, policy = run(raw, cfg, show_progress=not quiet)
     if result.resumed_from:
         typer.echo(f"resumed at {result.resumed_from} samples")
@@ -499,13 +503,19 @@ WRITTEN_KINDS = {".png": "figure", ".pdf": "figure", ".md": "table", ".csv": "ta
 def _load(args: HydraArgs, workers: int | None = None):
     """The command's config (``workers``: the processes that fly its episodes, None: ``evaluate.n_jobs``); with
     ``--cfg`` or ``--info``, Hydra prints it instead and the command ends here."""
-    from wfmon.compose.config import load_config
+    from wfmon.compose.config import compose_config, load_config, to_params
+    from wfmon.errors import ConfigError
 
     with reported("the config", "read"):
-        loaded = load_config(args.overrides, workers=workers)
-        if args.shows:
+        if args.shows:  # the config as composed, even where it would not build (a plug-in not on the path)
+            raw = compose_config(args.overrides)
+            try:
+                to_params(raw, workers)
+            except ConfigError as exc:
+                log.warning(f"{exc} (printed as composed; it would not run)")
             show(args)
             raise typer.Exit(0)
+        loaded = load_config(args.overrides, workers=workers)
     return loaded
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import typer
 
@@ -19,9 +19,10 @@ def fail(message: str) -> None:
 
 
 @contextlib.contextmanager
-def reported(path: object, verb: str = "write", kept: str = "") -> Iterator[None]:
+def reported(path: object, verb: str = "write", kept: str | Callable[[], str] = "") -> Iterator[None]:
     """Turn a user error raised inside into its one line and exit status 2 (``path``: the file an OSError meant;
-    ``kept``: what the command keeps and how to go on, added to an OSError's line: a full disk, say)."""
+    ``kept``: what the command keeps and how to go on, added to an OSError's line: a full disk, say; a callable
+    says it when the error comes, "" when there is nothing kept yet)."""
     try:
         yield
     except UserError as exc:
@@ -33,7 +34,8 @@ def reported(path: object, verb: str = "write", kept: str = "") -> Iterator[None
             raise
         fail(os_error_message(exc, path, verb))
     except OSError as exc:
-        fail(os_error_message(exc, path, verb) + (f" ({kept})" if kept else ""))
+        note = kept() if callable(kept) else kept
+        fail(os_error_message(exc, path, verb) + (f" ({note})" if note else ""))
 
 
 def stdout_closed() -> bool:

@@ -31,7 +31,7 @@ from wfmon.compose.config import Config
 from wfmon.compose.plugins import Plugin
 from wfmon.control.dqn import DQNController, load_policy, save_policy
 from wfmon.errors import UserError
-from wfmon.files import atomic_write, write_csv
+from wfmon.files import atomic_write, check_creatable, write_csv
 from wfmon.learn import validation
 from wfmon.learn.checkpoint import fingerprint
 from wfmon.learn.trainer import Trainer, TrainResult
@@ -148,6 +148,7 @@ class TrainingRun:
         name = run_name(cfg)
         run_dir = Path(cfg.train.run_dir) / name
         policy_path = policy_file(cfg, name)
+        check_creatable(policy_path.parent)  # the policy comes at the end: an unusable folder fails now
         if policy_path.exists() and not cfg.train.overwrite:
             raise FileExistsError(17, "a policy of this name exists; train.overwrite=true replaces it, "
                                       "train.name=NEW writes beside it", str(policy_path))
