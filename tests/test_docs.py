@@ -443,6 +443,41 @@ def stale_exports() -> list[str]:
     return bad
 
 
+CITED_FIGURE = re.compile(r"results/[\w./=-]*?figures/[\w.=-]+\.(?:png|pdf)")
+
+
+def stale_figures(pages: list[Path]) -> list[str]:
+    """Figures the pages cite that are not what ``wfmon plot`` draws today: drawn before the folder's episodes
+    changed, by other drawing code, or not drawn at all (``figures/plotted.json``, wfmon.analysis.report)."""
+    import json
+
+    from wfmon.analysis.report import MANIFEST, drawing_code_digest, episodes_digest
+
+    bad, code = [], drawing_code_digest()
+    cited = sorted({m for page in pages for m in CITED_FIGURE.findall(page.read_text())})
+    for path in cited:
+        figures = ROOT / path.rsplit("/figures/", 1)[0] / "figures"
+        folder, rerun = figures.parent, f"run `wfmon plot {path.rsplit('/figures/', 1)[0]}`"
+        manifest = figures / MANIFEST
+        if not manifest.is_file():
+            bad.append(f"{path}: {rel(figures)} has no {MANIFEST}: {rerun}")
+            continue
+        drawn = json.loads(manifest.read_text())
+        pairs = pd.concat([pd.read_csv(p, usecols=["config_hash", "seed"]) for p in folder.rglob("episodes.csv")])
+        if Path(path).name not in drawn["files"]:
+            bad.append(f"{path}: not among the files wfmon plot drew: {rerun}")
+        elif drawn["drawn_by"] != code:
+            bad.append(f"{path}: drawn by other code than today's ({drawn['drawn_by']}, now {code}): {rerun}")
+        elif drawn["episodes_digest"] != episodes_digest(pairs):
+            bad.append(f"{path}: drawn from other episodes than {rel(folder)} holds: {rerun}")
+    return bad
+
+
+def test_cited_figures_are_what_wfmon_plot_draws_today():
+    bad = stale_figures(PAGES)
+    assert not bad, "stale figures:\n" + "\n".join(bad)
+
+
 @pytest.mark.parametrize("page", PAGES, ids=rel)
 def test_relative_links_exist(page):
     bad = bad_links(page)

@@ -8,6 +8,7 @@ functions of :mod:`wfmon.analysis.figures`, which draw and write and know nothin
 from __future__ import annotations
 
 import hashlib
+import json
 import logging
 import os
 from pathlib import Path
@@ -171,8 +172,8 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False, against
     from tqdm import tqdm
 
     folder = Path(folder)
-    episodes = gather(folder)
-    episodes = episodes[~episodes.superseded]
+    gathered = gather(folder)
+    episodes = gathered[~gathered.superseded]
     if against is not None and not (episodes.controller == against).any():
         raise UserError(f"--against {against}: {folder} has no episodes of controller {against} (it has "
                         f"{', '.join(sorted(set(episodes.controller)))})")
@@ -255,8 +256,39 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False, against
         if against is not None:
             written += _write_paired(out, pairs, against)
         written += _plot_seed_runs(episodes, keys, plain, out)
+        written.append(_write_manifest(out, gathered, written))
         bar.update(1)
     return written
+
+
+MANIFEST = "plotted.json"
+"""What a figures folder was drawn from and by: its episodes' digest and the drawing code's (a docs test checks
+that each figure the docs cite is what ``wfmon plot`` draws today)."""
+
+
+def episodes_digest(episodes: pd.DataFrame) -> str:
+    """A digest of which episodes a folder holds: its distinct (config hash, seed) pairs."""
+    pairs = sorted({f"{h},{int(s)}" for h, s in zip(episodes.config_hash, episodes.seed, strict=True)})
+    return hashlib.sha256("\n".join(pairs).encode()).hexdigest()[:16]
+
+
+def drawing_code_digest() -> str:
+    """A digest of the code that turns episodes into figures and tables (``wfmon/analysis``, but the store, and
+    ``wfmon/stats.py``): a change to it may change what a figure shows."""
+    here = Path(__file__).resolve().parent
+    sources = sorted(p for p in here.glob("*.py") if p.name != "store.py") + [here.parent / "stats.py"]
+    digest = hashlib.sha256()
+    for path in sources:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _write_manifest(out: Path, episodes: pd.DataFrame, written: list[Path]) -> Path:
+    manifest = {"episodes": int(len(episodes)), "episodes_digest": episodes_digest(episodes),
+                "drawn_by": drawing_code_digest(), "files": sorted(p.name for p in written)}
+    with atomic_write(out / MANIFEST) as handle:
+        handle.write(json.dumps(manifest, indent=1) + "\n")
+    return out / MANIFEST
 
 
 def _write_methods(out: Path, analysis: MethodAnalysis) -> list[Path]:
