@@ -80,7 +80,7 @@ def test_out_of_tree_controller_sweeps_beside_the_built_ins_through_evaluate_exp
         comparison = (figures / "comparison.md").read_text()
         assert "| Frontier | off | 5 |" in comparison and "| Heuristic | high | 5 |" in comparison
         assert " / 5952" not in comparison and "left out: episodes of 20.0 s" in comparison  # not the paper's 300 s
-        assert "+- the half-width of its 95 % t interval" in comparison
+        assert "+- the half-width of its 95 % t interval" in comparison and "--against CONTROLLER" in comparison
         paired = (figures / "paired.md").read_text()
         assert "| Frontier | off | 10% | heuristic off | 5 |" in paired
         assert "| Frontier | high | 10% | heuristic high | 5 |" in paired and "| Heuristic |" not in paired

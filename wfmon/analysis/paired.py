@@ -18,6 +18,7 @@ METRICS = [("fire_cells_flown_over", "flown over", 0), ("fire_cells_observed", "
 """(column, name, digits) of each metric compared: Fig. 3's, the map error the particle filter's map wherever one
 ran (:func:`wfmon.analysis.claims.map_error`)."""
 
+
 def _key_columns(episodes: pd.DataFrame) -> list[str]:
     from wfmon.analysis.results import identity_keys
 

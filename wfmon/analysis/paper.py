@@ -107,8 +107,9 @@ def _mean_ci(row, column: str, digits: int) -> str:
     return f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
 
 
-COMPARISON_NOTE = ("Each cell: the mean over the test seeds +- the half-width of its 95 % t interval (unpaired; the "
-                   "paired differences against one controller are in `paired.md`)")
+COMPARISON_NOTE = ("Each cell: the mean over the test seeds +- the half-width of its 95 % t interval (unpaired; "
+                   "`wfmon plot DIR --against CONTROLLER` writes `paired.md`, the differences to one controller "
+                   "paired by seed)")
 
 
 def comparison_table(summary, series: list[tuple], reason: str = "") -> str:
