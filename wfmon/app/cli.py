@@ -135,8 +135,9 @@ def train(
     run_dir = Path(cfg.train.run_dir) / run_name(cfg)
     _RESUME["hint"] = f"the last checkpoint in {run_dir} is kept; rerun the same command to resume from it"
 
-    def kept() -> str:  # only once there is a checkpoint to resume from
-        return _RESUME["hint"] if (run_dir / "checkpoint.pt").exists() else ""
+    def kept() -> str:  # only once there is a checkpoint to resume from (the last, or the one before it)
+        saved = ("checkpoint.pt", "checkpoint.previous.pt")
+        return _RESUME["hint"] if any((run_dir / name).exists() for name in saved) else ""
 
     with reported(cfg.train.run_dir, kept=kept):
         result, run_dir, policy = run(raw, cfg, show_progress=not quiet)
