@@ -45,9 +45,9 @@ def find_input(path: str | os.PathLike) -> Path | None:
     working folder keeps the path as given; one found under the project root is absolute."""
     if not str(path):
         return None
-    for place in candidates(path):
+    for i, place in enumerate(candidates(path)):
         if place.is_file():
-            return Path(path).expanduser() if place == Path.cwd() / Path(path).expanduser() else place
+            return Path(path).expanduser() if i == 0 else place  # the first: the path itself, as given
     return None
 
 

@@ -136,8 +136,9 @@ def train(
     _RESUME["hint"] = f"the last checkpoint in {run_dir} is kept; rerun the same command to resume from it"
 
     def kept() -> str:  # only once there is a checkpoint to resume from (the last, or the one before it)
-        saved = ("checkpoint.pt", "checkpoint.previous.pt")
-        return _RESUME["hint"] if any((run_dir / name).exists() for name in saved) else ""
+        from wfmon.learn.checkpoint import CHECKPOINT_FILES
+
+        return _RESUME["hint"] if any((run_dir / name).exists() for name in CHECKPOINT_FILES) else ""
 
     with reported(cfg.train.run_dir, kept=kept):
         result, run_dir, policy = run(raw, cfg, show_progress=not quiet)

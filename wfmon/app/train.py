@@ -140,11 +140,11 @@ class TrainingRun:
         Raises:
             UserError: the budget allows no update (the policy would be the untrained network).
         """
-        problem = cfg.train.budget_error()
+        problem, warning = cfg.train.budget_error(), cfg.train.budget_warning()
         if problem:
             raise UserError(problem)
-        if cfg.train.budget_warning():
-            log.warning(cfg.train.budget_warning())
+        if warning:
+            log.warning(warning)
         name = run_name(cfg)
         run_dir = Path(cfg.train.run_dir) / name
         policy_path = policy_file(cfg, name)

@@ -156,7 +156,7 @@ def did_you_mean(message: str) -> str:
         if not unknown:
             return message
         parent, key, options = unknown.groups()
-        names = [o for o in options.split() if not o.startswith("base_")]
+        names = options.split()  # _one_line has left the schemas (base_*) out
     close = difflib.get_close_matches(key, names, n=1, cutoff=0.6)
     if not close:
         return message

@@ -33,6 +33,8 @@ from wfmon.files import atomic_write, sync_folder
 from wfmon.task.episode import Episode
 
 CHECKPOINT_FORMAT = "wfmon-dqn-checkpoint/1"
+CHECKPOINT_FILES = ("checkpoint.pt", "checkpoint.previous.pt")
+"""A run folder's checkpoints: the last, and the one before it (kept until the next reads whole)."""
 
 log = logging.getLogger(__name__)
 
@@ -120,12 +122,12 @@ class Checkpointer:
 
     @property
     def path(self) -> Path:
-        return self.run_dir / "checkpoint.pt"
+        return self.run_dir / CHECKPOINT_FILES[0]
 
     @property
     def previous_path(self) -> Path:
         """The checkpoint before the last, kept while the next one is written and checked."""
-        return self.run_dir / "checkpoint.previous.pt"
+        return self.run_dir / CHECKPOINT_FILES[1]
 
     def remove_stale_files(self) -> list[Path]:
         """Remove the temporary files a killed write left in the run folder (a checkpoint's can be a gigabyte);
