@@ -25,7 +25,7 @@ def as_ours(summary: pd.DataFrame, n: int = 100) -> pd.DataFrame:
     """The paper's own points as a summary of ours (n seeds, half-widths 1 %), profile "default"."""
     out = summary.assign(profile="default", n=n)
     for m in METRIC_COLUMNS:
-        out[f"{m}_ci95"] = 0.01 * out[f"{m}_mean"]
+        out[f"ci95_{m}"] = 0.01 * out[f"mean_{m}"]
     return out
 
 
@@ -42,8 +42,8 @@ def test_the_paper_against_itself_is_a_factor_one_everywhere():
 def test_a_factor_is_symmetric_and_its_geometric_mean_does_not_cancel():
     ours = as_ours(paper_summary())
     baselines = ours.controller != "dqn"
-    ours.loc[baselines & (ours.controller == "random"), "fire_cells_observed_mean"] *= 2.0
-    ours.loc[baselines & (ours.controller == "heuristic") & (ours.penalty == "off"), "fire_cells_observed_mean"] /= 2
+    ours.loc[baselines & (ours.controller == "random"), "mean_fire_cells_observed"] *= 2.0
+    ours.loc[baselines & (ours.controller == "heuristic") & (ours.penalty == "off"), "mean_fire_cells_observed"] /= 2
     points = fidelity_points(ours)
     observed = points[(points.metric == "fire_cells_observed") & (points.group == GROUPS[0])].set_index("method")
     assert observed.loc["random", "factor"] == pytest.approx(2.0)
@@ -59,7 +59,7 @@ def test_a_factor_is_symmetric_and_its_geometric_mean_does_not_cancel():
 def test_a_count_near_zero_is_compared_with_the_floor():
     ours = as_ours(paper_summary())
     high = (ours.controller == "dqn") & (ours["filter"] == "ekf") & (ours.penalty == "high") & (ours.error_rate == 0.1)
-    ours.loc[high, "fire_cells_flown_over_mean"] = 268.0  # the paper's: 23.6
+    ours.loc[high, "mean_fire_cells_flown_over"] = 268.0  # the paper's: 23.6
     points = fidelity_points(ours)
     row = points[(points.method == "dqn_ekf") & (points.penalty == "high") & (points.error_rate == 0.1)
                  & (points.metric == "fire_cells_flown_over")].iloc[0]
@@ -72,7 +72,7 @@ def test_a_count_near_zero_is_compared_with_the_floor():
 def test_the_map_error_is_the_particle_filter_s_and_the_copied_points_are_left_out():
     ours = as_ours(paper_summary())
     ekf = (ours.controller == "dqn") & (ours["filter"] == "ekf") & (ours.error_rate == 0.1)
-    ours.loc[ekf, "belief_map_error_mean"] *= 3.0  # DQN + EKF's own map: not what the PF map panel compares
+    ours.loc[ekf, "mean_belief_map_error"] *= 3.0  # DQN + EKF's own map: not what the PF map panel compares
     points = fidelity_points(ours)
     assert np.allclose(points[points.metric == "map_error"].factor, 1.0)
     copied = points[np.isclose(points.error_rate, 0.25)]

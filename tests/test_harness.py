@@ -85,11 +85,15 @@ def test_export_summary_matches_a_hand_computation(cli, tmp_path):
     assert len(pd.read_csv(tmp_path / "all.csv")) == 5
     summary = pd.read_csv(tmp_path / "all_summary.csv").set_index("controller")
     r = summary.loc["random"]
-    assert r.n == 3 and r.fire_cells_observed_mean == pytest.approx(30.0)
-    assert r.fire_cells_observed_std == pytest.approx(np.sqrt(((10 - 30) ** 2 + (20 - 30) ** 2 + (60 - 30) ** 2) / 2))
-    assert r.fire_cells_observed_ci95 == pytest.approx(4.302653 * r.fire_cells_observed_std / np.sqrt(3), rel=1e-5)
+    assert r.n == 3 and r.mean_fire_cells_observed == pytest.approx(30.0)
+    assert r.std_fire_cells_observed == pytest.approx(np.sqrt(((10 - 30) ** 2 + (20 - 30) ** 2 + (60 - 30) ** 2) / 2))
+    assert r.ci95_fire_cells_observed == pytest.approx(4.302653 * r.std_fire_cells_observed / np.sqrt(3), rel=1e-5)
     h = summary.loc["heuristic"]
-    assert h.fire_cells_observed_ci95 == pytest.approx(12.706205 * np.sqrt(2) / np.sqrt(2), rel=1e-5)
+    assert h.ci95_fire_cells_observed == pytest.approx(12.706205 * np.sqrt(2) / np.sqrt(2), rel=1e-5)
+    # every statistic reads `<statistic>_<metric>`, the metric as the export names it: no `_mean_mean`
+    statistics = [c for c in summary.columns if c.startswith(("mean_", "std_", "ci95_"))]
+    assert {c.partition("_")[2] for c in statistics} <= set(pd.read_csv(tmp_path / "all.csv").columns)
+    assert "mean_belief_map_error_mean" in statistics and not any("_mean_" in c for c in summary.columns)
     assert not (tmp_path / "all_summary_long.csv").exists()
 
     proc = cli("export", str(tmp_path), "-o", str(tmp_path / "all.csv"), "--long")
@@ -97,7 +101,7 @@ def test_export_summary_matches_a_hand_computation(cli, tmp_path):
     long = pd.read_csv(tmp_path / "all_summary_long.csv")
     assert {"metric", "mean", "std", "ci_low", "ci_high", "n"} <= set(long.columns)
     assert len(long) == 2 * long.metric.nunique() and "fire_cells_observed" in set(long.metric)
-    assert not any(c.endswith(("_mean", "_ci95")) for c in long.columns)
+    assert not any(c.startswith(("mean_", "ci95_")) for c in long.columns)
     row = long[(long.controller == "heuristic") & (long.metric == "fire_cells_observed")].iloc[0]
     assert (row["mean"], row.n) == (6.0, 2)  # (5 + 7) / 2, std sqrt(2), t(0.975, 1) = 12.706205
     assert (row.ci_low, row.ci_high) == pytest.approx((6 - 12.706205, 6 + 12.706205), rel=1e-6)
@@ -131,7 +135,7 @@ def test_summarise_groups_by_configuration():
     frame["policy"] = ["a.pt", "b.pt"]
     frame["fire_cells_observed"] = [1.0, 3.0]
     summary = summarise(frame)
-    assert list(summary.policy) == ["a.pt", "b.pt"] and list(summary.fire_cells_observed_mean) == [1.0, 3.0]
+    assert list(summary.policy) == ["a.pt", "b.pt"] and list(summary.mean_fire_cells_observed) == [1.0, 3.0]
 
 
 # Bad input of every command, sweep files and results folders included: tests/test_bad_input.py.

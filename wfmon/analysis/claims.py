@@ -123,17 +123,18 @@ class Verdict:
         return f"{self.tally.text()}; {self.detail}" if self.tally else self.detail
 
 
-def map_error(frame: pd.DataFrame, suffix: str = "") -> pd.Series:
+def map_error(frame: pd.DataFrame, statistic: str = "") -> pd.Series:
     """The one map error of every comparison but claim 2: the particle filter's map where one ran.
 
-    ``suffix``: of a summary's columns (``_mean``, ``_ci95``); the source is chosen by where the passive
+    ``statistic``: of a summary's columns (``mean``, ``ci95``); the source is chosen by where the passive
     filter's mean (or the episode's value) exists, so a summary's mean and half-width come from one map.
     """
-    belief = frame[f"belief_map_error{suffix}"]
-    if f"passive_map_error{suffix}" not in frame:
+    prefix = f"{statistic}_" if statistic else ""
+    belief = frame[f"{prefix}belief_map_error"]
+    if f"{prefix}passive_map_error" not in frame:
         return belief
-    ran = frame[f"passive_map_error{'_mean' if suffix else ''}"].notna()
-    return frame[f"passive_map_error{suffix}"].where(ran, belief)
+    ran = frame[f"{'mean_' if statistic else ''}passive_map_error"].notna()
+    return frame[f"{prefix}passive_map_error"].where(ran, belief)
 
 
 def seed_sets(seeds: Iterable[int]) -> list[tuple[str, range | None]]:

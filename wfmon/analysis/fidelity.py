@@ -78,7 +78,7 @@ def fidelity_points(summary: pd.DataFrame) -> pd.DataFrame:
     """
     from wfmon.analysis.claims import map_error
 
-    data = summary.assign(map_error_mean=map_error(summary, "_mean"), map_error_ci95=map_error(summary, "_ci95"))
+    data = summary.assign(mean_map_error=map_error(summary, "mean"), ci95_map_error=map_error(summary, "ci95"))
     floors = {m: floor for m, _, floor in METRICS}
     names = {m: name for m, name, _ in METRICS}
     paper = paper_points()
@@ -88,13 +88,13 @@ def fidelity_points(summary: pd.DataFrame) -> pd.DataFrame:
                      & np.isclose(data.error_rate, point.error_rate)]
         if point.filter:
             match = match[match["filter"] == point.filter]
-        if match.empty or not np.isfinite(match[f"{point.metric}_mean"].iloc[0]):
+        if match.empty or not np.isfinite(match[f"mean_{point.metric}"].iloc[0]):
             continue
         row = match.iloc[0]
-        ours, theirs, floor = float(row[f"{point.metric}_mean"]), float(point.paper), floors[point.metric]
+        ours, theirs, floor = float(row[f"mean_{point.metric}"]), float(point.paper), floors[point.metric]
         r = (ours + floor) / (theirs + floor)
         out.append({**point._asdict(), "point": point_label(point), "name": names[point.metric], "n": int(row.n),
-                    "ours": ours, "ours_ci95": float(row[f"{point.metric}_ci95"]),
+                    "ours": ours, "ours_ci95": float(row[f"ci95_{point.metric}"]),
                     "ratio": ours / theirs if theirs else np.nan, "factor": max(r, 1.0 / r)})
     columns = [*paper.columns, "point", "name", "n", "ours", "ours_ci95", "ratio", "factor"]
     return pd.DataFrame(out, columns=columns)

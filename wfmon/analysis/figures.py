@@ -184,16 +184,17 @@ def method_label(controller: str, filt: str | None = None) -> str:
 
 
 def _with_map_error(summary):
-    """``map_error_mean`` / ``_ci95``: the PF map's error where one ran, else the belief's (claims.map_error)."""
+    """``mean_map_error`` and ``ci95_map_error``: the PF map's error where one ran, else the belief's
+    (claims.map_error)."""
     from wfmon.analysis.claims import map_error
 
-    return summary.assign(map_error_mean=map_error(summary, "_mean"), map_error_ci95=map_error(summary, "_ci95"))
+    return summary.assign(mean_map_error=map_error(summary, "mean"), ci95_map_error=map_error(summary, "ci95"))
 
 
 def _interval(rows, column: str) -> tuple[np.ndarray, np.ndarray, int]:
     """The lower and upper bar lengths of a 95 % t interval of a quantity that is never negative (a count, an
     error norm): the lower one cut where it would reach below zero; and how many were cut."""
-    mean, half = rows[f"{column}_mean"].to_numpy(float), rows[f"{column}_ci95"].to_numpy(float)
+    mean, half = rows[f"mean_{column}"].to_numpy(float), rows[f"ci95_{column}"].to_numpy(float)
     half = np.nan_to_num(half)
     return np.minimum(half, mean), half, int(np.count_nonzero(half > mean))
 
@@ -254,7 +255,7 @@ def _errorbar(ax, rows, y: str, label: str, colour: str, marker: str, bars: bool
     """One series, points in penalty order, each to be labelled with its penalty (appended to ``labels`` for
     :class:`LabelPlacer`); returns the intervals cut at 0."""
     rows = rows.sort_values("over_fire")
-    x, ys = rows["fire_cells_flown_over_mean"], rows[f"{y}_mean"]
+    x, ys = rows["mean_fire_cells_flown_over"], rows[f"mean_{y}"]
     cut = 0
     xerr = yerr = None
     if bars:
@@ -393,10 +394,10 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
         if rows.empty:
             continue
         for ax, (y, _) in zip(axes, PANELS):
-            if rows[f"{y}_mean"].notna().any():
+            if rows[f"mean_{y}"].notna().any():
                 cut += _errorbar(ax, rows, y, label, colour, marker, bars, labels)
     ekf = data[(data.controller == "dqn") & (data["filter"] == "ekf")]
-    if not ekf.empty and ekf["passive_map_error_mean"].notna().any():
+    if not ekf.empty and ekf["mean_passive_map_error"].notna().any():
         cut += _errorbar(axes[1], ekf, "belief_map_error", "DQN + EKF, EKF's own map", OKABE_ITO["blue"], "o",
                          bars, labels, mfc="white", ls="--")
     reason = paper_mismatch(data) if paper else ""
@@ -517,7 +518,7 @@ def fig6_figure(summary, paper: bool = True) -> Figure:
             if rows.empty:
                 continue
             for ax, (y, _) in zip(axes, PANELS):
-                if rows[f"{y}_mean"].notna().any():
+                if rows[f"mean_{y}"].notna().any():
                     cut += _errorbar(ax, rows, y, f"{label}, {rate:.0%} error", colour[rate], marker, bars, labels,
                                      ls=ls)
     reason = paper_mismatch(data[data.controller == "dqn"]) if paper else ""
@@ -690,8 +691,8 @@ def scaling_figure(summary, key: str) -> Figure:
     data = _with_map_error(summary.assign(_x=summary[key].astype(float)))
     panels = SCALING_PANELS
     if key == "aircraft.count":  # a mean and its interval, per aircraft
-        data = data.assign(observed_per_aircraft_mean=data.fire_cells_observed_mean / data["_x"],
-                           observed_per_aircraft_ci95=data.fire_cells_observed_ci95 / data["_x"])
+        data = data.assign(mean_observed_per_aircraft=data.mean_fire_cells_observed / data["_x"],
+                           ci95_observed_per_aircraft=data.ci95_fire_cells_observed / data["_x"])
         panels = [PANELS[0], PER_AIRCRAFT, *SCALING_PANELS[1:]]
     bars = _with_bars(data)
     fig = Figure(figsize=(5 * len(panels), 5.6), layout="constrained")
@@ -712,7 +713,7 @@ def scaling_figure(summary, key: str) -> Figure:
             for ax, (y, _) in zip(axes, panels):
                 lo, hi, c = _interval(line, y) if bars else (None, None, 0)
                 cut += c
-                ax.errorbar(line["_x"], line[f"{y}_mean"], yerr=None if lo is None else [lo, hi], color=colour,
+                ax.errorbar(line["_x"], line[f"mean_{y}"], yerr=None if lo is None else [lo, hi], color=colour,
                             marker=marker, ms=6, capsize=2, lw=1.3, ls=styles[penalty], label=name)
     ticks = sorted(data["_x"].unique())
     for ax in axes:  # counts that double: 1, 2, 4, 8 evenly spaced

@@ -96,13 +96,8 @@ def method_fig3_figure(analysis: MethodAnalysis, profile: str) -> tuple[Figure, 
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=7)
         ax.set_title(f"({letter})", loc="left", fontweight="bold", fontsize=10)
-    fig.canvas.draw()  # the limits and the layout are fixed before the labels are placed
     labels = LabelPlacer(fig)
-    for ax, x, y, _, _ in series:
-        labels.block(ax, x, y)
-    for ax, x, y, text, colour in series:
-        if text:
-            labels.add(ax, x, y, text, colour)
+    labels.place(series)  # once the limits and the layout are fixed
     _legend(fig, handles)
     return fig, _fig3_caption(analysis, profile, labels.left_out)
 

@@ -566,7 +566,7 @@ def _pairs_markdown(v: MethodVerdict) -> str:
 
 
 def method_summary(analysis: MethodAnalysis, profile: str) -> pd.DataFrame:
-    """The method points and baselines of ``profile`` as a summary frame (``<metric>_mean``, ``_ci95``, ``n``)
+    """The method points and baselines of ``profile`` as a summary frame (``mean_<metric>``, ``ci95_<metric>``, ``n``)
     that the fidelity table reads (:func:`wfmon.analysis.fidelity.fidelity_points`): a DQN point is its mean over
     networks, its half-width half its two-level interval; the wind error is the plan's primary reading."""
     plan = analysis.plan
@@ -582,7 +582,7 @@ def method_summary(analysis: MethodAnalysis, profile: str) -> pd.DataFrame:
                    "n": int(part.seeds.min())}
             for r in part.itertuples(index=False):
                 if r.metric in rename:
-                    row[f"{rename[r.metric]}_mean"] = r.mean
-                    row[f"{rename[r.metric]}_ci95"] = (r.mean_hi - r.mean_lo) / 2
+                    row[f"mean_{rename[r.metric]}"] = r.mean
+                    row[f"ci95_{rename[r.metric]}"] = (r.mean_hi - r.mean_lo) / 2
             rows.append(row)
     return pd.DataFrame(rows)

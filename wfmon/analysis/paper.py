@@ -72,7 +72,7 @@ def split_method(method: str) -> tuple[str, str]:
 
 
 def paper_summary():
-    """Figs. 3 and 6 as a summary frame (the ``_mean`` columns of :func:`wfmon.analysis.results.summarise`;
+    """Figs. 3 and 6 as a summary frame (the ``mean_`` columns of :func:`wfmon.analysis.results.summarise`;
     profile "paper")."""
     import pandas as pd
 
@@ -81,15 +81,15 @@ def paper_summary():
         controller, filt = split_method(method)
         filt = filt or "ekf"  # the baselines fly the EKF
         rows.append(dict(controller=controller, filter=filt, penalty=penalty, error_rate=PAPER_ERROR_RATE,
-                         fire_cells_flown_over_mean=flown, fire_cells_observed_mean=observed,
-                         belief_map_error_mean=error, wind_error_mean=wind,
-                         passive_map_error_mean=np.nan if passive is None else passive))
+                         mean_fire_cells_flown_over=flown, mean_fire_cells_observed=observed,
+                         mean_belief_map_error=error, mean_wind_error=wind,
+                         mean_passive_map_error=np.nan if passive is None else passive))
     for filt, rate, penalty, flown, observed, error, wind in FIG6:
         if not np.isclose(rate, PAPER_ERROR_RATE):
             rows.append(dict(controller="dqn", filter=filt, penalty=penalty, error_rate=rate,
-                             fire_cells_flown_over_mean=flown, fire_cells_observed_mean=observed,
-                             belief_map_error_mean=error, wind_error_mean=wind,
-                             passive_map_error_mean=error if filt == "ekf" else np.nan))
+                             mean_fire_cells_flown_over=flown, mean_fire_cells_observed=observed,
+                             mean_belief_map_error=error, mean_wind_error=wind,
+                             mean_passive_map_error=error if filt == "ekf" else np.nan))
     return pd.DataFrame(rows).assign(profile="paper")
 
 
@@ -98,13 +98,13 @@ def paper_episodes():
 
     The paper gives means only, so comparisons on it are on means (``wfmon.analysis.claims``)."""
     summary = paper_summary()
-    out = summary.rename(columns=lambda c: c.removesuffix("_mean"))
+    out = summary.rename(columns=lambda c: c.removeprefix("mean_"))
     return out.assign(seed=0)
 
 
 def _mean_ci(row, column: str, digits: int) -> str:
     """A summary row's ``column`` as ``mean +- 95 % half-width``."""
-    return f"{row[f'{column}_mean']:.{digits}f} +- {row[f'{column}_ci95']:.{digits}f}"
+    return f"{row[f'mean_{column}']:.{digits}f} +- {row[f'ci95_{column}']:.{digits}f}"
 
 
 COMPARISON_NOTE = ("Each cell: the mean over the test seeds +- the half-width of its 95 % t interval (unpaired; "
@@ -139,7 +139,7 @@ def comparison_table(summary, series: list[tuple], reason: str = "") -> str:
         for (_, row), twin in zip(rows.sort_values(["over_fire", "penalty"]).iterrows(), several, strict=True):
             point = papers.get((controller, filt, row.penalty)) or (
                 papers.get((controller, None, "off")) if controller == "random" else None)
-            passive = np.isfinite(row.get("passive_map_error_mean", np.nan))
+            passive = np.isfinite(row.get("mean_passive_map_error", np.nan))
             cells = []
             for column, k, _, digits in metrics:
                 paper = None if point is None else point[6] if column == "map_error" and point[0] == "dqn_ekf" \
@@ -178,7 +178,7 @@ def profile_table(summary, profiles: tuple[str, str] = ("default", "reference"))
         x, y = a.loc[[key]].iloc[0], b.loc[[key]].iloc[0]
         cells = []
         for column, _, d in metrics:
-            mx, my = x[f"{column}_mean"], y[f"{column}_mean"]
+            mx, my = x[f"mean_{column}"], y[f"mean_{column}"]
             cells.append("" if not (np.isfinite(mx) and np.isfinite(my)) else
                          f"{_mean_ci(x, column, d)} / {_mean_ci(y, column, d)} ({my - mx:+.{d}f})")
         controller, filt, penalty = key

@@ -199,8 +199,8 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False, against
             suffix, heading, _ = _group_names(keys, values, plain)
             step = heading.replace("`", "") or "figures"
             bar.set_postfix_str(f"{step}: Fig. 3, Fig. 6, fidelity")
-            if np.isclose(data.error_rate, PAPER_ERROR_RATE).any():
-                at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
+            at_paper_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
+            if len(at_paper_rate):
                 drawn = len(paper_series(at_paper_rate))  # points of the paper's series
                 by_plan = bool(drawn) and str(values[0] if isinstance(values, tuple) else values) in judged
                 paper_only = plan is not None and bool(drawn)  # the paper's folder: its headline is the paper's
@@ -211,8 +211,7 @@ def plot_results(folder: str | os.PathLike, show_progress: bool = False, against
             else:
                 log.warning(f"{folder}{heading and f' ({heading})'}: no configuration at the paper's "
                             f"{PAPER_ERROR_RATE:.0%} observation error, so no Fig. 3")
-            at_rate = data[np.isclose(data.error_rate, PAPER_ERROR_RATE)]
-            table = comparison_table(data, fig3_methods(at_rate), paper_mismatch(at_rate))
+            table = comparison_table(data, fig3_methods(at_paper_rate), paper_mismatch(at_paper_rate))
             if data[data.controller == "dqn"].error_rate.nunique() > 1:
                 written += plot_fig6(data, out / f"fig6{suffix}")
                 table += f"\nFig. 6:\n\n{fig6_table(data)}"

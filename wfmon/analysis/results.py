@@ -7,6 +7,7 @@ and marks the rows of a configuration that a newer config hash replaced (``super
 
 from __future__ import annotations
 
+import collections
 import functools
 import logging
 import os
@@ -82,7 +83,7 @@ def gather(folder: str | os.PathLike) -> pd.DataFrame:
 def swept_keys(episodes: pd.DataFrame) -> list[str]:
     """The override columns of a gathered frame (not the fixed ones)."""
     fixed = set(COLUMNS) | {"superseded", "_dir", "n"}
-    return [c for c in episodes.columns if c not in fixed and not c.endswith(("_mean", "_std", "_ci95"))]
+    return [c for c in episodes.columns if c not in fixed and not is_statistic(c)]
 
 
 def identity_keys(episodes: pd.DataFrame) -> list[str]:
@@ -188,14 +189,30 @@ def _superseded(episodes: pd.DataFrame) -> pd.Series:
     elif notes:  # one line for them all (the export's `superseded` column marks each row)
         for _, note in notes:
             log.debug(note)
+        counts = collections.Counter(label for label, _ in notes)  # one label per method and penalty, counted
+        named = ", ".join(label if n == 1 else f"{label} x{n}" for label, n in counts.items())
         log.warning(f"{len(notes)} configurations have rows of an older config hash, {int(out.sum())} episodes "
-                    f"left out for the newest: {', '.join(label for label, _ in notes)} (the export's "
-                    f"`superseded` column marks them)")
+                    f"left out for the newest: {named} (the export's `superseded` column marks "
+                    f"each)")
     return out
 
 
+STATISTICS = ("mean", "std", "ci95")
+"""A summary's statistics over a configuration's episodes, each a column ``<statistic>_<metric>``: the mean, the
+standard deviation and the half-width of the 95 % t interval of the mean (``mean_fire_cells_observed``;
+``mean_belief_map_error_mean`` is the mean over episodes of each episode's time-mean map error)."""
+
+
+def is_statistic(column: str) -> bool:
+    """Whether ``column`` is one of a summary's statistic columns (``mean_fire_cells_observed``, ...), not a
+    configuration key (those with a dot are a group's: ``fire.wind_max``)."""
+    statistic, _, metric = column.partition("_")
+    return statistic in STATISTICS and bool(metric) and "." not in metric
+
+
 def summarise(episodes: pd.DataFrame) -> pd.DataFrame:
-    """Mean, standard deviation and 95 % confidence half-width of each metric, per configuration and config hash.
+    """The :data:`STATISTICS` of each metric, per configuration and config hash: ``n`` and ``mean_<metric>``,
+    ``std_<metric>``, ``ci95_<metric>``.
 
     Groups by every configuration column (swept keys included) and the config hash, so two configurations, or
     two hashes of one, are never merged; ``superseded`` (when the frame has it) is kept per group.
@@ -208,9 +225,9 @@ def summarise(episodes: pd.DataFrame) -> pd.DataFrame:
     out = grouped.size().rename("n").reset_index()
     for m in metrics:
         stats = grouped[m].agg(["mean", "std", "count"]).reset_index(drop=True)
-        out[f"{m}_mean"] = stats["mean"].to_numpy()
-        out[f"{m}_std"] = stats["std"].to_numpy()
-        out[f"{m}_ci95"] = t_critical(stats["count"].to_numpy()) * stats["std"].to_numpy() / np.sqrt(
+        out[f"mean_{m}"] = stats["mean"].to_numpy()
+        out[f"std_{m}"] = stats["std"].to_numpy()
+        out[f"ci95_{m}"] = t_critical(stats["count"].to_numpy()) * stats["std"].to_numpy() / np.sqrt(
             stats["count"].to_numpy())
     return out
 
@@ -219,14 +236,14 @@ def summarise_long(episodes: pd.DataFrame) -> pd.DataFrame:
     """:func:`summarise` in long ("tidy") form: one row per (configuration, config hash, metric) with ``mean``,
     ``std``, the 95 % t interval ``ci_low`` .. ``ci_high`` and ``n`` (seaborn's and pandas' habit)."""
     wide = summarise(episodes)
-    keys = [c for c in wide.columns if c != "n" and not c.endswith(("_mean", "_std", "_ci95"))]
-    metrics = [c for c in METRIC_COLUMNS if f"{c}_mean" in wide.columns]
+    keys = [c for c in wide.columns if c != "n" and not is_statistic(c)]
+    metrics = [c for c in METRIC_COLUMNS if f"mean_{c}" in wide.columns]
     parts = []
     for m in metrics:
         part = wide[keys].copy()
         part["metric"] = m
-        part["mean"], part["std"] = wide[f"{m}_mean"], wide[f"{m}_std"]
-        part["ci_low"], part["ci_high"] = wide[f"{m}_mean"] - wide[f"{m}_ci95"], wide[f"{m}_mean"] + wide[f"{m}_ci95"]
+        part["mean"], part["std"] = wide[f"mean_{m}"], wide[f"std_{m}"]
+        part["ci_low"], part["ci_high"] = wide[f"mean_{m}"] - wide[f"ci95_{m}"], wide[f"mean_{m}"] + wide[f"ci95_{m}"]
         part["n"] = wide["n"]
         parts.append(part)
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=[*keys, "metric", "mean", "std",
