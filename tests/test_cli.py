@@ -1,5 +1,6 @@
 """The real commands, run in subprocesses with tiny budgets."""
 
+import os
 
 import pandas as pd
 import pytest
@@ -77,13 +78,16 @@ def test_simulate_rejects_an_unknown_filter(cli, tmp_path):
 @pytest.mark.parametrize("flag", ["--info", "--cfg"])
 def test_a_reader_that_goes_away_ends_the_command_quietly(flag):
     """``wfmon evaluate --info | head``: once the pipe's reader has closed it, the command ends without a
-    traceback (logging's, or the interpreter's at its last flush): status 1, as Click gives inside a command."""
-    import subprocess
-
+    traceback (logging's, or the interpreter's at its last flush): status 1, as Click gives inside a command,
+    whichever write met the closed pipe first."""
     from cli_run import start
 
-    proc = start("evaluate", flag, *(["job"] if flag == "--cfg" else []), stdout=subprocess.PIPE)
-    proc.stdout.close()  # before the command writes its first line
+    reader, writer = os.pipe()
+    os.close(reader)  # gone before the command starts: no race between its first line and the close
+    try:
+        proc = start("evaluate", flag, *(["job"] if flag == "--cfg" else []), stdout=writer)
+    finally:
+        os.close(writer)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == (0 if flag == "--info" else 1), err  # --info: Hydra's own logging drops the error
+    assert proc.returncode == 1, err
     assert "Traceback" not in err and "Logging error" not in err and "Exception ignored" not in err, err

@@ -4,6 +4,12 @@ tests/test_harness.py)."""
 from __future__ import annotations
 
 import functools
+import importlib.util
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -40,13 +46,62 @@ def test_every_committed_policy_loads_and_flies_a_decision(path):
     assert actions.shape == (world.aircraft.count,) and set(actions.tolist()) <= {0, 1}
 
 
-def test_every_package_under_wfmon_is_listed_for_the_wheel():
-    import tomllib
+SOURCES = ("pyproject.toml", "setup.py", "README.md", "wfmon", "conf")
+"""What a wheel is built from."""
 
-    from setuptools import find_packages
 
-    root = Path(__file__).resolve().parents[1]
-    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
-    found = {p for p in find_packages(str(root), include=["wfmon", "wfmon.*"])}
-    assert found - listed == set()  # a package left out of the list is left out of a built wheel
-    assert "wfmon.conf" in listed
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    """The wheel ``pip wheel`` builds from a copy of the checkout's sources (the build's leftovers stay out of it)."""
+    src = tmp_path_factory.mktemp("src")
+    for name in SOURCES:
+        copy = shutil.copytree if (ROOT / name).is_dir() else shutil.copy2
+        copy(ROOT / name, src / name, **({"ignore": shutil.ignore_patterns("__pycache__")} if copy is shutil.copytree
+                                         else {}))
+    out = tmp_path_factory.mktemp("dist")
+    # this environment's setuptools where it has one (nothing to download), else pip's isolated build
+    isolation = ["--no-build-isolation"] if importlib.util.find_spec("setuptools") else []
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", str(src), "--no-deps", "-q", "-w", str(out),
+                           *isolation], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    (built,) = out.glob("wfmon-*.whl")
+    return built
+
+
+@pytest.mark.slow  # a build of the wheel: some 10 s
+def test_the_wheel_carries_every_module_and_every_config(wheel):
+    names = set(zipfile.ZipFile(wheel).namelist())
+    modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "wfmon").rglob("*.py")}
+    configs = {"wfmon/conf/" + p.relative_to(ROOT / "conf").as_posix() for p in (ROOT / "conf").rglob("*.yaml")}
+    assert modules and configs and modules - names == set() and configs - names == set()
+
+
+@pytest.mark.slow  # a fresh virtual environment and two commands in it: some 30 s
+def test_the_wheel_installed_in_a_fresh_environment_runs_from_outside_the_checkout(wheel, tmp_path):
+    """Installed as a user installs it (not editable), the command runs ``--help`` and a short simulate from a
+    folder outside the checkout, on its own copy: the dependencies are this environment's, read-only."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    proc = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "-q",
+                           str(wheel)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    # this environment's packages for the dependencies: a plain path, so that its .pth files (an editable
+    # wfmon's among them) are not read
+    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    deps = [p for p in sys.path if p.endswith("site-packages")]
+    (Path(site) / "dependencies.pth").write_text("\n".join(deps) + "\n")
+    work = tmp_path / "work"
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "WFMON_HOME")}
+    where = subprocess.run([str(python), "-c", "import wfmon; print(wfmon.__file__)"], cwd=work, env=env,
+                           capture_output=True, text=True, check=True).stdout.strip()
+    assert Path(where).is_relative_to(venv), where  # the wheel's copy, not the checkout's
+    command = venv / "bin" / "wfmon"
+    help_ = subprocess.run([str(command), "--help"], cwd=work, env=env, capture_output=True, text=True)
+    assert help_.returncode == 0 and "simulate" in help_.stdout, help_.stderr
+    run = subprocess.run([str(command), "simulate", "controller=heuristic", "time_limit_s=10"], cwd=work, env=env,
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "fire cells observed" in run.stdout

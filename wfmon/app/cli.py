@@ -33,7 +33,7 @@ from wfmon.app.hydra_cli import (
 from wfmon.app.logs import hydra_overrides as hydra_log_overrides
 from wfmon.app.logs import level_for
 from wfmon.app.logs import setup as setup_logging
-from wfmon.app.report import fail, reported
+from wfmon.app.report import fail, reported, stdout_closed
 from wfmon.errors import JobFailed, UserError
 
 app = typer.Typer(
@@ -663,6 +663,8 @@ def _exit(code: int) -> None:
     try:
         sys.stdout.flush()
     except BrokenPipeError:
+        _pipe_closed(code)
+    if stdout_closed():  # the reader left while a write's error was dropped on the way (Hydra's logging, --info)
         _pipe_closed(code)
     sys.exit(code)
 
