@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-COMMAND = [sys.executable, "-m", "wfmon.app.cli"]
+COMMAND = [sys.executable, "-m", "wfmon.cli"]
 
 
 def wfmon(*args: str, timeout: int = 300, cwd=None, env=None) -> subprocess.CompletedProcess:

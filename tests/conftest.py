@@ -27,7 +27,7 @@ class Run:
 @pytest.fixture
 def cli(capfd):
     """Run ``wfmon ARGS`` in this process; a :class:`Run` with its exit status, stdout and stderr."""
-    from wfmon.app import cli as app
+    from wfmon.cli import main as app
     from wfmon.runtime import release_slot
 
     def run(*args: str) -> Run:

@@ -15,18 +15,19 @@ PACKAGE = Path(wfmon.__file__).parent
 
 LAYERS = [
     {"wfmon", "wfmon.errors", "wfmon.files", "wfmon.params", "wfmon.runtime", "wfmon.seeding", "wfmon.stats",
-     "wfmon.identity", "wfmon.resolve"},
+     "wfmon.identity", "wfmon.resolve", "wfmon.paths", "wfmon.palette"},
     {"wfmon.sim"},
     {"wfmon.belief"},
     {"wfmon.task"},
     {"wfmon.control"},
     {"wfmon.learn"},
+    {"wfmon.store"},
     {"wfmon.analysis"},
     {"wfmon.compose"},
     {"wfmon.envs"},
     {"wfmon.app"},
     {"wfmon.bench"},
-    {"wfmon.app.cli"},
+    {"wfmon.cli"},
 ]
 """From the bottom up: a module may import its own layer and those below it, never one above."""
 

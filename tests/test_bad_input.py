@@ -1,6 +1,6 @@
 """Bad input, across all six commands: one line, exit status 2, the key or file named, nothing on disk changed.
 
-The table runs ``wfmon.app.cli.main`` in this process (as ``click.testing`` does), so it stays fast; a few cases
+The table runs ``wfmon.cli.main.main`` in this process (as ``click.testing`` does), so it stays fast; a few cases
 also run as real processes, for the exit status the shell sees, and the errors raised inside Hydra jobs
 (the basic and the joblib launcher) are checked with the checks before the launch switched off.
 """
@@ -16,9 +16,9 @@ import pytest
 import torch
 from cli_run import start, wfmon
 
-from wfmon.analysis.store import COLUMNS
-from wfmon.app import cli
+from wfmon.cli import main as cli
 from wfmon.runtime import release_slot
+from wfmon.store.episodes import COLUMNS
 
 FAST = ["time_limit_s=5", "filter.passive_pf=false", "evaluate.quiet=true", "seeds=1"]
 

@@ -94,8 +94,8 @@ def test_a_disk_full_before_the_first_episode_is_one_line_naming_the_folder(cli,
 def test_a_simulated_full_disk_while_a_row_is_written_leaves_the_rows_before_it_whole(tmp_path, monkeypatch):
     from test_store import row
 
-    from wfmon.analysis import store as store_module
-    from wfmon.analysis.store import EpisodeStore, read_episodes
+    from wfmon.store import episodes as store_module
+    from wfmon.store.episodes import EpisodeStore, read_episodes
 
     store = EpisodeStore(tmp_path)
     store.append([row(0), row(1)])
@@ -269,7 +269,7 @@ def test_a_simulated_full_disk_at_each_write_point_is_one_error_line(cli, tmp_pa
 
     from hydra.core import utils as hydra_utils
 
-    from wfmon.analysis.store import EpisodeStore
+    from wfmon.store.episodes import EpisodeStore
 
     if where == "hydra_config":  # Hydra writes the job's .hydra/*.yaml before the job runs
         monkeypatch.setattr(hydra_utils, "_save_config", _no_space)
@@ -301,9 +301,9 @@ def test_a_second_process_on_one_run_is_refused_and_the_lock_leaves_no_file(cli,
 def test_a_full_disk_while_setting_a_cut_off_line_aside_leaves_no_empty_torn_file(tmp_path, monkeypatch):
     from test_store import row
 
-    from wfmon.analysis import store as store_module
-    from wfmon.analysis.store import EpisodeStore
     from wfmon.errors import HarnessError
+    from wfmon.store import episodes as store_module
+    from wfmon.store.episodes import EpisodeStore
 
     store = EpisodeStore(tmp_path)
     store.append([row(0), row(1)])

@@ -126,7 +126,7 @@ def test_the_headline_fig3_draws_the_paper_s_series_only():
 @pytest.mark.slow  # every figure of a folder, drawn
 def test_plot_writes_the_fidelity_and_claims_files_where_the_settings_are_the_paper_s(tmp_path):
     from wfmon.analysis.report import plot_results
-    from wfmon.analysis.store import COLUMNS
+    from wfmon.store.episodes import COLUMNS
 
     rng = np.random.default_rng(0)
     rows = []

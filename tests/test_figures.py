@@ -8,17 +8,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from wfmon.analysis.figures import (
-    OKABE_ITO,
-    fig3_figure,
-    fig6_figure,
-    method_label,
-    plot_trajectories,
-    trajectories_figure,
-    validation_figure,
-)
+from wfmon.analysis.figures import fig3_figure, fig6_figure, method_label, plot_trajectories, trajectories_figure
 from wfmon.analysis.results import summarise
-from wfmon.analysis.store import COLUMNS
+from wfmon.learn.figures import validation_figure
+from wfmon.palette import OKABE_ITO
+from wfmon.store.episodes import COLUMNS
 
 
 def episodes(seeds: int, spread: float = 1.0, **extra) -> pd.DataFrame:

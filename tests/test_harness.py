@@ -12,7 +12,7 @@ import pytest
 from cli_run import start, wfmon
 
 from wfmon.analysis.results import summarise
-from wfmon.analysis.store import COLUMNS, order_columns
+from wfmon.store.episodes import COLUMNS, order_columns
 
 FAST = ["time_limit_s=15", "filter.passive_pf=false", "evaluate.quiet=true"]
 

@@ -15,7 +15,7 @@ FAST = ["time_limit_s=5", "filter.passive_pf=false"]
 PROBE = """
 import atexit, sys
 atexit.register(lambda: print("torch loaded" if "torch" in sys.modules else "torch not loaded", file=sys.stderr))
-from wfmon.app.cli import main
+from wfmon.cli.main import main
 sys.argv = ["wfmon", *sys.argv[1:]]
 main()
 """

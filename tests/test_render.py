@@ -5,7 +5,7 @@ import io
 import numpy as np
 import pytest
 
-from wfmon.analysis.render import _Animation
+from wfmon.task.render import _Animation
 
 
 @pytest.fixture(scope="module")

@@ -12,9 +12,9 @@ import pandas as pd
 import pytest
 from cli_run import start
 
-from wfmon.analysis import store as store_module
-from wfmon.analysis.store import COLUMNS, EpisodeStore, read_episodes
 from wfmon.errors import HarnessError
+from wfmon.store import episodes as store_module
+from wfmon.store.episodes import COLUMNS, EpisodeStore, read_episodes
 
 FAST = ["time_limit_s=10", "filter.passive_pf=false", "evaluate.quiet=true"]
 

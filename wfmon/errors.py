@@ -1,7 +1,7 @@
 """Errors a user can act on, and their one-line messages.
 
 Every error wfmon reports to a user is one line naming the key or the file,
-with exit status 2 (:mod:`wfmon.app.cli`). Errors raised inside a Hydra job travel
+with exit status 2 (:mod:`wfmon.cli.main`). Errors raised inside a Hydra job travel
 out of it as :class:`JobFailed`, which Hydra's launchers do not catch and print
 as a traceback (they catch ``Exception``; this is a ``BaseException``, like
 ``KeyboardInterrupt``).

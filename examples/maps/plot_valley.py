@@ -16,7 +16,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from wfmon.analysis.render import FIRE_STATES, NO_FUEL_STATE, TERRAIN_CMAP, bare_cells, fire_state_image
+from wfmon.task.render import FIRE_STATES, NO_FUEL_STATE, TERRAIN_CMAP, bare_cells, fire_state_image
 from wfmon.seeding import Stream, rng_for
 from wfmon.sim.fire import Fire, FireParams
 

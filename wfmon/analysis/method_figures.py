@@ -15,9 +15,10 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from wfmon.analysis.figures import METHODS, OKABE_ITO, X_LABEL, LabelPlacer, _save
+from wfmon.analysis.figures import METHODS, X_LABEL, LabelPlacer, _save
 from wfmon.analysis.methods import MethodAnalysis, _label
 from wfmon.files import atomic_write
+from wfmon.palette import OKABE_ITO
 
 PAPER_METHODS = [m for m in METHODS if m[0] in ("dqn", "receding_horizon", "heuristic", "random")]
 """The paper's five series, in its order, with the styles every figure gives them."""

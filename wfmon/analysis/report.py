@@ -272,10 +272,10 @@ def episodes_digest(episodes: pd.DataFrame) -> str:
 
 
 def drawing_code_digest() -> str:
-    """A digest of the code that turns episodes into figures and tables (``wfmon/analysis``, but the store, and
+    """A digest of the code that turns episodes into figures and tables (``wfmon/analysis`` and
     ``wfmon/stats.py``): a change to it may change what a figure shows."""
     here = Path(__file__).resolve().parent
-    sources = sorted(p for p in here.glob("*.py") if p.name != "store.py") + [here.parent / "stats.py"]
+    sources = sorted(here.glob("*.py")) + [here.parent / "stats.py"]
     digest = hashlib.sha256()
     for path in sources:
         digest.update(path.name.encode() + b"\0" + path.read_bytes())

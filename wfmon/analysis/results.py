@@ -1,6 +1,6 @@
 """A results folder read back: every job's episodes gathered into one tidy frame, summarised, exported.
 
-A folder holds one ``episodes.csv`` per job (:mod:`wfmon.analysis.store`), each with the job's swept keys as
+A folder holds one ``episodes.csv`` per job (:mod:`wfmon.store.episodes`), each with the job's swept keys as
 columns. :func:`gather` concatenates them, fills the swept columns a job did not set from its config record,
 and marks the rows of a configuration that a newer config hash replaced (``superseded``).
 """
@@ -17,7 +17,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wfmon.analysis.store import (
+from wfmon.errors import HarnessError, first_line
+from wfmon.files import write_csv
+from wfmon.identity import is_column_key
+from wfmon.stats import t_critical
+from wfmon.store.episodes import (
     COLUMNS,
     CONFIG_COLUMNS,
     EPISODE_FILE,
@@ -27,10 +31,6 @@ from wfmon.analysis.store import (
     read_episodes,
     read_registry,
 )
-from wfmon.errors import HarnessError, first_line
-from wfmon.files import write_csv
-from wfmon.identity import is_column_key
-from wfmon.stats import t_critical
 
 log = logging.getLogger(__name__)
 

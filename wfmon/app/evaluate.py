@@ -4,7 +4,7 @@ A *job* is one configuration (controller, filter, penalty, observation error,
 ...) flown over the seeds ``first_seed .. first_seed + seeds - 1``, the same
 for every controller, so all meet the same fires and start poses. Each job
 keeps one ``episodes.csv`` (a row per episode), stored as each episode ends by
-:class:`wfmon.analysis.store.EpisodeStore` (append-only, locked, atomic); a rerun skips
+:class:`wfmon.store.episodes.EpisodeStore` (append-only, locked, atomic); a rerun skips
 the (config hash, seed) pairs it already holds, so a killed sweep resumes and
 never duplicates a row, and two processes never fly one episode twice. The
 job's swept keys (``fire.wind_max=0.2``) are columns of its rows. Episodes of a job run on
@@ -42,13 +42,13 @@ import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
 from wfmon.analysis.results import as_column, override_key
-from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, read_episodes
 from wfmon.compose.config import Config, ConfigError, compose_config, to_params
 from wfmon.control import flies_network
 from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 from wfmon.identity import drop_later_keys, in_folder_name, is_column_key, not_evaluated
 from wfmon.paths import COMMITTED_POLICIES, find_input, where_looked
+from wfmon.store.episodes import EPISODE_FILE, EpisodeStore, read_episodes
 
 log = logging.getLogger(__name__)
 
@@ -114,14 +114,14 @@ class Job:
 
 def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.DataFrame | None, dict | None]:
     """Fly one episode of a config; the CSV row, and for the trace seed its trace and final maps."""
-    from wfmon.compose.build import make_controller_for, make_env, make_filters_for, reward_fn_for
-    from wfmon.task.episode import Trace, run_episode
+    from wfmon.compose.build import make_controller_for, make_episode
+    from wfmon.task.episode import Trace
 
     start = time.perf_counter()
-    env, filters = make_env(cfg), make_filters_for(cfg)
+    episode = make_episode(cfg)
+    env, filters = episode.env, episode.filters
     trace = Trace() if keep_trace else None
-    metrics = run_episode(env, make_controller_for(cfg), seed, filters, cfg.reward, cfg.penalty,
-                          trace.record if trace is not None else None, reward_fn_for(cfg))
+    metrics = episode.run(make_controller_for(cfg), seed, trace.record if trace is not None else None)
     row = {
         "controller": cfg.controller.results_name, "filter": str(cfg.filter.kind), "penalty": cfg.penalty.name,
         "over_fire": cfg.penalty.over_fire, "error_rate": cfg.camera.error_rate, "profile": cfg.profile_name,
@@ -233,7 +233,7 @@ def fly_side_by_side(job: Job, seeds: list[int], workers: int, stored: Callable[
 
 def check_results_dir(folder: Path) -> None:
     """Before a run flies anything: ``folder`` can hold results and every episodes CSV already in it reads (a
-    last line a crash cut off is first set aside, :meth:`wfmon.analysis.store.EpisodeStore.repair`).
+    last line a crash cut off is first set aside, :meth:`wfmon.store.episodes.EpisodeStore.repair`).
 
     Raises:
         HarnessError: ``folder`` is a file, lies below a file, cannot be written, or holds a bad episodes CSV.
@@ -347,7 +347,7 @@ class LineProgress:
 def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label: str = "evaluate",
                  show_progress: bool = True, overrides: list[str] | None = None,
                  choices: dict | None = None, side_by_side: int = 1) -> int | None:
-    """Fly every seed of one config that ``job_dir/episodes.csv`` does not hold yet (see :mod:`wfmon.analysis.store`).
+    """Fly every seed of one config that ``job_dir/episodes.csv`` does not hold yet (see :mod:`wfmon.store.episodes`).
 
     Args:
         raw, cfg: the job's config, raw and typed.

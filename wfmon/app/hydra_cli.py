@@ -160,7 +160,7 @@ def show(args: HydraArgs) -> None:
             _show_cfg(args.overrides, args.value("--cfg"), args.value("--package"), "--resolve" in args.flags)
     except Exception as exc:
         if isinstance(exc, UserError) or isinstance(exc, BrokenPipeError) and stdout_closed():
-            raise  # a closed stdout ends the command line quietly (wfmon.app.cli)
+            raise  # a closed stdout ends the command line quietly (wfmon.cli.main)
         raise UserError(f"{' '.join(args.flags)}: {type(exc).__name__}: {exc}") from None
     finally:
         root.handlers[:] = saved[0]
@@ -237,7 +237,7 @@ def completion_script(overrides: list[str]) -> str:
         return {"bash": "complete -r wfmon", "zsh": "compdef -d wfmon", "fish": "complete -c wfmon -e"}[shell]
     from typer._completion_shared import get_completion_script
 
-    keep_equals_in_bash_words()  # as wfmon.app.cli does at import, for a caller that did not import it
+    keep_equals_in_bash_words()  # as wfmon.cli.main does at import, for a caller that did not import it
     return get_completion_script(prog_name="wfmon", complete_var=COMPLETE_VAR, shell=shell)
 
 

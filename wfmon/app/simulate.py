@@ -10,13 +10,13 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from wfmon.analysis.render import Frame, bare_cells, write_gif
 from wfmon.app.evaluate import check_policy
-from wfmon.compose.build import make_controller_for, make_env, make_filters_for, reward_fn_for
+from wfmon.compose.build import make_controller_for, make_episode
 from wfmon.compose.config import Config
 from wfmon.files import atomic_write, write_csv
-from wfmon.task.episode import Episode, Trace, run_episode
+from wfmon.task.episode import Episode, Trace
 from wfmon.task.metrics import EpisodeMetrics
+from wfmon.task.render import Frame, bare_cells, write_gif
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,7 @@ class SimulateResult:
 def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_writer=write_gif) -> SimulateResult:
     """One episode of the configured controller; writes ``trace.csv``, ``episode.gif`` and ``config.yaml``.
 
-    ``gif_writer`` draws the frames (:func:`wfmon.analysis.render.write_gif`; ``wfmon bench`` passes one that keeps
+    ``gif_writer`` draws the frames (:func:`wfmon.task.render.write_gif`; ``wfmon bench`` passes one that keeps
     them)."""
     check_policy(cfg)  # first: a missing or bad policy file fails before anything is written
     controller = make_controller_for(cfg)
@@ -40,8 +40,8 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
     out_dir.mkdir(parents=True, exist_ok=True)
     with atomic_write(out_dir / "config.yaml") as handle:
         handle.write(OmegaConf.to_yaml(raw, resolve=True))
-    env = make_env(cfg)
-    filters = make_filters_for(cfg)
+    episode = make_episode(cfg)
+    env, filters = episode.env, episode.filters
     particles = filters.particles()
     trace = Trace()
     frames: list[Frame] = []
@@ -72,8 +72,7 @@ def simulate(raw: DictConfig, cfg: Config, show_progress: bool = True, gif_write
             ))
         bar.update(1)
 
-    metrics = run_episode(env, controller, cfg.seed, filters, cfg.reward, cfg.penalty, on_decision,
-                          reward_fn_for(cfg))
+    metrics = episode.run(controller, cfg.seed, on_decision)
     bar.close()
     trace_csv = write_csv(trace.to_frame(), out_dir / "trace.csv")
     gif = None

@@ -15,15 +15,12 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from wfmon import identity
-from wfmon.analysis.figures import plot_training_curve, plot_validation
 from wfmon.app.monitor import CURVE_COLUMNS, TrainingMonitor
 from wfmon.compose.build import (
     code_version,
-    make_env,
-    make_filters_for,
+    make_episode,
     make_training_episodes,
     make_world,
-    reward_fn_for,
     training_filters,
     with_error_rate,
 )
@@ -34,9 +31,9 @@ from wfmon.errors import UserError
 from wfmon.files import atomic_write, check_creatable, write_csv
 from wfmon.learn import validation
 from wfmon.learn.checkpoint import fingerprint
+from wfmon.learn.figures import plot_training_curve, plot_validation
 from wfmon.learn.trainer import Trainer, TrainResult
 from wfmon.runtime import configure
-from wfmon.task.episode import run_episode
 
 log = logging.getLogger(__name__)
 
@@ -346,8 +343,7 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
 
     def fly(path: Path, seed: int, error_rate: float) -> dict:
         c = with_error_rate(cfg, error_rate)
-        return run_episode(make_env(c), load(path), seed, make_filters_for(c, choice), c.reward, c.penalty,
-                           reward_fn=reward_fn_for(c)).as_dict()
+        return make_episode(c, choice).run(load(path), seed).as_dict()
 
     seeds = range(p.validation_first_seed, p.validation_first_seed + p.validation_seeds)
     rates = validation_error_rates(cfg)

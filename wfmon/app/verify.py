@@ -23,12 +23,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from wfmon.analysis.store import EPISODE_FILE, METRIC_COLUMNS, read_registry
 from wfmon.app.evaluate import config_hash, episode_row
 from wfmon.compose.build import uses_torch
 from wfmon.compose.config import ConfigError, compose_config, to_params
 from wfmon.errors import HarnessError, UserError, first_line
 from wfmon.runtime import configure
+from wfmon.store.episodes import EPISODE_FILE, METRIC_COLUMNS, read_registry
 
 ROUNDING = 1e-12
 """The largest relative difference taken for rounding: about 5,000 units in the last place of a double, and a

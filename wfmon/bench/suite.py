@@ -39,7 +39,6 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from wfmon.analysis.render import write_gif
 from wfmon.belief import EKFBelief, EKFParams, FilterChoice, FilterKind, ParticleFilter, PFParams, make_filters
 from wfmon.control import ControllerKind, ControllerParams, World, make_controller
 from wfmon.control.dqn import QNetwork
@@ -53,6 +52,7 @@ from wfmon.sim.camera import CameraParams, Observations
 from wfmon.sim.fire import RADIUS, Fire, FireParams
 from wfmon.sim.world import WildfireEnv
 from wfmon.task.episode import run_episode
+from wfmon.task.render import write_gif
 from wfmon.task.reward import PenaltyParams, RewardParams
 
 FIRE_AGE_STEPS = 40
@@ -226,7 +226,7 @@ def pillow_writer_gif(frames: list, path: Path, extent_m: float, fuel_max: int, 
     layout included) per frame; a speed reference only."""
     from matplotlib.animation import PillowWriter
 
-    from wfmon.analysis.render import _Animation
+    from wfmon.task.render import _Animation
 
     animation = _Animation.draw(frames[0], extent_m, fuel_max)
     writer = PillowWriter(fps=fps)
@@ -335,7 +335,7 @@ def _sweep(name: str, *overrides: str) -> Case:
         state["dir"] = Path(tempfile.mkdtemp(prefix="wfmon-bench-"))
 
     def run() -> None:
-        subprocess.run([sys.executable, "-m", "wfmon.app.cli", "evaluate", "-q", "--sweep", str(sweep),
+        subprocess.run([sys.executable, "-m", "wfmon.cli", "evaluate", "-q", "--sweep", str(sweep),
                         f"evaluate.dir={state['dir']}", *overrides], check=True, capture_output=True)
         shutil.rmtree(state["dir"], ignore_errors=True)
 
@@ -554,7 +554,7 @@ def _scratch(prefix: str) -> Path:
 
 
 def _store_row(seed: int) -> dict:
-    from wfmon.analysis.store import COLUMNS
+    from wfmon.store.episodes import COLUMNS
 
     row = {c: 0.123456789 * (i + 1) for i, c in enumerate(COLUMNS)}
     row.update(controller="heuristic", filter="ekf", penalty="off", over_fire=0.0, error_rate=0.1, profile="default",
@@ -567,8 +567,8 @@ def _store_case(rows: int) -> Case:
     """Append one row to a folder holding ``rows`` of one config, the store's index warm (as in a job)."""
     import pandas as pd
 
-    from wfmon.analysis.store import EPISODE_FILE, EpisodeStore, order_columns
     from wfmon.files import write_csv
+    from wfmon.store.episodes import EPISODE_FILE, EpisodeStore, order_columns
 
     folder = _scratch("wfmon-bench-store-")
     frame = pd.DataFrame([_store_row(s) for s in range(rows)])
@@ -585,9 +585,9 @@ def _store_case(rows: int) -> Case:
 
 
 def _wfmon() -> list[str]:
-    """The installed ``wfmon`` command where there is one (else ``python -m wfmon.app.cli``)."""
+    """The installed ``wfmon`` command where there is one (else ``python -m wfmon.cli``)."""
     script = Path(sys.executable).with_name("wfmon")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "wfmon.app.cli"]
+    return [str(script)] if script.exists() else [sys.executable, "-m", "wfmon.cli"]
 
 
 def _spread(values: list[float], **timing) -> Timing:

@@ -14,7 +14,6 @@ from __future__ import annotations
 import subprocess
 from collections.abc import Callable
 from dataclasses import replace
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +24,6 @@ from wfmon.compose import plugins
 from wfmon.compose.config import Config
 from wfmon.compose.plugins import Plugin
 from wfmon.control import Controller
-from wfmon.learn.episodes import make_training_episode
 from wfmon.sim.fire import FireModel, FireParams
 from wfmon.sim.world import WildfireEnv
 from wfmon.task.decision import World
@@ -89,6 +87,13 @@ def make_filters_for(cfg: Config, choice: FilterChoice | Plugin | None = None) -
                           error_rate=cfg.camera.error_rate)
 
 
+def make_episode(cfg: Config, choice: FilterChoice | Plugin | None = None) -> Episode:
+    """An episode of a config, the one place its pieces are put together: its world, its filters (``choice``:
+    other than the config's own, as a training flies them), the reward's constants and the penalty, and the
+    reward of one's own a config names."""
+    return Episode(make_env(cfg), make_filters_for(cfg, choice), cfg.reward, cfg.penalty, reward_fn_for(cfg))
+
+
 def filter_choice(cfg: Config, passive_pf: bool) -> FilterChoice | Plugin:
     """The config's belief filter, with or without the particle filter beside it."""
     return replace(cfg.filter, passive_pf=passive_pf)
@@ -125,9 +130,7 @@ def make_training_episodes(cfg: Config) -> Callable[..., Episode]:
 
     def build(error_rate: float | None = None) -> Episode:
         c = cfg if error_rate is None else with_error_rate(cfg, error_rate)
-        return make_training_episode(make_world(c), lambda: make_filters_for(c, choice), c.reward, c.penalty,
-                                     c.time_limit_s, fire_model=fire_model_for(c),
-                                     make_reward=partial(reward_fn_for, c))()
+        return make_episode(c, choice)
 
     return build
 

@@ -13,12 +13,12 @@ from collections.abc import Sequence
 import numpy as np
 from gymnasium import spaces
 
-from wfmon.analysis.render import TERRAIN_CMAP, bare_cells, fire_state_image
 from wfmon.belief import FilterKind
-from wfmon.compose.build import filter_choice, make_env, make_filters_for, make_world, reward_fn_for
+from wfmon.compose.build import filter_choice, make_episode, make_world
 from wfmon.compose.config import Config, ConfigError, load_config
 from wfmon.control.features import N_SCALARS, encode_states
 from wfmon.task.episode import Episode
+from wfmon.task.render import TERRAIN_CMAP, bare_cells, fire_state_image
 
 BELIEF_FILTERS = (FilterKind.ekf.value, FilterKind.pf.value)
 RENDER_MODES = ["rgb_array"]
@@ -85,9 +85,7 @@ class SurveillanceCore:
         self.seed: int | None = None
 
     def reset(self, seed: int) -> None:
-        cfg = self.cfg
-        filters = make_filters_for(cfg, self.filter_choice)
-        self.episode = Episode(make_env(cfg), filters, cfg.reward, cfg.penalty, reward_fn_for(cfg))
+        self.episode = make_episode(self.cfg, self.filter_choice)
         self.episode.reset(seed)
         self.seed = seed
 

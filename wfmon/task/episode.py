@@ -73,6 +73,22 @@ class Episode:
         self._record(obs)
         return done
 
+    def run(self, controller: Controller, seed: int,
+            on_decision: Callable[[Episode, np.ndarray | None], None] | None = None) -> EpisodeMetrics:
+        """Reset to ``seed`` and fly ``controller`` to the end; the metrics (``on_decision``: as
+        :func:`run_episode` calls it)."""
+        self.reset(seed)
+        controller.reset(seed)
+        done = self.env.done
+        while not done:
+            actions = controller.act(self.context())
+            if on_decision:
+                on_decision(self, actions)
+            done = self.step(actions)
+        if on_decision:
+            on_decision(self, None)
+        return self.result()
+
     def result(self) -> EpisodeMetrics:
         rewarded = self.tracker.ever if self.filters.reward is not None else None
         return self.metrics.result(float(self.returns.mean()), rewarded)
@@ -124,18 +140,7 @@ def run_episode(
         on_decision: a hook for traces and animations.
         reward_fn: a reward of one's own instead of the paper's (:class:`~wfmon.task.reward.RewardFunction`).
     """
-    episode = Episode(env, filters, reward, penalty, reward_fn)
-    episode.reset(seed)
-    controller.reset(seed)
-    done = env.done
-    while not done:
-        actions = controller.act(episode.context())
-        if on_decision:
-            on_decision(episode, actions)
-        done = episode.step(actions)
-    if on_decision:
-        on_decision(episode, None)
-    return episode.result()
+    return Episode(env, filters, reward, penalty, reward_fn).run(controller, seed, on_decision)
 
 
 @dataclass

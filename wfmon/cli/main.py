@@ -438,8 +438,8 @@ def ablation(
 ) -> None:
     """Compare training runs on their validation seeds: each run's chosen snapshot against the first's, paired by
     seed (docs/training.md "Ablation, on validation seeds")."""
-    from wfmon.analysis.figures import plot_validation_runs
     from wfmon.files import write_csv
+    from wfmon.learn.figures import plot_validation_runs
     from wfmon.learn.validation import ablation_table, validation_tables
 
     runs = {p.stem: p for p in policies}
@@ -683,6 +683,3 @@ def _interrupted() -> None:
                err=True)
     sys.exit(143 if terminated else 130)
 
-
-if __name__ == "__main__":
-    main()
