@@ -15,15 +15,16 @@ PACKAGE = Path(wfmon.__file__).parent
 
 LAYERS = [
     {"wfmon", "wfmon.errors", "wfmon.files", "wfmon.params", "wfmon.runtime", "wfmon.seeding", "wfmon.stats",
-     "wfmon.identity", "wfmon.resolve", "wfmon.paths", "wfmon.palette"},
+     "wfmon.resolve", "wfmon.paths", "wfmon.palette"},
     {"wfmon.sim"},
     {"wfmon.belief"},
     {"wfmon.task"},
     {"wfmon.control"},
     {"wfmon.learn"},
     {"wfmon.store"},
-    {"wfmon.analysis"},
     {"wfmon.compose"},
+    {"wfmon.jobs"},
+    {"wfmon.analysis"},
     {"wfmon.envs"},
     {"wfmon.app"},
     {"wfmon.bench"},

@@ -38,7 +38,7 @@ def test_bench_writes_its_table(cli, tmp_path):
     assert (table["median"] > 0).all() and set(table.unit) == {"us"}
     fire = table.set_index("benchmark").loc["fire_step"]
     assert fire.reference == "plain NumPy fire step" and fire.ratio == pytest.approx(
-        fire["median"] / fire.reference_median, rel=1e-2)
+        fire["median"] / fire.reference_median, rel=1e-2, abs=5e-4)  # written to 3 decimals
     assert table.load_1m.notna().all()
     old = tmp_path / "old.csv"
     pd.DataFrame({"benchmark": ["fire_step"], "median_us": [2 * fire["median"]]}).to_csv(old, index=False)

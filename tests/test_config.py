@@ -44,8 +44,7 @@ def test_profiles():
 
 
 def test_a_profile_flies_and_trains_its_own_policies_and_keeps_the_baselines_hashes():
-    from wfmon.app.evaluate import config_hash
-    from wfmon.app.train import run_name
+    from wfmon.jobs.identity import config_hash, run_name
 
     dqn = ["controller=dqn", "filter=pf", "penalty=low"]
     for profile, policy in (("default", "dqn_pf_low.pt"), ("reference", "dqn_pf_low_reference.pt"),
@@ -190,12 +189,12 @@ def test_cli_unwritable_out_dir_is_one_line(cli, tmp_path):
 
 
 def test_every_key_of_every_schema_has_a_role():
-    """A new top-level key or ``train`` key without a role in wfmon.identity fails here: it would otherwise be in,
+    """A new top-level key or ``train`` key without a role in wfmon.jobs.identity fails here: it would otherwise be in,
     or out of, the config hash and the training fingerprint by accident."""
     from dataclasses import fields
 
     from wfmon.compose.config import Config
-    from wfmon.identity import KEYS, TRAIN_SUBKEYS
+    from wfmon.jobs.identity import KEYS, TRAIN_SUBKEYS
     from wfmon.learn.params import TrainParams
 
     assert {f.name for f in fields(Config)} == set(KEYS) - {"hydra"}  # hydra: Hydra's own node
@@ -206,7 +205,7 @@ def test_the_folder_names_of_a_multirun_leave_out_what_identity_says():
     from dataclasses import fields
 
     from wfmon.compose.config import EvaluateParams
-    from wfmon.identity import folder_name_excludes
+    from wfmon.jobs.identity import folder_name_excludes
 
     conf = yaml.safe_load((Path(__file__).parents[1] / "conf" / "config.yaml").read_text())
     excluded = conf["hydra"]["job"]["config"]["override_dirname"]["exclude_keys"]
@@ -217,9 +216,8 @@ def test_the_folder_names_of_a_multirun_leave_out_what_identity_says():
 def test_every_train_key_is_part_of_a_run_s_fingerprint_or_said_not_to_be():
     from dataclasses import fields
 
-    from wfmon.app.train import training_config
     from wfmon.compose.config import load_config
-    from wfmon.identity import TRAIN_RUN_SUBKEYS
+    from wfmon.jobs.identity import TRAIN_RUN_SUBKEYS, training_config
     from wfmon.learn.params import TrainParams
 
     assert set(TRAIN_RUN_SUBKEYS) < {f.name for f in fields(TrainParams)}

@@ -205,8 +205,8 @@ def test_a_folder_of_two_profiles_and_a_repeated_job_plots_each_profile_once(tmp
 
 
 def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):
-    from wfmon.app.evaluate import config_hash
     from wfmon.compose.config import compose_config
+    from wfmon.jobs.identity import config_hash
 
     policy = tmp_path / "p.pt"
     policy.write_bytes(b"first weights")

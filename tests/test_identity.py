@@ -1,5 +1,5 @@
 """What identifies a run stays what it was: every committed record gives its config hash again, and every committed
-policy's training config its fingerprint, under today's key roles (wfmon.identity)."""
+policy's training config its fingerprint, under today's key roles (wfmon.jobs.identity)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,8 @@ import torch
 import yaml
 from omegaconf import OmegaConf
 
-from wfmon.app.evaluate import config_hash
-from wfmon.app.train import training_config
 from wfmon.compose.config import load_config
+from wfmon.jobs.identity import config_hash, training_config
 from wfmon.learn.checkpoint import fingerprint
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -31,8 +31,8 @@ def test_the_fire_burns_the_fuel_map_and_never_a_cell_without_fuel():
 
 
 def test_a_fuel_map_is_part_of_the_config_hash_by_its_bytes(tmp_path):
-    from wfmon.app.evaluate import config_hash
     from wfmon.compose.config import compose_config
+    from wfmon.jobs.identity import config_hash
 
     np.save(tmp_path / "m.npy", np.full((100, 100), 5, dtype=np.int8))
     raw = compose_config([f"fire.fuel_map={tmp_path / 'm.npy'}"])

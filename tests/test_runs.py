@@ -25,7 +25,7 @@ def test_the_same_evaluation_twice_lands_in_one_folder_and_says_what_it_added(cl
 
 
 def test_a_default_folder_name_never_carries_a_path(cli, tmp_path, monkeypatch):
-    from wfmon.app.evaluate import default_dir
+    from wfmon.jobs.identity import default_dir
 
     assert default_dir([]) == "outputs/evaluate/default"
     assert default_dir(["seeds=5", "evaluate.n_jobs=1", "b=2", "a=1"]) == "outputs/evaluate/a=1,b=2"

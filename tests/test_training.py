@@ -225,7 +225,7 @@ def test_double_dqn_targets_equal_dqn_targets_when_the_networks_agree(tmp_path):
 
 @pytest.mark.slow
 def test_stabilised_runs_train_and_resume_and_off_values_keep_the_fingerprint(cli, tmp_path):
-    from wfmon.app.train import training_config
+    from wfmon.jobs.identity import training_config
 
     raw, _ = load_config([])
     assert "n_step" not in training_config(raw) and "double_dqn" not in training_config(raw)

@@ -64,7 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from wfmon.identity import OURS
+from wfmon.jobs.identity import OURS
 from wfmon.sim.camera import PAPER_ERROR_RATE
 from wfmon.stats import ALPHA, TESTS, Dominance, Paired, bonferroni, dominates, holm, paired, paired_ratio
 

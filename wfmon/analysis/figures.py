@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from wfmon.files import atomic_write
-from wfmon.identity import NEUTRAL_COLUMNS
+from wfmon.jobs.identity import NEUTRAL_COLUMNS
 from wfmon.palette import LINE_STYLES, OKABE_ITO
 from wfmon.sim.camera import PAPER_ERROR_RATE
 
@@ -273,7 +273,7 @@ def fig3_figure(summary, paper: bool = True, extended: bool = False) -> Figure:
     """Fig. 3: observed, map error and wind error against fire cells flown over; points are penalty levels.
 
     The paper's series alone (:func:`paper_series`), or with ``extended`` every series the summary has (wfmon's
-    own DQN, :data:`wfmon.identity.OURS`, with its own legend entries; our dense penalty front, earlier
+    own DQN, :data:`wfmon.jobs.identity.OURS`, with its own legend entries; our dense penalty front, earlier
     policies, the receding horizon on the DQN's reward, plug-ins).
 
     With ``paper``, the paper's own points are drawn too, hollow and grey, when the settings are the paper's

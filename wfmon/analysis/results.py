@@ -8,10 +8,8 @@ and marks the rows of a configuration that a newer config hash replaced (``super
 from __future__ import annotations
 
 import collections
-import functools
 import logging
 import os
-import re
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +17,7 @@ import pandas as pd
 
 from wfmon.errors import HarnessError, first_line
 from wfmon.files import write_csv
-from wfmon.identity import is_column_key
+from wfmon.jobs.identity import folder_overrides, is_column_key
 from wfmon.stats import t_critical
 from wfmon.store.episodes import (
     COLUMNS,
@@ -33,16 +31,6 @@ from wfmon.store.episodes import (
 )
 
 log = logging.getLogger(__name__)
-
-
-def override_key(override) -> str:
-    """A parsed Hydra override's key, without its ``+``/``~`` prefix."""
-    return override.get_key_element().lstrip("+~")
-
-
-def as_column(value):
-    """An override's value as a results column holds it (lists and dicts as their text)."""
-    return str(value) if isinstance(value, (list, dict)) else value
 
 
 def gather(folder: str | os.PathLike) -> pd.DataFrame:
@@ -89,34 +77,6 @@ def swept_keys(episodes: pd.DataFrame) -> list[str]:
 def identity_keys(episodes: pd.DataFrame) -> list[str]:
     """The columns that tell one configuration from another."""
     return [*CONFIG_COLUMNS, *swept_keys(episodes), "policy"]
-
-
-@functools.lru_cache(maxsize=None)
-def folder_overrides(folder: Path) -> dict:
-    """A sweep job folder's overrides, read back from its name (Hydra's ``override_dirname``: ``k=v,k=v``).
-
-    Values are typed as Hydra types them (``True``, ``0.1``, ``off`` a string); ``{}`` for a folder whose name is
-    not such a list (a single run's ``evaluate.dir``). Cached: ``gather`` asks once per folder and key; callers
-    must not change the dict.
-    """
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-    from hydra.errors import HydraException
-
-    if "=" not in folder.name:
-        return {}
-    parser = OverridesParser.create()
-    # a value with a slash (``controller.policy=results/policies/x.pt``) made the name a path of folders: join
-    # the name with its parents until it reads as overrides
-    for depth in range(1, min(len(folder.parts), 8) + 1):
-        items = re.split(r",(?=[\w.@+~/-]+=)", "/".join(folder.parts[-depth:]))
-        if "=" not in items[0]:
-            continue
-        try:
-            parsed = parser.parse_overrides(items)
-        except HydraException:
-            return {}
-        return {override_key(o): as_column(o.value()) for o in parsed}
-    return {}
 
 
 def _add_folder_columns(episodes: pd.DataFrame) -> None:

@@ -28,7 +28,6 @@ A sweep file (``sweeps/*.yaml``) lists blocks of overrides, each a product::
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import logging
 import os
@@ -41,63 +40,14 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
 
-from wfmon.analysis.results import as_column, override_key
 from wfmon.compose.config import Config, ConfigError, compose_config, to_params
-from wfmon.control import flies_network
 from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
-from wfmon.identity import drop_later_keys, in_folder_name, is_column_key, not_evaluated
+from wfmon.jobs.identity import config_hash, evaluated_config, swept_columns
 from wfmon.paths import COMMITTED_POLICIES, find_input, where_looked
 from wfmon.store.episodes import EPISODE_FILE, EpisodeStore, read_episodes
 
 log = logging.getLogger(__name__)
-
-
-def config_hash(raw: DictConfig) -> str:
-    """A short hash of what a job evaluates (not how or where it runs)."""
-    what = evaluated_config(raw)
-    policy = find_input(str(what.get("controller", {}).get("policy", "")))
-    if flies_network(what.get("controller", {}).get("kind")) and policy is not None:
-        what["policy_sha256"] = hashlib.sha256(policy.read_bytes()).hexdigest()  # a retrained policy is new
-    # The files a config reads, by their bytes: a regenerated map or a retrained model is new.
-    files = [("fire", key) for key in ("fuel_map", "wind_field")]
-    if "_target_" in what.get("controller", {}):  # a plug-in's (an SB3 model)
-        files += [("controller", key) for key in sorted(what["controller"])]
-    for group, key in files:
-        value = what.get(group, {}).get(key, "")
-        if isinstance(value, str) and value and Path(value).is_file():
-            what[f"{group}_{key}_sha256"] = hashlib.sha256(Path(value).read_bytes()).hexdigest()
-    return hashlib.sha256(OmegaConf.to_yaml(OmegaConf.create(what)).encode()).hexdigest()[:12]
-
-
-def evaluated_config(raw: DictConfig, enum_to_str: bool = False) -> dict:
-    """The resolved config without the keys that say how or where to run (``enum_to_str``: plain values only)."""
-    resolved = OmegaConf.to_container(raw, resolve=True, enum_to_str=enum_to_str)
-    return drop_later_keys({k: v for k, v in resolved.items() if k not in not_evaluated()})
-
-
-def swept_columns(raw: DictConfig, overrides: list[str], choices: dict | None = None) -> dict:
-    """The job's overrides of what it evaluates, as ``{column: value}`` (``fire.wind_max: 0.2``).
-
-    A dotted key takes its resolved value; a config group (``fire=default``, ``ekf@reward_ekf=default``) the
-    option chosen. Keys that only say how or where to run, and those the fixed columns show, are left out.
-    """
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    out = {}
-    for o in OverridesParser.create().parse_overrides([str(x) for x in overrides]):
-        key = override_key(o)
-        if not is_column_key(key) or o.is_delete():
-            continue
-        if choices is not None and key in choices:
-            out[key] = choices[key]
-            continue
-        value = OmegaConf.select(raw, key, default=None)
-        if isinstance(value, DictConfig) or value is None:  # a group given without its choices
-            out[key] = o.get_value_element_as_str()
-        else:
-            out[key] = OmegaConf.to_container(value, resolve=True) if OmegaConf.is_config(value) else value
-    return {k: as_column(v) for k, v in out.items()}
 
 
 @dataclass(frozen=True)
@@ -253,24 +203,6 @@ def check_results_dir(folder: Path) -> None:
         for path in paths:
             EpisodeStore(path.parent).repair()  # a last line a crash cut off is set aside before any check
             read_episodes(path)
-
-
-DEFAULT_ROOT = "outputs/evaluate"
-
-
-def default_dir(overrides: list[str]) -> str:
-    """Where an evaluation given no ``evaluate.dir`` writes: ``outputs/evaluate/<its overrides>``.
-
-    The same command twice lands in the same folder, and so resumes; so does one asking for more seeds (the
-    seeds, where and how it runs are not in the name). The overrides are sorted and joined with ``,``; a name
-    that needed characters replaced, or is long, ends with a hash of the overrides so that two never meet.
-    """
-    keep = sorted(str(o) for o in overrides if in_folder_name(str(o)))
-    raw = ",".join(keep) or "default"
-    safe = "".join(c if c.isalnum() or c in "=,._+-" else "_" for c in raw)
-    if safe != raw or len(safe) > 100:
-        safe = f"{safe[:80]}-{hashlib.sha256(raw.encode()).hexdigest()[:8]}"
-    return f"{DEFAULT_ROOT}/{safe}"
 
 
 def count_rows(folder: Path) -> int:

@@ -11,10 +11,9 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from tqdm import tqdm
 
-from wfmon import identity
 from wfmon.app.monitor import CURVE_COLUMNS, TrainingMonitor
 from wfmon.compose.build import (
     code_version,
@@ -29,6 +28,7 @@ from wfmon.compose.plugins import Plugin
 from wfmon.control.dqn import DQNController, load_policy, save_policy
 from wfmon.errors import UserError
 from wfmon.files import atomic_write, check_creatable, write_csv
+from wfmon.jobs.identity import multirun_name, override_keys, policy_file, run_name, training_config
 from wfmon.learn import validation
 from wfmon.learn.checkpoint import fingerprint
 from wfmon.learn.figures import plot_training_curve, plot_validation
@@ -38,37 +38,11 @@ from wfmon.runtime import configure
 log = logging.getLogger(__name__)
 
 
-def run_name(cfg: Config) -> str:
-    """The training run's name: ``train.name``, or ``dqn_<filter>_<penalty><train.name_suffix><policy_suffix>``
-    (the file a dqn job of the same profile flies: ``controller=dqn`` without a suffix, ``controller=dqn_wfmon``
-    with ``train=wfmon``'s ``_wfmon``)."""
-    return cfg.train.name or f"dqn_{cfg.filter.kind}_{cfg.penalty.name}{cfg.train.name_suffix}{cfg.policy_suffix}"
-
-
 def plugin_modules(cfg: Config) -> tuple[str, ...]:
     """The top-level packages of the plug-ins a training's episodes hold (its filter, fire model and reward):
     their classes may be in its checkpoint."""
     specs = [cfg.filter, cfg.fire_model, cfg.reward_model]
     return tuple(sorted({spec.target.partition(".")[0] for spec in specs if isinstance(spec, Plugin)}))
-
-
-def policy_file(cfg: Config, name: str) -> Path:
-    """Where a training run of this name writes its policy."""
-    return Path(cfg.train.policy_dir) / f"{name}.pt"
-
-
-def multirun_name(cfg: Config, swept: set[str]) -> str:
-    """A job's run name in ``wfmon train --multirun``: :func:`run_name`, with ``_s<seed>`` when ``train.seed`` is set
-    on the command line and no ``train.name`` is given (so that ``train.seed=0,1,2`` trains three runs, not one
-    three times)."""
-    if cfg.train.name or "train.seed" not in swept:
-        return run_name(cfg)
-    return f"{run_name(cfg)}_s{cfg.train.seed}"
-
-
-def swept_keys(overrides: list[str]) -> set[str]:
-    """The keys a job's overrides set (``train.seed=1`` -> ``train.seed``)."""
-    return {str(o).lstrip("+~").partition("=")[0] for o in overrides}
 
 
 def train_task(raw: DictConfig) -> None:
@@ -85,7 +59,7 @@ def train_task(raw: DictConfig) -> None:
     side_by_side = "joblib" in str(hc.launcher.get("_target_", ""))
     try:
         cfg = to_params(raw)
-        name = multirun_name(cfg, swept_keys(list(hc.overrides.task)))
+        name = multirun_name(cfg, override_keys(list(hc.overrides.task)))
         if name != run_name(cfg):  # the seed's suffix: a name of its own (else the fingerprint is `wfmon train`'s)
             raw.train.name = cfg.train.name = name
         if policy_file(cfg, name).exists() and not cfg.train.overwrite:
@@ -101,18 +75,6 @@ def train_task(raw: DictConfig) -> None:
     log_failure = failed_file()
     if log_failure:  # the job's log stopped (a full disk); the policy above was written
         raise JobFailed(f"{log_failure} (the run finished; its policy is {policy})")
-
-
-def training_config(raw: DictConfig) -> str:
-    """The parts of the config that shape a training run (not where files go), as YAML: its fingerprint's."""
-    keep = {k: OmegaConf.to_container(raw[k], resolve=True) if OmegaConf.is_config(raw[k]) else raw[k]
-            for k in identity.training_keys()}
-    train = OmegaConf.to_container(raw.train, resolve=True)
-    # Where files go, how often to save, the thread count, the total length and the validation after the
-    # training may change on resume.
-    keep["train"] = {k: v for k, v in train.items() if k not in identity.TRAIN_RUN_SUBKEYS}
-    identity.drop_later_keys(keep, {**identity.LATER_IN_TRAINING, **identity.LATER})
-    return OmegaConf.to_yaml(OmegaConf.create(keep), resolve=True)
 
 
 @dataclass

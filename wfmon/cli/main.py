@@ -19,7 +19,6 @@ from typing import Annotated
 
 import typer
 
-from wfmon import identity
 from wfmon.app.hydra_cli import (
     HydraArgs,
     complete_override,
@@ -35,6 +34,7 @@ from wfmon.app.logs import level_for
 from wfmon.app.logs import setup as setup_logging
 from wfmon.app.report import fail, reported, stdout_closed
 from wfmon.errors import JobFailed, UserError
+from wfmon.jobs import identity
 
 app = typer.Typer(
     add_completion=True,
@@ -123,8 +123,8 @@ def train(
     verbose: Verbose = False,
 ) -> None:
     """Train a DQN controller; rerun the same command after a kill to resume from the last checkpoint."""
-    from wfmon.app.train import run_name
     from wfmon.app.train import train as run
+    from wfmon.jobs.identity import run_name
 
     level = level_for(quiet, verbose)
     setup_logging(level)
@@ -157,15 +157,16 @@ def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     """``wfmon train --multirun``: every job checked first (its config, a run name of its own, no policy it would
     replace), then one Hydra job per training, each resuming from its checkpoint if it has one."""
     from wfmon.app.evaluate import validate_jobs
-    from wfmon.app.train import multirun_name, policy_file, swept_keys, train_task
+    from wfmon.app.train import train_task
     from wfmon.compose.config import register_schemas
+    from wfmon.jobs.identity import multirun_name, override_keys, policy_file
     from wfmon.runtime import usable_cores
 
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
     jobs, names, done = [], {}, []
     with reported("the config", "read"):
         for job, _, cfg in validate_jobs(overrides):  # composed, checked, plug-ins built
-            name = multirun_name(cfg, swept_keys(job))
+            name = multirun_name(cfg, override_keys(job))
             job_text = [o for o in job if not o.startswith(("hydra.", "hydra/"))]
             if name in names:
                 fail(f"two jobs would train {name} ({' '.join(names[name])} and {' '.join(job_text)}): set "
@@ -272,7 +273,8 @@ def _flown_count(folder: Path):
 def _launches(overrides: list[str], sweep: Path | None) -> list[list[str]]:
     """The Hydra launches of one ``wfmon evaluate``: a sweep file's blocks, one after another, or the command's
     own overrides, in the results folder its overrides name unless it names one."""
-    from wfmon.app.evaluate import default_dir, load_sweep
+    from wfmon.app.evaluate import load_sweep
+    from wfmon.jobs.identity import default_dir
 
     if sweep is not None:
         with reported(sweep, "read"):
