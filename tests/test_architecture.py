@@ -114,8 +114,8 @@ def test_the_simulation_core_loads_no_heavy_library():
 
 def test_a_config_and_the_objects_it_builds_load_without_torch_or_matplotlib():
     """A config, and what it builds for any controller but the DQN (an evaluation worker's whole job)."""
-    code = ("import sys; from wfmon.compose.config import load_config; import wfmon.compose.build, wfmon.app.evaluate; "
-            "load_config(['controller=dqn']); "
+    code = ("import sys; from wfmon.compose.config import load_config; "
+            "import wfmon.compose.build, wfmon.jobs.evaluate; load_config(['controller=dqn']); "
             "print(' '.join(m for m in ('torch', 'matplotlib') if m in sys.modules))")
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert loaded == []

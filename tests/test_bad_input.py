@@ -256,7 +256,7 @@ def test_a_real_process_exits_2_with_one_line(args, named, bad_files):
                          ids=["basic launcher", "joblib launcher"])
 def test_an_error_inside_a_hydra_job_is_one_line(launcher, tmp_path, capsys, monkeypatch):
     """With the checks before the launch off, the job itself meets the corrupt CSV and reports it in one line."""
-    from wfmon.app import evaluate as harness
+    from wfmon.jobs import evaluate as harness
 
     monkeypatch.setattr(harness, "check_results_dir", lambda folder: None)
     if launcher:

@@ -321,7 +321,7 @@ def ablation_row(table: Path, reference: str, late_from: int | None) -> pd.Serie
 
 def sweep_names(path: Path) -> dict:
     """A sweep file's ``jobs`` (its blocks expanded as ``wfmon evaluate --sweep`` expands them) and ``seeds``."""
-    from wfmon.app.evaluate import expand, load_sweep
+    from wfmon.jobs.plan import expand, load_sweep
 
     sweep = load_sweep(path)
     jobs = sum(len(expand([f"{k}={v}" for k, v in block.items()])) for block in sweep.blocks)

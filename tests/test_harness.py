@@ -222,7 +222,7 @@ def test_a_retrained_policy_gets_a_new_config_hash(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("path", sorted(Path(__file__).parents[1].glob("sweeps/*.yaml")), ids=lambda p: p.name)
 def test_every_sweep_file_composes(path):
-    from wfmon.app.evaluate import load_sweep, validate_jobs
+    from wfmon.jobs.plan import load_sweep, validate_jobs
 
     sweep = load_sweep(path)
     jobs = [job for block in sweep.blocks

@@ -21,7 +21,7 @@ def test_an_evaluation_logs_into_its_job_folder_and_q_and_v_set_what_the_termina
     line = next(ln for ln in normal.stdout.splitlines() if "episodes of config" in ln)
     assert ": 1 episodes of config " in line and "(1 flown now" in line
     logged = (tmp_path / "a" / "evaluate.log").read_text()
-    assert f"][wfmon.app.evaluate][INFO] - {line}" in logged
+    assert f"][wfmon.jobs.evaluate][INFO] - {line}" in logged
     assert "to fly" not in normal.stdout + logged  # the debug record, shown with -v only
 
     quiet = cli(*EVAL, "-q", f"evaluate.dir={tmp_path / 'b'}")

@@ -10,10 +10,10 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from wfmon.app.evaluate import check_policy
 from wfmon.compose.build import make_controller_for, make_episode
 from wfmon.compose.config import Config
 from wfmon.files import atomic_write, write_csv
+from wfmon.jobs.plan import check_policy
 from wfmon.task.episode import Episode, Trace
 from wfmon.task.metrics import EpisodeMetrics
 from wfmon.task.render import Frame, bare_cells, write_gif

@@ -50,9 +50,9 @@ def train_task(raw: DictConfig) -> None:
     when SLURM requeues it). A user error ends the job as :class:`~wfmon.errors.JobFailed` (one line)."""
     from hydra.core.hydra_config import HydraConfig
 
-    from wfmon.app.logs import failed_file
     from wfmon.compose.config import to_params
     from wfmon.errors import JobFailed, UserError, os_error_message
+    from wfmon.logs import failed_file
 
     failed_file()  # a failure another job of this process met is not this job's
     hc = HydraConfig.get()

@@ -23,10 +23,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from wfmon.app.evaluate import episode_row
 from wfmon.compose.build import uses_torch
 from wfmon.compose.config import ConfigError, compose_config, to_params
 from wfmon.errors import HarnessError, UserError, first_line
+from wfmon.jobs.evaluate import episode_row
 from wfmon.jobs.identity import config_hash
 from wfmon.runtime import configure
 from wfmon.store.episodes import EPISODE_FILE, METRIC_COLUMNS, read_registry

@@ -307,8 +307,8 @@ def _pf_update() -> Case:
 
 
 def _evaluate(n_jobs: int, threads: int = 0) -> Case:
-    from wfmon.app.evaluate import evaluate_job
     from wfmon.compose.config import load_config
+    from wfmon.jobs.evaluate import evaluate_job
 
     state: dict[str, Path] = {}
 

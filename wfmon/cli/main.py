@@ -1,5 +1,5 @@
 """The ``wfmon`` command line: thin Typer commands over :mod:`wfmon.app.simulate`, :mod:`~wfmon.app.train`,
-:mod:`~wfmon.app.evaluate`, :mod:`~wfmon.app.verify`, :mod:`wfmon.analysis.results` and :mod:`~wfmon.analysis.report`.
+:mod:`~wfmon.jobs.evaluate`, :mod:`~wfmon.app.verify`, :mod:`wfmon.analysis.results` and :mod:`~wfmon.analysis.report`.
 
 Config overrides are Hydra's syntax (``fire.wind_max=0.5 profile=reference``).
 A bad config, count or file ends with a one-line ``error:`` and exit code 2.
@@ -29,12 +29,11 @@ from wfmon.app.hydra_cli import (
     show,
     split_hydra_args,
 )
-from wfmon.app.logs import hydra_overrides as hydra_log_overrides
-from wfmon.app.logs import level_for
-from wfmon.app.logs import setup as setup_logging
 from wfmon.app.report import fail, reported, stdout_closed
 from wfmon.errors import JobFailed, UserError
-from wfmon.jobs import identity
+from wfmon.logs import hydra_overrides as hydra_log_overrides
+from wfmon.logs import level_for
+from wfmon.logs import setup as setup_logging
 
 app = typer.Typer(
     add_completion=True,
@@ -156,10 +155,10 @@ def train(
 def _train_multirun(hydra_args: HydraArgs, level: int, quiet: bool) -> None:
     """``wfmon train --multirun``: every job checked first (its config, a run name of its own, no policy it would
     replace), then one Hydra job per training, each resuming from its checkpoint if it has one."""
-    from wfmon.app.evaluate import validate_jobs
     from wfmon.app.train import train_task
     from wfmon.compose.config import register_schemas
     from wfmon.jobs.identity import multirun_name, override_keys, policy_file
+    from wfmon.jobs.plan import validate_jobs
     from wfmon.runtime import usable_cores
 
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
@@ -213,16 +212,20 @@ def evaluate(
     verbose: Verbose = False,
 ) -> None:
     """Fly a configuration over seeds (default 20) and write its episodes CSV; resumes what a kill left."""
-    from wfmon.app.evaluate import check_results_dir, count_rows, evaluate_task
     from wfmon.compose.config import register_schemas
+    from wfmon.jobs import plan
+    from wfmon.jobs.evaluate import check_results_dir, count_rows, evaluate_task
 
     level = level_for(quiet, verbose)
     setup_logging(level)
     hydra_args = _hydra_args(overrides)
     overrides = hydra_args.overrides + (["evaluate.quiet=true"] if quiet else []) + hydra_log_overrides(level)
-    launches = _launches(overrides, sweep)
+    with reported(sweep, "read"):
+        spec = plan.load_sweep(sweep) if sweep is not None else None
+    launches = plan.launches(overrides, spec)
     added = {*launches[0][:1], *hydra_log_overrides(level)} - set(hydra_args.overrides)  # not the user's
-    plans, wanted = _plans(launches, sweep, multirun, count_wanted=not hydra_args.shows)
+    with reported(sweep or "the config", "read"):
+        plans, wanted = plan.plans(launches, sweep, multirun, count_wanted=not hydra_args.shows)
     if hydra_args.shows:
         _show_jobs(hydra_args.flags, [(job, " ".join(o for o in job if o not in added))
                                       for _, jobs, _ in plans for job, _, _ in jobs], header_for_one=False)
@@ -236,13 +239,13 @@ def evaluate(
                        f"rerun the same command to fly only the missing ones")
     with reported(dirs[0], "read"):
         before = sum(count_rows(d) for d in dirs)
-        pending = _pending(plans)
+        pending = plan.pending(plans)
     many = sweep is not None or multirun
     with reported(dirs[0]), _flown_count(dirs[0]) as (flown_file, flown):
         for launch, jobs in pending:
             launch = [*launch, f"evaluate.flown_file='{flown_file}'"]
             with reported(jobs[0][2].evaluate.dir, kept=_RESUME["hint"]):
-                run_hydra(evaluate_task, _with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many
+                run_hydra(evaluate_task, plan.with_launcher(launch, len(jobs), jobs[0][2].evaluate.n_jobs) if many
                           else launch, many)
         mine = flown()
     with reported(dirs[0], "read"):
@@ -258,7 +261,7 @@ def _flown_count(folder: Path):
     that reads the sum; gone with the command."""
     import tempfile
 
-    from wfmon.app.evaluate import flown_by_command
+    from wfmon.jobs.evaluate import flown_by_command
 
     folder.mkdir(parents=True, exist_ok=True)
     fd, path = tempfile.mkstemp(dir=folder, prefix=".wfmon-flown-", suffix=".tmp")
@@ -268,81 +271,6 @@ def _flown_count(folder: Path):
     finally:
         with contextlib.suppress(OSError):
             os.unlink(path)
-
-
-def _launches(overrides: list[str], sweep: Path | None) -> list[list[str]]:
-    """The Hydra launches of one ``wfmon evaluate``: a sweep file's blocks, one after another, or the command's
-    own overrides, in the results folder its overrides name unless it names one."""
-    from wfmon.app.evaluate import load_sweep
-    from wfmon.jobs.identity import default_dir
-
-    if sweep is not None:
-        with reported(sweep, "read"):
-            spec = load_sweep(sweep)
-        base = [f"evaluate.dir={spec.dir}", "evaluate.skip_missing_policy=true", *spec.overrides]
-        return [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
-    if not any(o.startswith("evaluate.dir=") for o in overrides):  # the same command, the same folder
-        return [[f"evaluate.dir='{default_dir(overrides)}'", *overrides]]  # quoted: it holds = and ,
-    return [overrides]
-
-
-def _plans(launches: list[list[str]], sweep: Path | None, multirun: bool, count_wanted: bool) -> tuple[list, int]:
-    """Each launch with its jobs, composed and checked (everything a job would fail on, before the first starts
-    and before anything is written), whether each job can run (a dqn job without its policy file, which a sweep
-    skips, cannot), and the episodes they ask for (``count_wanted``; a job that cannot run asks for none)."""
-    from wfmon.app.evaluate import check_policy, validate_jobs
-
-    plans, wanted = [], 0
-    trained = [o for launch in launches for o in launch if identity.only_trained(o)]
-    if trained:
-        fail(f"{trained[0]}: an evaluation flies each policy file's own network and training settings; "
-             f"this key shapes `wfmon train` only")
-    for i, launch in enumerate(launches):
-        try:
-            jobs = validate_jobs(launch)
-            if len(jobs) > 1 and sweep is None and not multirun:
-                fail("comma-separated overrides sweep several configs: add --multirun")
-            # --cfg shows a dqn job's config whether or not its policy exists
-            ready = [check_policy(cfg) if count_wanted else True for _, _, cfg in jobs]
-        except UserError as exc:
-            fail(f"{f'sweep file {sweep}, sweeps[{i}]: ' if sweep is not None else ''}{exc}")
-        wanted += sum(cfg.seeds for (_, _, cfg), ok in zip(jobs, ready, strict=True) if ok)
-        plans.append((launch, jobs, ready))
-    return plans, wanted
-
-
-def _pending(plans: list) -> list:
-    """The launches with a seed left to fly. A launch whose every job is complete (or, in a sweep, waits for its
-    policy) does not start: Hydra would rewrite each job's ``.hydra/`` files for nothing."""
-    from wfmon.app.evaluate import is_complete, skip_message, stored_seeds
-
-    held: dict[str, dict[str, set[int]]] = {}  # per results folder: its stored seeds, read once
-
-    def complete(raw, cfg) -> bool:
-        if cfg.evaluate.dir not in held:
-            held[cfg.evaluate.dir] = stored_seeds(Path(cfg.evaluate.dir))
-        return is_complete(raw, cfg, held[cfg.evaluate.dir])
-
-    pending = []
-    for launch, jobs, ready in plans:
-        if not all(complete(raw, cfg) for (_, raw, cfg), ok in zip(jobs, ready, strict=True) if ok):
-            pending.append((launch, jobs))
-            continue
-        for (job, _, cfg), ok in zip(jobs, ready, strict=True):
-            if not ok:  # the warning the job would give, under the job's folder name
-                label = ",".join(sorted(o for o in job if identity.in_folder_name(o))) or "evaluate"
-                log.warning(skip_message(label, cfg))
-    return pending
-
-
-def _with_launcher(args: list[str], jobs: int, n_jobs: int) -> list[str]:
-    """A sweep's launch: on the joblib launcher (``evaluate.n_jobs`` processes) when it has several jobs or the
-    user tuned the launcher, unless the user chose a launcher of their own."""
-    tuned = any(a.startswith("hydra.launcher.") for a in args)
-    if (jobs == 1 and not tuned) or any(a.startswith("hydra/launcher=") for a in args):
-        return args
-    return [*args, "hydra/launcher=joblib",
-            *([] if any(a.startswith("hydra.launcher.n_jobs=") for a in args) else [f"hydra.launcher.n_jobs={n_jobs}"])]
 
 
 def _show_jobs(flags: list[str], jobs: list[tuple[list[str], str]], header_for_one: bool) -> None:
@@ -626,7 +554,7 @@ def _terminate(signum, frame) -> None:
 def main() -> None:
     """Console-script entry point: one line and exit status 2 for a user error, 130 after Ctrl-C, 143 after
     SIGTERM (both saying what was kept and how to resume)."""
-    from wfmon.app.workers import mark_parent
+    from wfmon.jobs.workers import mark_parent
     from wfmon.runtime import tune_allocator
 
     signal.signal(signal.SIGTERM, _terminate)

@@ -28,7 +28,6 @@ A sweep file (``sweeps/*.yaml``) lists blocks of overrides, each a product::
 
 from __future__ import annotations
 
-import itertools
 import logging
 import os
 import time
@@ -38,13 +37,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from wfmon.compose.config import Config, ConfigError, compose_config, to_params
+from wfmon.compose.config import Config, to_params
 from wfmon.errors import HarnessError, JobFailed, PolicyError, UserError, first_line
 from wfmon.files import atomic_write, write_csv
 from wfmon.jobs.identity import config_hash, evaluated_config, swept_columns
-from wfmon.paths import COMMITTED_POLICIES, find_input, where_looked
+from wfmon.jobs.plan import SEARCHPATH, check_policy, skip_message
 from wfmon.store.episodes import EPISODE_FILE, EpisodeStore, read_episodes
 
 log = logging.getLogger(__name__)
@@ -95,8 +94,8 @@ def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     Returns:
         ``("flown", seed)``, ``("stored", seed)`` (already there) or ``("busy", seed)`` (another process holds it).
     """
-    from wfmon.app.workers import watch_parent
     from wfmon.compose.build import uses_torch
+    from wfmon.jobs.workers import watch_parent
     from wfmon.runtime import configure_now_and_then
 
     watch_parent(job.parent_pid)
@@ -208,49 +207,6 @@ def check_results_dir(folder: Path) -> None:
 def count_rows(folder: Path) -> int:
     """The episodes stored under ``folder`` (every job's ``episodes.csv``, each counted from the store's index)."""
     return sum(EpisodeStore(f.parent).count() for f in sorted(Path(folder).rglob(EPISODE_FILE)))
-
-
-def training_hint(cfg: Config) -> str:
-    """How the missing policy of a dqn job is made: for the default policy, the command that writes that file
-    (where it is looked for first); for a labelled controller (``dqn_4ac``, ``dqn_wfmon``) the page of its own
-    procedure; for a policy named by hand, nothing ("")."""
-    if cfg.controller.label:
-        return (f"controller=dqn_{cfg.controller.label}'s policies are trained and promoted as docs/training.md "
-                f"says")
-    default = Path(COMMITTED_POLICIES) / f"dqn_{cfg.filter.kind}_{cfg.penalty.name}{cfg.policy_suffix}.pt"
-    if Path(cfg.controller.policy) != default:
-        return ""
-    profile = f" profile={cfg.profile_name}" if cfg.policy_suffix else ""
-    return (f"train it with `wfmon train filter={cfg.filter.kind} penalty={cfg.penalty.name}{profile} "
-            f"train.policy_dir={COMMITTED_POLICIES}`")
-
-
-def missing_policy(cfg: Config) -> str:
-    """The policy a dqn job lacks, where it was looked for, and how it is made (where that is known)."""
-    hint = training_hint(cfg)
-    return f"{cfg.controller.policy} ({where_looked(cfg.controller.policy)}{'; ' + hint if hint else ''})"
-
-
-def skip_message(label: str, cfg: Config) -> str:
-    """The warning for a dqn job a sweep skips for want of its policy."""
-    return f"skipping {label}: no policy {missing_policy(cfg)}"
-
-
-def check_policy(cfg: Config) -> bool:
-    """Whether a job can run: a dqn job needs its policy file (skipped in sweeps, else an error).
-
-    Raises:
-        PolicyError: the policy file is missing (outside sweeps), unreadable, or not a policy.
-    """
-    if not cfg.controller.flies_network:
-        return True
-    from wfmon.control.dqn import load_policy
-    if find_input(cfg.controller.policy) is None:
-        if cfg.evaluate.skip_missing_policy:
-            return False
-        raise PolicyError(f"policy file not found: {missing_policy(cfg)}")
-    load_policy(cfg.controller.policy)
-    return True
 
 
 class LineProgress:
@@ -382,92 +338,6 @@ def _fly_missing(job: Job, store: EpisodeStore, seeds: list[int], workers: int, 
 
 
 # -- sweeps -------------------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Sweep:
-    path: Path
-    dir: str
-    overrides: list[str]
-    blocks: list[dict[str, str]]
-
-
-def load_sweep(path: str | os.PathLike) -> Sweep:
-    """Parse a sweep file (see the module docstring)."""
-    path = Path(path)
-    try:
-        data = OmegaConf.to_container(OmegaConf.load(path), resolve=False)
-    except FileNotFoundError as exc:
-        raise HarnessError(f"no sweep file {path}") from exc
-    except Exception as exc:  # yaml and omegaconf raise many types
-        raise HarnessError(f"cannot parse sweep file {path}: {str(exc).splitlines()[0]}") from exc
-    if not isinstance(data, dict) or not isinstance(data.get("sweeps"), list) or not data["sweeps"]:
-        raise HarnessError(f"sweep file {path} needs a non-empty list `sweeps`")
-    unknown = set(data) - {"dir", "overrides", "sweeps", "description"}
-    if unknown:
-        raise HarnessError(f"sweep file {path}: unknown key {sorted(unknown)[0]!r}")
-    blocks = []
-    for i, block in enumerate(data["sweeps"]):
-        if not isinstance(block, dict) or not block:
-            raise HarnessError(f"sweep file {path}: sweeps[{i}] must map keys to values")
-        blocks.append({str(k): ",".join(map(str, v)) if isinstance(v, list) else str(v) for k, v in block.items()})
-    overrides = data.get("overrides") or []
-    if not isinstance(overrides, list):
-        raise HarnessError(f"sweep file {path}: overrides must be a list of key=value")
-    return Sweep(path, str(data.get("dir") or f"outputs/sweeps/{path.stem}"), [str(o) for o in overrides], blocks)
-
-
-def expand(overrides: list[str]) -> list[list[str]]:
-    """The jobs of a multirun: the product of its comma-separated sweep overrides."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    try:
-        parsed = OverridesParser.create().parse_overrides(overrides)
-    except Exception as exc:
-        raise ConfigError(str(exc).splitlines()[0]) from exc
-    axes = []
-    for o in parsed:
-        key = o.get_key_element()
-        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
-        axes.append([f"{key}={v}" for v in values])
-    return [list(combo) for combo in itertools.product(*axes)]
-
-
-SEARCHPATH = "hydra.searchpath="
-"""The one Hydra override that changes what a job is: where config groups are looked up (plug-ins' configs)."""
-
-
-def validate_jobs(overrides: list[str]) -> list[tuple[list[str], DictConfig, Config]]:
-    """Compose and check every job of a (multi)run before anything starts; one-line errors. Each job comes as its
-    overrides, its config (without the ``hydra`` node: the job's own, to its :func:`config_hash`), and that config
-    typed."""
-    from wfmon.compose.build import check_plugins
-
-    jobs = []
-    for job in expand(overrides):
-        plain = [o for o in job if not o.startswith(("hydra.", "hydra/")) or o.startswith(SEARCHPATH)]
-        raw = compose_config(plain)
-        cfg = to_params(raw)
-        check_plugins(cfg)
-        jobs.append((job, raw, cfg))
-    return jobs
-
-
-def stored_seeds(folder: Path) -> dict[str, set[int]]:
-    """The seeds stored under ``folder`` of each config hash, over every job's ``episodes.csv``."""
-    held: dict[str, set[int]] = {}
-    for f in sorted(Path(folder).rglob(EPISODE_FILE)):
-        for digest, seeds in EpisodeStore(f.parent).held().items():
-            held.setdefault(digest, set()).update(seeds)
-    return held
-
-
-def is_complete(raw: DictConfig, cfg: Config, held: dict[str, set[int]]) -> bool:
-    """Whether ``held`` (:func:`stored_seeds`) has every seed of the job already: its launch has nothing to fly.
-
-    The seeds count wherever under the results folder they are stored: a job whose config another folder holds
-    (``fire=default`` given or not) is complete, as ``wfmon plot`` and ``export`` read it. A job that does run
-    flies what its own folder lacks."""
-    wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
-    return set(wanted) <= held.get(config_hash(raw), set())
 
 
 def _launcher_jobs(hc) -> int:
@@ -487,8 +357,8 @@ def evaluate_task(raw: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
-    from wfmon.app.logs import failed_file
-    from wfmon.app.workers import watch_cli
+    from wfmon.jobs.workers import watch_cli
+    from wfmon.logs import failed_file
 
     watch_cli()
     failed_file()  # a failure another job of this process met is not this job's

@@ -112,9 +112,9 @@ def terminal_config(level: str = "INFO") -> dict:
         "formatters": {"line": {"()": OneLine}},
         "filters": {"below_warning": {"()": BelowWarning}},
         "handlers": {
-            "stdout": {"class": "wfmon.app.logs.TerminalHandler", "stream": sys.stdout, "formatter": "line",
+            "stdout": {"class": "wfmon.logs.TerminalHandler", "stream": sys.stdout, "formatter": "line",
                        "filters": ["below_warning"], "level": level},
-            "stderr": {"class": "wfmon.app.logs.TerminalHandler", "stream": sys.stderr, "formatter": "line",
+            "stderr": {"class": "wfmon.logs.TerminalHandler", "stream": sys.stderr, "formatter": "line",
                        "level": "WARNING"},
         },
         "loggers": {LOGGER: {"level": "DEBUG", "handlers": ["stdout", "stderr"], "propagate": False}},
