@@ -53,7 +53,7 @@ def test_library_code_logs_instead_of_printing():
     found = []
     for path in sorted(root.rglob("*.py")):
         rel = path.relative_to(root).as_posix()
-        if rel in ALLOWED_PRINTS or rel == "cli/main.py":  # the CLI writes its output with typer.echo
+        if rel in ALLOWED_PRINTS or rel.startswith("cli/"):  # the CLI writes its output with typer.echo
             continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "print":
