@@ -11,8 +11,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from wfmon.compose.config import load_config
-from wfmon.jobs.identity import config_hash, training_config
-from wfmon.learn.checkpoint import fingerprint
+from wfmon.jobs.identity import config_hash, fingerprint, training_config
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -28,9 +28,8 @@ from wfmon.compose.plugins import Plugin
 from wfmon.control.dqn import DQNController, load_policy, save_policy
 from wfmon.errors import UserError
 from wfmon.files import atomic_write, check_creatable, write_csv
-from wfmon.jobs.identity import multirun_name, override_keys, policy_file, run_name, training_config
+from wfmon.jobs.identity import fingerprint, multirun_name, override_keys, policy_file, run_name, training_config
 from wfmon.learn import validation
-from wfmon.learn.checkpoint import fingerprint
 from wfmon.learn.figures import plot_training_curve, plot_validation
 from wfmon.learn.trainer import Trainer, TrainResult
 from wfmon.runtime import configure

@@ -248,6 +248,11 @@ def override_keys(overrides: list[str]) -> set[str]:
     return {str(o).lstrip("+~").partition("=")[0] for o in overrides}
 
 
+def fingerprint(config_yaml: str) -> str:
+    """A short hash of the config a run was started under."""
+    return hashlib.sha256(config_yaml.encode()).hexdigest()[:16]
+
+
 def training_config(raw: DictConfig) -> str:
     """The parts of the config that shape a training run (not where files go), as YAML: its fingerprint's."""
     keep = {k: OmegaConf.to_container(raw[k], resolve=True) if OmegaConf.is_config(raw[k]) else raw[k]

@@ -16,7 +16,6 @@ Temporary files that a killed write left are removed when the next run opens the
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import logging
 import os
@@ -97,11 +96,6 @@ def unpack_in_flight(packed: torch.Tensor, trusted: tuple[str, ...] = ()) -> tup
             and all(isinstance(e, Episode) for e in episodes)):
         raise ValueError("the episodes in flight are not a list of episodes")
     return episodes, windows
-
-
-def fingerprint(config_yaml: str) -> str:
-    """A short hash of the config a run was started under."""
-    return hashlib.sha256(config_yaml.encode()).hexdigest()[:16]
 
 
 class Checkpointer:
