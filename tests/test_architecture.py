@@ -14,7 +14,7 @@ import wfmon
 PACKAGE = Path(wfmon.__file__).parent
 
 LAYERS = [
-    {"wfmon", "wfmon.errors", "wfmon.files", "wfmon.params", "wfmon.runtime", "wfmon.seeding", "wfmon.stats",
+    {"wfmon", "wfmon.errors", "wfmon.files", "wfmon.bounds", "wfmon.runtime", "wfmon.seeding", "wfmon.stats",
      "wfmon.resolve", "wfmon.paths", "wfmon.palette"},
     {"wfmon.sim"},
     {"wfmon.belief"},

@@ -22,7 +22,7 @@ An explicit ``train.threads`` (or ``threads`` argument) wins over all this.
 The allocator: glibc returns every freed buffer above 128 KiB (up to a
 dynamic 32 MiB) to the kernel and maps it again on the next allocation, so
 each 5 MB activation of a training step costs a page fault per 4 KiB. In a
-virtual machine those faults are dear: they were a third of a DQN update here
+virtual machine those faults are dear: they can be a large share of a DQN update
 (``wfmon bench`` shows it: ``dqn_update`` with and without
 :func:`tune_allocator`). :func:`tune_allocator` keeps buffers up to 32 MiB in
 the heap and the heap from shrinking below 512 MiB. It changes no result.

@@ -24,7 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.resources import files
 
-from wfmon.app.report import stdout_closed
+from wfmon.app.user_errors import stdout_closed
 from wfmon.errors import UserError
 
 CONFIG_PACKAGE = "pkg://wfmon.conf"

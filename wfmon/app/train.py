@@ -135,16 +135,16 @@ def train(raw: DictConfig, cfg: Config, show_progress: bool = True) -> tuple[Tra
         The result, the run folder (curve CSV and PNG, checkpoint) and the policy file.
     """
     run = TrainingRun.prepare(raw, cfg)
-    return fly(run, run.trainer(), show_progress)
+    return run_training(run, run.trainer(), show_progress)
 
 
-def fly(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+def run_training(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
     """Train ``run`` with ``trainer`` (resumed from its checkpoint), choose its snapshot and write its policy; the
     run folder is held (one process trains a run at a time) from the first read to the policy."""
     with hold_run(run.run_dir):
         try:
             trainer.checkpointer.remove_stale_files()
-            return _fly(run, trainer, show_progress)
+            return _train(run, trainer, show_progress)
         finally:  # a checkpoint still being written beside the run is finished before the folder is let go
             with contextlib.suppress(Exception):
                 trainer.checkpointer.close()
@@ -216,7 +216,7 @@ def _set_aside(run_dir: Path) -> Path:
     return aside
 
 
-def _fly(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
+def _train(run: TrainingRun, trainer: Trainer, show_progress: bool = True) -> tuple[TrainResult, Path, Path]:
     cfg, name, run_dir, monitor = run.cfg, run.name, run.run_dir, run.monitor
     if trainer.load_checkpoint():  # first: a bad init policy or checkpoint fails before anything is written
         log.info(f"resumed {name} from {trainer.checkpointer.loaded_from} at {trainer.samples} samples")
@@ -302,7 +302,7 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     def load(path: Path) -> DQNController:
         return DQNController.load(path, world)
 
-    def fly(path: Path, seed: int, error_rate: float) -> dict:
+    def episode(path: Path, seed: int, error_rate: float) -> dict:
         c = with_error_rate(cfg, error_rate)
         return make_episode(c, choice).run(load(path), seed).as_dict()
 
@@ -310,7 +310,7 @@ def validate_snapshots(cfg: Config, trainer: Trainer, run_dir: Path, show_progre
     rates = validation_error_rates(cfg)
     with tqdm(total=len(snapshots) * len(seeds) * len(rates), desc=f"validate {run_dir.name}", unit="episode",
               disable=not show_progress) as bar:
-        selection = validation.select_snapshot(snapshots, fly, seeds, rates, run_dir / "validation.csv",
+        selection = validation.select_snapshot(snapshots, episode, seeds, rates, run_dir / "validation.csv",
                                                bar.update, camera_rate=cfg.camera.error_rate)
     table = selection.table.assign(chosen=lambda t: t["samples"] == selection.samples)
     write_csv(table, run_dir / "validation_table.csv")

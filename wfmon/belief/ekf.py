@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 from wfmon.sim.camera import Observations
 from wfmon.sim.fire import FireParams
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field, replace
 import numba
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 from wfmon.sim.camera import Observations
 from wfmon.sim.fire import RADIUS, FireParams, Ignition, spread_kernel
 

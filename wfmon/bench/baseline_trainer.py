@@ -98,15 +98,15 @@ class BaselineTrainer(Trainer):
 
 def main(overrides: list[str]) -> None:
     """Train with the old loop, as ``wfmon train`` would with the same overrides (glibc's allocator untouched)."""
-    from wfmon.app.report import check_overrides, reported
-    from wfmon.app.train import TrainingRun, fly
+    from wfmon.app.train import TrainingRun, run_training
+    from wfmon.app.user_errors import check_overrides, reported
     from wfmon.compose.config import load_config
 
     with reported("the config", "read"):
         raw, cfg = load_config(check_overrides(overrides))
     with reported(cfg.train.run_dir):
         run = TrainingRun.prepare(raw, cfg)
-        result, run_dir, policy = fly(run, run.trainer(BaselineTrainer))
+        result, run_dir, policy = run_training(run, run.trainer(BaselineTrainer))
     print(f"{result.samples} samples, {result.updates} updates, {result.episodes} episodes")
     print(f"curve: {run_dir / 'curve.csv'}; policy: {policy}")
 

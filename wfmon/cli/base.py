@@ -15,7 +15,7 @@ from wfmon.app.hydra_cli import (
     keep_equals_in_bash_words,
     split_hydra_args,
 )
-from wfmon.app.report import fail
+from wfmon.app.user_errors import fail
 from wfmon.errors import UserError
 
 app = typer.Typer(

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from wfmon.app.report import fail, reported
+from wfmon.app.user_errors import fail, reported
 from wfmon.cli.base import app
 
 

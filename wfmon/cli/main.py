@@ -20,7 +20,7 @@ import wfmon.cli.run  # noqa: F401  (each registers its commands, in this order:
 import wfmon.cli.results  # noqa: F401
 import wfmon.cli.bench  # noqa: F401
 # isort: on
-from wfmon.app.report import stdout_closed
+from wfmon.app.user_errors import stdout_closed
 from wfmon.cli.base import RESUME, app
 from wfmon.errors import JobFailed
 from wfmon.logs import setup as setup_logging
@@ -40,7 +40,7 @@ def main() -> None:
 
     signal.signal(signal.SIGTERM, _terminate)
     mark_parent()
-    tune_allocator()  # no result changes; a third off a DQN update here (wfmon.runtime)
+    tune_allocator()  # no result changes; fewer page faults in a DQN update (wfmon.runtime)
     setup_logging()
     try:
         # the name, not Click's guess from how Python was started (`python -m pytest` would make it the
@@ -69,7 +69,8 @@ def main() -> None:
 
 def _exit(code: int) -> None:
     """Exit with ``code``, without the interpreter's last garbage collection over every object the command
-    made (``gc.freeze``): 0.6 s of a 5 s evaluation here, with nothing left to free but the process."""
+    made (``gc.freeze``): a visible share of a short evaluation's time, with nothing left to free but the
+    process."""
     gc.freeze()
     try:
         sys.stdout.flush()

@@ -12,7 +12,7 @@ from typing import Annotated
 import typer
 
 from wfmon.app.hydra_cli import HydraArgs, overrides_help, run_hydra, show
-from wfmon.app.report import fail, reported
+from wfmon.app.user_errors import fail, reported
 from wfmon.cli.base import OVERRIDES, RESUME, Overrides, Quiet, Verbose, app, hydra_args_of
 from wfmon.logs import hydra_overrides as hydra_log_overrides
 from wfmon.logs import level_for

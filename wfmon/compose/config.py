@@ -19,13 +19,13 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import InterpolationResolutionError
 
 from wfmon.belief import EKFParams, FilterChoice, FilterKind, PFParams
+from wfmon.bounds import check_bounds
 from wfmon.compose.plugins import is_plugin, plugin_from
 from wfmon.compose.resources import check_memory
 from wfmon.control import ControllerKind, ControllerParams
 from wfmon.control.features import DQNParams
 from wfmon.errors import ConfigError, UserError
 from wfmon.learn.params import TrainParams
-from wfmon.params import check_bounds
 from wfmon.sim.aircraft import AircraftParams
 from wfmon.sim.camera import CameraParams
 from wfmon.sim.fire import FireParams

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numba
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 from wfmon.task.decision import DecisionContext, World
 
 N_SCALARS = 3 + 2

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 from wfmon.sim.aircraft import BANK_DOWN, BANK_UP
 from wfmon.task.decision import DecisionContext, World
 from wfmon.task.reward import PenaltyParams

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 from wfmon.seeding import Stream, rng_for
 from wfmon.sim.aircraft import arc
 from wfmon.sim.camera import footprint_masks

@@ -88,7 +88,7 @@ def episode_row(cfg: Config, seed: int, keep_trace: bool) -> tuple[dict, pd.Data
     return row, trace.to_frame(), maps
 
 
-def fly_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
+def run_and_store(job: Job, seed: int, wait: bool = False) -> tuple[str, int]:
     """Fly one seed of a job unless it is stored or being flown elsewhere; store its row at once.
 
     Returns:
@@ -132,25 +132,25 @@ def _interrupted(exc: BaseException | None) -> bool:
     return False
 
 
-def fly_seeds(job: Job, seeds: list[int], done: Callable[[], None] | None = None) -> dict[str, int]:
+def run_seeds(job: Job, seeds: list[int], done: Callable[[], None] | None = None) -> dict[str, int]:
     """Fly, in order, each of ``seeds`` that is neither stored nor claimed by another process (a worker's loop);
     ``done`` is called after each episode flown or found stored. Returns how many were flown, stored, busy."""
     counts = {"flown": 0, "stored": 0, "busy": 0}
     for seed in seeds:
-        status, _ = fly_and_store(job, seed)
+        status, _ = run_and_store(job, seed)
         counts[status] += 1
         if done is not None and status != "busy":
             done()
     return counts
 
 
-def fly_side_by_side(job: Job, seeds: list[int], workers: int, stored: Callable[[], int], bar,
+def run_side_by_side(job: Job, seeds: list[int], workers: int, stored: Callable[[], int], bar,
                      poll_s: float = 0.5) -> list[dict[str, int]]:
-    """:func:`fly_seeds` on ``workers`` joblib processes at once, all over the same seeds; a thread moves the bar
+    """:func:`run_seeds` on ``workers`` joblib processes at once, all over the same seeds; a thread moves the bar
     to ``stored()`` every ``poll_s``.
 
     A worker that finishes an episode claims the next free seed itself, so no worker waits for the parent to
-    hand it one (joblib's per-episode tasks left each worker idle 0.1 s every other episode here).
+    hand it one (joblib's per-episode tasks left each worker idle between episodes).
     """
     import threading
 
@@ -173,7 +173,7 @@ def fly_side_by_side(job: Job, seeds: list[int], workers: int, stored: Callable[
     watcher.start()
     try:
         return list(Parallel(n_jobs=workers, return_as="generator_unordered", batch_size=1)(
-            delayed(fly_seeds)(job, seeds) for _ in range(workers)))
+            delayed(run_seeds)(job, seeds) for _ in range(workers)))
     finally:
         stop.set()
         watcher.join()
@@ -264,7 +264,7 @@ def evaluate_job(raw: DictConfig, cfg: Config, job_dir: Path, n_jobs: int, label
     bar = _progress(label, cfg.seeds, cfg.seeds - len(seeds), side_by_side, show_progress)
     log.debug(f"{label}: the first episode starts at {time.time():.3f} (epoch s)")  # wfmon bench reads this
     try:
-        counts = _fly_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
+        counts = _run_missing(job, store, seeds, min(n_jobs, max(len(seeds), 1)), len(have), bar)
     finally:  # closed before an error is printed, so that its line is not glued to the bar's
         bar.close()
     if counts["flown"]:
@@ -320,18 +320,18 @@ def _progress(label: str, total: int, done: int, side_by_side: int, show: bool):
     return tqdm(total=total, initial=done, desc=label, unit="episode", disable=not show)
 
 
-def _fly_missing(job: Job, store: EpisodeStore, seeds: list[int], workers: int, had: int, bar) -> dict[str, int]:
+def _run_missing(job: Job, store: EpisodeStore, seeds: list[int], workers: int, had: int, bar) -> dict[str, int]:
     """Fly ``seeds`` on ``workers`` processes, then any seed another process claimed and did not store (waiting
     for it, and flying the seed if it died). Counts each seed as ``flown``, ``stored`` (by another) or ``busy``."""
     counts = {"flown": 0, "stored": 0, "busy": 0}
     if workers == 1:
-        counts = fly_seeds(job, seeds, lambda: bar.update(1))
+        counts = run_seeds(job, seeds, lambda: bar.update(1))
     else:  # each worker flies, in order, every seed it can claim; the claims share the seeds out (module docstring)
-        for part in fly_side_by_side(job, seeds, workers, lambda: store.count(job.digest) - had, bar):
+        for part in run_side_by_side(job, seeds, workers, lambda: store.count(job.digest) - had, bar):
             counts = {k: counts[k] + part[k] for k in counts}
     stored = store.seeds(job.digest)
     for seed in [s for s in seeds if s not in stored]:
-        status, _ = fly_and_store(job, seed, wait=True)
+        status, _ = run_and_store(job, seed, wait=True)
         counts[status] += 1
         bar.update(1)
     return counts

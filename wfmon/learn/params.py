@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 
 PLAIN_NAME = re.compile(r"[A-Za-z0-9_.-]+")
 

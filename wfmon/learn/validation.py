@@ -81,14 +81,14 @@ def choose(table: pd.DataFrame) -> int:
     return int(table.loc[table["return_mean"] == best, "samples"].min())
 
 
-def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int, float], dict], seeds: Iterable[int],
+def select_snapshot(snapshots: dict[int, Path], episode: Callable[[Path, int, float], dict], seeds: Iterable[int],
                     error_rates: list[float], out_csv: Path, progress: Callable[[int], None] | None = None,
                     camera_rate: float | None = None) -> Selection:
     """Fly every snapshot on every validation seed at every error rate (resuming ``out_csv``), then apply the rule.
 
     Args:
         snapshots: sample count -> policy file, the snapshots of :func:`schedule`.
-        fly: flies one policy file on one seed at one image error rate; returns at least the metrics of
+        episode: flies one policy file on one seed at one image error rate; returns at least the metrics of
             :data:`METRICS`.
         seeds: the validation seeds.
         error_rates: the image error rates each seed flies at.
@@ -114,7 +114,7 @@ def select_snapshot(snapshots: dict[int, Path], fly: Callable[[Path, int, float]
             raise FileNotFoundError(2, "snapshot missing; rerun the training to write it", str(path))
         new = []
         for seed, rate in todo:
-            metrics = fly(path, seed, rate)
+            metrics = episode(path, seed, rate)
             new.append({"samples": samples, "seed": seed, "error_rate": rate, **{k: metrics[k] for k in METRICS}})
             if progress:
                 progress(1)

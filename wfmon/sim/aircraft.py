@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 
 BANK_DOWN, BANK_UP = 0, 1
 """The two actions: change the bank by -bank_step_deg or +bank_step_deg."""

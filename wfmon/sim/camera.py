@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from wfmon.params import check_bounds
+from wfmon.bounds import check_bounds
 
 PAPER_ERROR_RATE = 0.10
 """The paper's observation error: each observed cell is wrong with this probability (the default)."""

@@ -24,8 +24,8 @@ from typing import Protocol, runtime_checkable
 import numba
 import numpy as np
 
+from wfmon.bounds import check_bounds
 from wfmon.errors import first_line
-from wfmon.params import check_bounds
 from wfmon.resolve import resolve
 
 RADIUS = 2

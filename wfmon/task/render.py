@@ -238,7 +238,7 @@ class _Animation:
                     progress: Callable[[], None] | None = None) -> Iterator[np.ndarray]:
         """Each frame as an ``(H, W, 4)`` uint8 array, drawn by blitting.
 
-        The layout is computed once (constrained layout on every draw was a third of the time), then frozen.
+        The layout is computed once (constrained layout on every draw dominated the drawing), then frozen.
         What never moves (each panel's background, axis ticks and labels, titles, the colour bar) is drawn once
         and kept; per frame it is restored and the rest of each panel drawn over it in its z-order (the images,
         footprints, trails, aircraft, particles, the panel's frame and legend), then the figure's title: the

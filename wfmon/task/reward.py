@@ -19,8 +19,8 @@ from typing import Protocol, runtime_checkable
 import numba
 import numpy as np
 
+from wfmon.bounds import check_bounds
 from wfmon.errors import UserError
-from wfmon.params import check_bounds
 from wfmon.sim.camera import Observations
 from wfmon.task.metrics import FLOWN_OVER_RADIUS_M, burning_within_each
 
