@@ -50,6 +50,18 @@ SOURCES = ("pyproject.toml", "setup.py", "README.md", "wfmon", "conf")
 """What a wheel is built from."""
 
 
+def _can_build_here() -> bool:
+    """Whether this environment's setuptools builds a wheel by itself (70.1 on, or with the `wheel` package):
+    the test extra asks for one, so that the build needs no download."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        major, minor = (int(p) for p in version("setuptools").split(".")[:2])
+    except (PackageNotFoundError, ValueError):
+        return False
+    return (major, minor) >= (70, 1) or importlib.util.find_spec("wheel") is not None
+
+
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
     """The wheel ``pip wheel`` builds from a copy of the checkout's sources (the build's leftovers stay out of it)."""
@@ -59,8 +71,7 @@ def wheel(tmp_path_factory) -> Path:
         copy(ROOT / name, src / name, **({"ignore": shutil.ignore_patterns("__pycache__")} if copy is shutil.copytree
                                          else {}))
     out = tmp_path_factory.mktemp("dist")
-    # this environment's setuptools where it has one (nothing to download), else pip's isolated build
-    isolation = ["--no-build-isolation"] if importlib.util.find_spec("setuptools") else []
+    isolation = ["--no-build-isolation"] if _can_build_here() else []  # else pip's isolated build (a download)
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", str(src), "--no-deps", "-q", "-w", str(out),
                            *isolation], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
