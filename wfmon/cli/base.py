@@ -3,7 +3,6 @@ overrides, and what a running command keeps if it is stopped (:data:`RESUME`).""
 
 from __future__ import annotations
 
-import logging
 from typing import Annotated
 
 import typer
@@ -28,7 +27,6 @@ app = typer.Typer(
     "prints the composed config and runs nothing. `wfmon COMMAND --help` lists every config group's options.",
 )
 keep_equals_in_bash_words()
-log = logging.getLogger(__name__)
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars; log warnings only.")]
 Verbose = Annotated[bool, typer.Option("--verbose", "-v", help="Log debug records too.")]
 OVERRIDES = {"ignore_unknown_options": True}  # Hydra's flags (--cfg job) reach the overrides as words

@@ -1,4 +1,4 @@
-"""The experiment harness: evaluate a configuration over seeds, sweeps of them, and the episodes CSVs.
+"""The experiment harness: evaluate a configuration over seeds into its episodes CSV.
 
 A *job* is one configuration (controller, filter, penalty, observation error,
 ...) flown over the seeds ``first_seed .. first_seed + seeds - 1``, the same
@@ -17,13 +17,7 @@ to be handed its next episode. Rows are read sorted by seed (and a job sorts
 its file once at its end), so the CSV is the same whatever the number of
 workers (but for ``wall_time_s``).
 
-A sweep file (``sweeps/*.yaml``) lists blocks of overrides, each a product::
-
-    dir: results/quick              # where the jobs' folders go
-    overrides: [seeds=2]            # for every job
-    sweeps:
-      - {controller: random}
-      - {controller: heuristic, penalty: "off,high"}
+Sweep files and the planning of a command's jobs: :mod:`wfmon.jobs.plan`.
 """
 
 from __future__ import annotations

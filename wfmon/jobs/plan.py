@@ -1,6 +1,15 @@
 """What a command's jobs are before any runs: sweep files and their expansion into jobs, each job composed and
 checked before the first starts, and which of them still have seeds to fly (:mod:`wfmon.jobs.evaluate` runs
-them). Bad input raises :class:`~wfmon.errors.UserError`; the command line turns it into its one line."""
+them). Bad input raises :class:`~wfmon.errors.UserError`; the command line turns it into its one line.
+
+A sweep file (``sweeps/*.yaml``) lists blocks of overrides, each a product::
+
+    dir: results/quick              # where the jobs' folders go
+    overrides: [seeds=2]            # for every job
+    sweeps:
+      - {controller: random}
+      - {controller: heuristic, penalty: "off,high"}
+"""
 
 from __future__ import annotations
 
@@ -15,13 +24,16 @@ from omegaconf import DictConfig, OmegaConf
 from wfmon.compose.config import Config, ConfigError, compose_config, to_params
 from wfmon.errors import HarnessError, PolicyError, UserError
 from wfmon.jobs import identity
-from wfmon.jobs.identity import config_hash, default_dir
 from wfmon.paths import COMMITTED_POLICIES, find_input, where_looked
 from wfmon.store.episodes import EPISODE_FILE, EpisodeStore
 
 log = logging.getLogger(__name__)
+
+
 @dataclass(frozen=True)
 class Sweep:
+    """A sweep file read: its results folder, the overrides of every job, and its blocks."""
+
     path: Path
     dir: str
     overrides: list[str]
@@ -29,7 +41,7 @@ class Sweep:
 
 
 def load_sweep(path: str | os.PathLike) -> Sweep:
-    """Parse a sweep file (see the module docstring)."""
+    """Parse a sweep file (its format: the module docstring)."""
     path = Path(path)
     try:
         data = OmegaConf.to_container(OmegaConf.load(path), resolve=False)
@@ -105,7 +117,7 @@ def is_complete(raw: DictConfig, cfg: Config, held: dict[str, set[int]]) -> bool
     (``fire=default`` given or not) is complete, as ``wfmon plot`` and ``export`` read it. A job that does run
     flies what its own folder lacks."""
     wanted = range(cfg.first_seed, cfg.first_seed + cfg.seeds)
-    return set(wanted) <= held.get(config_hash(raw), set())
+    return set(wanted) <= held.get(identity.config_hash(raw), set())
 
 
 def launches(overrides: list[str], spec: Sweep | None) -> list[list[str]]:
@@ -115,7 +127,7 @@ def launches(overrides: list[str], spec: Sweep | None) -> list[list[str]]:
         base = [f"evaluate.dir={spec.dir}", "evaluate.skip_missing_policy=true", *spec.overrides]
         return [[*base, *(f"{k}={v}" for k, v in block.items()), *overrides] for block in spec.blocks]
     if not any(o.startswith("evaluate.dir=") for o in overrides):  # the same command, the same folder
-        return [[f"evaluate.dir='{default_dir(overrides)}'", *overrides]]  # quoted: it holds = and ,
+        return [[f"evaluate.dir='{identity.default_dir(overrides)}'", *overrides]]  # quoted: it holds = and ,
     return [overrides]
 
 
